@@ -1,0 +1,10 @@
+# Every .cpp in this folder is part of the engine library; optional modules
+# that need VTK or CGAL live in their own libraries below.
+file(GLOB LIBCOMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER LIBCOMMON_SOURCES EXCLUDE REGEX ".*/(vtk_|voronoi).*\\.cpp$")
+add_library(lsccommon STATIC ${LIBCOMMON_SOURCES})
+target_include_directories(lsccommon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(lsccommon PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt
+                      PkgConfig::TOMLPP ${HDF5_C_LIBRARIES})
+target_include_directories(lsccommon PUBLIC ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(lsccommon PUBLIC LSC_VERSION="${PROJECT_VERSION}")

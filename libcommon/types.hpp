@@ -1,0 +1,22 @@
+// Scalar, vector and error types shared by every module.
+#pragma once
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <stdexcept>
+#include <string>
+
+namespace lsc {
+
+using Scalar = double;
+using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
+using Quat = Eigen::Quaternion<Scalar>;
+
+// A user-facing error: its message is one line naming the file, dataset or
+// parameter at fault. Programs print it and exit non-zero.
+struct Error : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr Scalar kPi = 3.14159265358979323846;
+
+}  // namespace lsc

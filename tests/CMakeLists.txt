@@ -1,0 +1,12 @@
+# One GoogleTest executable per tests/test_*.cpp, registered with ctest.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE lsccommon GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE LSC_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+                             LSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
