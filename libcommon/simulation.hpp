@@ -1,0 +1,92 @@
+// The DEM engine: velocity-Verlet time stepping of bodies made of spheres,
+// with the Hertz-Mindlin law, a Verlet neighbour list and kinematic walls.
+// Enabled effects select one compiled kernel; a scene without friction,
+// damping or rigid bodies runs a kernel without that code.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "libcommon/material.hpp"
+#include "libcommon/neighbor.hpp"
+#include "libcommon/state.hpp"
+
+namespace lsc {
+
+// The effects a scene calls for. Rigid multi-sphere bodies (and so rotation
+// of orientations) are enabled when the state holds a body of more than one
+// sphere; sphere rotation (angular velocity only) comes with friction.
+struct Effects {
+  bool friction = true;   // Mindlin tangential force with history, Coulomb cap
+  bool damping = true;    // BSHP normal damping
+  bool gravity = true;
+};
+
+struct StepTimers {
+  double neighbor = 0, force = 0, integrate = 0;  // wall seconds
+};
+
+// One touching sphere pair, for output and coarse-graining.
+struct Contact {
+  int32_t si, sj;  // spheres
+  int32_t bi, bj;  // their bodies
+  Vec3 point;      // contact point, in the frame of sphere i
+  Vec3 force;      // force on i (j gets -force)
+  Vec3 shift;      // periodic image of j used: x_j + shift is near x_i
+};
+
+class Simulation {
+ public:
+  Simulation(State& state, Scalar dt, Scalar skin, Effects effects);
+
+  // Advances `steps` time steps; state.spheres.x is current on return.
+  void run(int64_t steps);
+
+  State& state() { return s_; }
+  const State& state() const { return s_; }
+  Scalar dt() const { return dt_; }
+  const Effects& effects() const { return fx_; }
+  bool rigid() const { return rigid_; }
+  const NeighborList& neighbors() const { return nl_; }
+
+  // Touching pairs with their last computed forces.
+  std::vector<Contact> contacts() const;
+  // Translational + rotational kinetic energy of the dynamic bodies [J].
+  Scalar kinetic_energy() const;
+  // Elastic energy stored in the Hertz contacts, sum of 2/5 k xi^(5/2) [J].
+  Scalar elastic_energy() const;
+  // Gravitational potential energy of the dynamic bodies, -m g.x [J].
+  Scalar potential_energy() const;
+  // Net contact force on each sphere from the last evaluation.
+  const std::vector<Vec3>& sphere_forces() const { return sf_; }
+  // Copies the live Mindlin springs into state().history (for output).
+  void store_history();
+
+  StepTimers timers;
+
+ private:
+  template <bool Friction, bool Damping, bool Rigid>
+  void run_kernel(int64_t steps);
+  template <bool Friction, bool Damping, bool Rigid>
+  void compute_forces();
+  template <bool Rigid>
+  void refresh_neighbors();
+  void wrap_bodies();
+  void update_sphere_kinematics();  // rigid scenes: sphere x and v from the bodies
+
+  State& s_;
+  Scalar dt_;
+  Effects fx_;
+  PairMaterial pm_;
+  bool rigid_;
+  NeighborList nl_;
+  std::vector<int32_t> dynamic_, kinematic_;
+  // Per pair: force on i, torques on i and j about their centres.
+  std::vector<Vec3> pf_, pti_, ptj_;
+  // Per sphere: velocity and angular velocity (rigid scenes), force, torque.
+  std::vector<Vec3> sv_, sf_, st_;
+  // Per body: force and torque (rigid scenes; else the sphere arrays).
+  std::vector<Vec3> bf_, bt_;
+  bool forces_valid_ = false;
+};
+
+}  // namespace lsc

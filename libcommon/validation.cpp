@@ -1,0 +1,69 @@
+#include "libcommon/validation.hpp"
+
+#include <cmath>
+
+namespace lsc {
+
+CollisionResult simulate_collision(const CollisionSetup& c) {
+  State s;
+  s.material = c.material;
+  if (!c.friction) s.material.friction = 0;
+  const Scalar R = c.radius;
+  s.domain.lo = Vec3(-20 * R, -20 * R, -20 * R);
+  s.domain.hi = Vec3(20 * R, 20 * R, 20 * R);
+  s.domain.periodic = {false, false, false};
+  // Sphere 0 at -x moving +x, sphere 1 at +x; the impact parameter sets the
+  // angle between the relative velocity and the line of centres.
+  const Scalar a = c.angle_deg * kPi / 180;
+  const Vec3 vrel = c.speed * Vec3(std::cos(a), std::sin(a), 0);
+  const Scalar gap = 1e-3 * R;
+  add_body(s, Vec3(-R - gap, 0, 0), Quat::Identity(), {Vec3::Zero()}, {R}, s.material.density);
+  add_body(s, Vec3(R + gap, 0, 0), Quat::Identity(), {Vec3::Zero()}, {R}, s.material.density);
+  s.bodies.v[0] = 0.5 * vrel;
+  s.bodies.v[1] = -0.5 * vrel;
+  const Scalar dt = c.dt > 0 ? c.dt : default_time_step(R, s.material);
+  Effects fx;
+  fx.friction = c.friction;
+  fx.damping = s.material.damping > 0;
+  fx.gravity = false;
+  Simulation sim(s, dt, 0.5 * R, fx);
+
+  CollisionResult out{};
+  out.dt = dt;
+  // Contact = geometric overlap xi > 0; the start and end times are
+  // interpolated linearly between steps for sub-step accuracy.
+  bool touched = false;
+  Scalar xi_prev = 2 * R - (s.bodies.x[1] - s.bodies.x[0]).norm();
+  Scalar t_in = 0, t_out = 0;
+  const int64_t limit = 100000000;
+  for (int64_t k = 0; k < limit; ++k) {
+    sim.run(1);
+    const Scalar xi = 2 * R - (s.bodies.x[1] - s.bodies.x[0]).norm();
+    if (xi > 0) {
+      if (!touched) t_in = s.time - dt * xi / (xi - xi_prev);
+      touched = true;
+      ++out.steps;
+      out.max_overlap = std::fmax(out.max_overlap, xi);
+    } else if (touched) {
+      t_out = s.time - dt * xi / (xi - xi_prev);
+      break;
+    }
+    xi_prev = xi;
+  }
+  if (!touched) throw Error("collision: the spheres never touched");
+  out.contact_time = t_out - t_in;
+  // Normal along the line of centres at the end (unchanged for a head-on impact).
+  const Vec3 n = (s.bodies.x[0] - s.bodies.x[1]).normalized();
+  const Vec3 v = s.bodies.v[0] - s.bodies.v[1];
+  const Vec3 n0(-1, 0, 0);
+  out.restitution = -v.dot(n) / vrel.dot(n0);
+  // Tangential velocity of the contact point, before and after.
+  const Vec3 vc = v - (R * s.bodies.w[0] + R * s.bodies.w[1]).cross(n);
+  const Vec3 vt_after = vc - vc.dot(n) * n;
+  const Vec3 vt_before = vrel - vrel.dot(n0) * n0;
+  out.tangential_ratio = vt_before.norm() > 0 ? vt_after.dot(vt_before) / vt_before.squaredNorm() : 0;
+  out.spin = s.bodies.w[0].norm();
+  return out;
+}
+
+}  // namespace lsc

@@ -1,0 +1,66 @@
+// lsc-validate: canonical cases through the real engine, one JSON object per call.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "libcommon/cli.hpp"
+#include "libcommon/validation.hpp"
+
+namespace {
+
+using namespace lsc;
+
+int run(int argc, char** argv) {
+  CLI::App app{"Validation cases of the DEM engine; prints one JSON object (SI units)."};
+  app.set_version_flag("--version", LSC_VERSION);
+  app.require_subcommand(1);
+
+  CollisionSetup c;
+  auto* col = app.add_subcommand(
+      "collision", "Two identical free spheres colliding with relative speed V (head-on by default)");
+  col->add_option("--radius", c.radius, "sphere radius R [m]")->required();
+  col->add_option("--youngs", c.material.youngs, "Young's modulus E [Pa]")->required();
+  col->add_option("--poisson", c.material.poisson, "Poisson ratio nu, in (-1, 0.5)")->required();
+  col->add_option("--density", c.material.density, "density rho [kg/m^3]")->required();
+  col->add_option("--damping", c.material.damping, "normal dissipative constant A_n [s]")->required();
+  col->add_option("--speed", c.speed, "relative impact speed V [m/s]")->required();
+  double mu = -1;
+  col->add_option("--friction", mu, "Coulomb friction mu (enables the Mindlin tangential law)");
+  col->add_option("--angle", c.angle_deg, "angle of the relative velocity to the line of centres [deg]");
+  col->add_option("--dt", c.dt, "time step [s] (default: the engine's rule, contact time / 20 at 1 m/s)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitUsage;
+  }
+
+  if (col->parsed()) {
+    require_positive("--radius", c.radius);
+    require_positive("--youngs", c.material.youngs);
+    require_poisson("--poisson", c.material.poisson);
+    require_positive("--density", c.material.density);
+    require_nonnegative("--damping", c.material.damping);
+    require_positive("--speed", c.speed);
+    require(std::isfinite(c.angle_deg) && c.angle_deg >= 0 && c.angle_deg < 90, "--angle",
+            "must lie in [0, 90)", c.angle_deg);
+    if (col->count("--dt")) require_positive("--dt", c.dt);
+    if (col->count("--friction")) {
+      require_nonnegative("--friction", mu);
+      c.friction = true;
+      c.material.friction = mu;
+    }
+    const CollisionResult r = simulate_collision(c);
+    std::printf(
+        "{\"case\": \"collision\", \"restitution\": %.17g, \"contact_time\": %.17g, "
+        "\"max_overlap\": %.17g, \"dt\": %.17g, \"steps\": %lld, \"tangential_ratio\": %.17g, "
+        "\"spin\": %.17g}\n",
+        r.restitution, r.contact_time, r.max_overlap, r.dt, static_cast<long long>(r.steps),
+        r.tangential_ratio, r.spin);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return lsc::guarded_main("lsc-validate", run, argc, argv); }
