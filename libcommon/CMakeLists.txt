@@ -8,3 +8,10 @@ target_link_libraries(lsccommon PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt
                       PkgConfig::TOMLPP ${HDF5_C_LIBRARIES})
 target_include_directories(lsccommon PUBLIC ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(lsccommon PUBLIC LSC_VERSION="${PROJECT_VERSION}")
+
+# Laguerre (radical Voronoi) cell volumes via CGAL's regular triangulation.
+if(LSC_WITH_CGAL)
+  find_package(CGAL REQUIRED)
+  add_library(lscvoronoi STATIC ${CMAKE_CURRENT_SOURCE_DIR}/voronoi.cpp)
+  target_link_libraries(lscvoronoi PUBLIC lsccommon CGAL::CGAL)
+endif()

@@ -10,3 +10,8 @@ foreach(src ${TEST_SOURCES})
                              LSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+if(TARGET lscvoronoi)
+  target_link_libraries(test_voronoi PRIVATE lscvoronoi)
+else()
+  target_compile_definitions(test_voronoi PRIVATE LSC_NO_CGAL)  # built without CGAL: tests skip
+endif()
