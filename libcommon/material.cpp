@@ -6,11 +6,11 @@ namespace lsc {
 
 Scalar hertz_contact_time(Scalar m_star, Scalar r_star, Scalar e_star, Scalar v) {
   // Elastic Hertz impact: t_c = 2 * I * (m*^2 / (k^2 v))^(1/5) with
-  // k = 4/3 E* sqrt(R*) and I = ∫_0^1 dx / sqrt(1 - x^(5/2)) = 1.4716265...
+  // k = 4/3 E* sqrt(R*) and I = ∫_0^1 dx / sqrt(1 - x^(5/2)) = 1.4716376...
   // (Landau & Lifshitz, Theory of Elasticity §9), i.e. the usual
   // t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5).
   const Scalar k = 4.0 / 3.0 * e_star * std::sqrt(r_star);
-  const Scalar integral = 1.4716265687532;
+  const Scalar integral = 1.4716375921623523;  // (2/5) B(2/5, 1/2)
   // Maximum overlap xi_max = (5 m* v^2 / (4 k))^(2/5); t_c = 2 I xi_max / v.
   const Scalar xi_max = std::pow(5 * m_star * v * v / (4 * k), 0.4);
   return 2 * integral * xi_max / v;

@@ -35,12 +35,18 @@ struct CellGrid {
     lo = s.domain.lo;
     len = s.domain.length();
     periodic = s.domain.periodic;
-    for (int a = 0; a < 3; ++a) {
-      n[a] = std::max(1, static_cast<int>(std::floor(len[a] / cell_size)));
-      n[a] = std::min(n[a], 1024);
-      inv[a] = n[a] / len[a];
-    }
     const std::size_t ns = s.num_spheres();
+    // Cells no smaller than the cutoff, and not many more cells than
+    // spheres (a sparse scene in a large box would waste memory).
+    for (;; cell_size *= 1.25) {
+      std::size_t total = 1;
+      for (int a = 0; a < 3; ++a) {
+        n[a] = std::max(1, static_cast<int>(std::floor(len[a] / cell_size)));
+        total *= n[a];
+      }
+      if (total <= 4 * ns + 64) break;
+    }
+    for (int a = 0; a < 3; ++a) inv[a] = n[a] / len[a];
     std::vector<int32_t> cell(ns);
     start.assign(static_cast<std::size_t>(n[0]) * n[1] * n[2] + 1, 0);
     for (std::size_t i = 0; i < ns; ++i) {
@@ -102,7 +108,7 @@ bool NeighborList::needs_rebuild(const std::vector<Vec3>& x) const {
   const Scalar limit2 = 0.25 * skin * skin;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(x.size());
   int moved = 0;
-#pragma omp parallel for schedule(static) reduction(| : moved)
+#pragma omp parallel for schedule(static) reduction(| : moved) if (n > 512)
   for (std::ptrdiff_t i = 0; i < n; ++i) moved |= (x[i] - x_at_build[i]).squaredNorm() > limit2;
   return moved != 0;
 }

@@ -12,6 +12,8 @@ namespace lsc {
 namespace {
 using Index = std::ptrdiff_t;
 Index ssize(const std::vector<int32_t>& v) { return static_cast<Index>(v.size()); }
+// Loops shorter than this run on one thread (fork/join would dominate).
+constexpr Index kParallelMin = 512;
 }  // namespace
 
 Simulation::Simulation(State& state, Scalar dt, Scalar skin, Effects effects)
@@ -28,6 +30,8 @@ Simulation::Simulation(State& state, Scalar dt, Scalar skin, Effects effects)
   if (!rigid_)  // single-sphere scenes use body k == sphere k
     for (std::size_t k = 0; k < b.size(); ++k)
       if (b.first[k] != static_cast<int32_t>(k)) throw Error("sphere/body order broken");
+  vp_ = b.v;
+  wp_ = b.w;
   const std::size_t ns = s_.num_spheres();
   sf_.assign(ns, Vec3::Zero());
   st_.assign(ns, Vec3::Zero());
@@ -74,8 +78,8 @@ template <bool Friction, bool Damping, bool Rigid>
 void Simulation::compute_forces() {
   const double t0 = omp_get_wtime();
   const Vec3* X = Rigid ? s_.spheres.x.data() : s_.bodies.x.data();
-  const Vec3* V = Rigid ? sv_.data() : s_.bodies.v.data();
-  const Vec3* W = s_.bodies.w.data();
+  const Vec3* V = Rigid ? sv_.data() : vp_.data();
+  const Vec3* W = wp_.data();
   const int32_t* body = s_.spheres.body.data();
   const Scalar* R = s_.spheres.r.data();
   const NeighborList& nl = nl_;
@@ -90,7 +94,7 @@ void Simulation::compute_forces() {
   const PairMaterial pm = pm_;
   const Scalar dt = dt_;
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ns > kParallelMin)
   for (Index i = 0; i < ns; ++i) {
     for (int32_t p = nl.row[i]; p < nl.row[i + 1]; ++p) {
       const int32_t j = nl.col[p];
@@ -130,7 +134,7 @@ void Simulation::compute_forces() {
   }
   // Gather per sphere in a fixed order: independent of the thread count.
   Vec3* F = sf_.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ns > kParallelMin)
   for (Index k = 0; k < ns; ++k) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (int32_t p = nl.row[k]; p < nl.row[k + 1]; ++p) {
@@ -149,7 +153,7 @@ void Simulation::compute_forces() {
     // Body force and torque about the centre of mass.
     const Bodies& b = s_.bodies;
     const Index nd = ssize(dynamic_);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nd > kParallelMin)
     for (Index q = 0; q < nd; ++q) {
       const int32_t k = dynamic_[q];
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
@@ -169,12 +173,12 @@ void Simulation::update_sphere_kinematics() {
   const Bodies& b = s_.bodies;
   Spheres& sp = s_.spheres;
   const Index ns = static_cast<Index>(sp.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ns > kParallelMin)
   for (Index i = 0; i < ns; ++i) {
     const int32_t k = sp.body[i];
     const Vec3 arm = b.q[k] * sp.offset[i];
     sp.x[i] = b.x[k] + arm;
-    sv_[i] = b.v[k] + b.w[k].cross(arm);  // rigid-body velocity of the sphere centre
+    sv_[i] = vp_[k] + wp_[k].cross(arm);  // rigid-body velocity of the sphere centre
   }
 }
 
@@ -187,7 +191,11 @@ void Simulation::run_kernel(int64_t steps) {
   const Vec3* BF = Rigid ? bf_.data() : sf_.data();
   const Vec3* BT = Rigid ? bt_.data() : st_.data();
   constexpr bool kRotate = Friction || Rigid;
+  // Walls move with their prescribed velocity; bodies start from theirs.
+  for (int32_t k : kinematic_) vp_[k] = b.v[k];
   if (!forces_valid_) {
+    vp_ = b.v;
+    wp_ = b.w;
     if constexpr (Rigid) update_sphere_kinematics();
     compute_forces<Friction, Damping, Rigid>();
     forces_valid_ = true;
@@ -195,19 +203,26 @@ void Simulation::run_kernel(int64_t steps) {
   for (int64_t step = 0; step < steps; ++step) {
     double t0 = omp_get_wtime();
     // Velocity Verlet: half kick, drift (and free rotation for rigid bodies).
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nd > kParallelMin)
     for (Index q = 0; q < nd; ++q) {
       const int32_t k = dynamic_[q];
-      b.v[k] += h * (BF[k] / b.mass[k] + g);
+        const Vec3 a = BF[k] / b.mass[k] + g;
+      b.v[k] += h * a;
       b.x[k] += dt * b.v[k];
+      // Velocities at the end of the step, predicted with the old forces
+      // for the velocity-dependent forces (keeps damping second order).
+      vp_[k] = b.v[k] + h * a;
       if constexpr (Rigid) {
         // Angular momentum in the body frame, half kick, then the DLM split.
-        Vec3 pi = b.inertia[k].cwiseProduct(b.q[k].conjugate() * b.w[k]);
-        pi += h * (b.q[k].conjugate() * BT[k]);
+        const Vec3 tb = h * (b.q[k].conjugate() * BT[k]);
+        Vec3 pi = b.inertia[k].cwiseProduct(b.q[k].conjugate() * b.w[k]) + tb;
         rotate_free(b.q[k], pi, b.inertia[k], dt);
         b.w[k] = b.q[k] * pi.cwiseQuotient(b.inertia[k]);
+        wp_[k] = b.q[k] * (pi + b.q[k].conjugate() * (h * BT[k])).cwiseQuotient(b.inertia[k]);
       } else if constexpr (kRotate) {
-        b.w[k] += h * BT[k] / b.inertia[k][0];
+        const Vec3 dw = h * BT[k] / b.inertia[k][0];
+        b.w[k] += dw;
+        wp_[k] = b.w[k] + dw;
       }
     }
     for (Index q = 0; q < nk; ++q) b.x[kinematic_[q]] += dt * b.v[kinematic_[q]];
@@ -217,7 +232,7 @@ void Simulation::run_kernel(int64_t steps) {
     compute_forces<Friction, Damping, Rigid>();
     t0 = omp_get_wtime();
     // Second half kick with the new forces.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nd > kParallelMin)
     for (Index q = 0; q < nd; ++q) {
       const int32_t k = dynamic_[q];
       b.v[k] += h * (BF[k] / b.mass[k] + g);

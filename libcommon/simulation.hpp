@@ -82,6 +82,8 @@ class Simulation {
   std::vector<int32_t> dynamic_, kinematic_;
   // Per pair: force on i, torques on i and j about their centres.
   std::vector<Vec3> pf_, pti_, ptj_;
+  // Per body: velocity and angular velocity predicted for the step's end.
+  std::vector<Vec3> vp_, wp_;
   // Per sphere: velocity and angular velocity (rigid scenes), force, torque.
   std::vector<Vec3> sv_, sf_, st_;
   // Per body: force and torque (rigid scenes; else the sphere arrays).
