@@ -1,0 +1,183 @@
+#include "libcommon/config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <toml++/toml.h>
+#include <variant>
+#include <vector>
+
+#include "libcommon/cli.hpp"
+
+namespace lsc {
+
+namespace {
+
+// One TOML key bound to a field: the single table of what a scene can set.
+using Target = std::variant<Scalar*, int*, int64_t*, std::vector<Scalar*>>;
+struct Field {
+  const char* section;
+  const char* key;
+  Target target;
+};
+
+std::vector<Field> fields(SceneConfig& c) {
+  Material& m = c.material;
+  return {
+      {"cell", "wall_diameter", &c.wall_diameter},
+      {"cell", "size", std::vector<Scalar*>{&c.size[0], &c.size[1], &c.size[2]}},
+      {"cell", "shear_speed", &c.shear_speed},
+      {"particles", "count", &c.count},
+      {"particles", "mean_diameter", &c.mean_diameter},
+      {"particles", "spread", &c.spread},
+      {"particles", "aspect_ratio", &c.aspect_ratio},
+      {"particles", "seed", &c.seed},
+      {"material", "youngs", &m.youngs},
+      {"material", "poisson", &m.poisson},
+      {"material", "density", &m.density},
+      {"material", "friction", &m.friction},
+      {"material", "damping", &m.damping},
+      {"run", "gravity", &c.gravity},
+      {"run", "dt", &c.dt},
+      {"run", "reference_speed", &c.step_rule.reference_speed},
+      {"run", "steps_per_contact", &c.step_rule.steps_per_contact},
+      {"run", "skin", &c.skin},
+      {"run", "threads", &c.threads},
+      {"fill", "max_time", &c.fill_max_time},
+      {"fill", "min_time", &c.fill_min_time},
+      {"fill", "kinetic_tolerance", &c.fill_kinetic_tolerance},
+      {"fill", "check_interval", &c.fill_check_interval},
+      {"shear", "end_time", &c.end_time},
+      {"shear", "output_interval", &c.output_interval},
+      {"shear", "series_interval", &c.series_interval},
+      {"shear", "checkpoint_interval", &c.checkpoint_interval},
+      {"coarsegrain", "cell_size", &c.cg_cell_size},
+      {"coarsegrain", "window", std::vector<Scalar*>{&c.window_begin, &c.window_end}},
+      {"profiles", "position_a", &c.position_a},
+      {"profiles", "position_b", &c.position_b},
+  };
+}
+
+Scalar number(const toml::node& n, const std::string& where) {
+  if (auto v = n.value<double>()) return *v;
+  throw UsageError(where + " must be a number");
+}
+int64_t integer(const toml::node& n, const std::string& where) {
+  if (n.is_integer()) return *n.value<int64_t>();
+  throw UsageError(where + " must be an integer");
+}
+
+}  // namespace
+
+SceneConfig parse_config(const std::string& text, const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream msg;
+    msg << origin << ":" << e.source().begin.line << ": " << e.description();
+    throw UsageError(msg.str());
+  }
+  SceneConfig c;
+  auto fs = fields(c);
+  for (const auto& [section, node] : root) {
+    const toml::table* t = node.as_table();
+    if (!t) throw UsageError(origin + ": [" + std::string(section.str()) + "] must be a table");
+    for (const auto& [key, value] : *t) {
+      const std::string where = origin + ": " + std::string(section.str()) + "." + std::string(key.str());
+      Field* f = nullptr;
+      for (Field& cand : fs)
+        if (section.str() == cand.section && key.str() == cand.key) f = &cand;
+      if (!f) throw UsageError(where + " is not a known setting");
+      std::visit(
+          [&](auto&& p) {
+            using T = std::decay_t<decltype(p)>;
+            if constexpr (std::is_same_v<T, Scalar*>) *p = number(value, where);
+            else if constexpr (std::is_same_v<T, int*>) *p = static_cast<int>(integer(value, where));
+            else if constexpr (std::is_same_v<T, int64_t*>) *p = integer(value, where);
+            else {
+              const toml::array* a = value.as_array();
+              if (!a || a->size() != p.size())
+                throw UsageError(where + " must be an array of " + std::to_string(p.size()) + " numbers");
+              for (std::size_t k = 0; k < p.size(); ++k) *p[k] = number((*a)[k], where);
+            }
+          },
+          f->target);
+    }
+  }
+  c.validate();
+  return c;
+}
+
+SceneConfig load_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError(path + ": cannot open the scene file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_config(ss.str(), path);
+}
+
+std::string SceneConfig::to_toml() const {
+  SceneConfig copy = *this;
+  std::ostringstream out;
+  out.precision(17);
+  std::string section;
+  for (const Field& f : fields(copy)) {
+    if (section != f.section) {
+      section = f.section;
+      out << (out.tellp() > 0 ? "\n" : "") << "[" << section << "]\n";
+    }
+    out << f.key << " = ";
+    std::visit(
+        [&](auto&& p) {
+          using T = std::decay_t<decltype(p)>;
+          if constexpr (std::is_same_v<T, Scalar*>) out << toml::value<double>(*p);
+          else if constexpr (std::is_same_v<T, std::vector<Scalar*>>) {
+            out << "[";
+            for (std::size_t k = 0; k < p.size(); ++k) out << (k ? ", " : "") << toml::value<double>(*p[k]);
+            out << "]";
+          } else out << *p;
+        },
+        f.target);
+    out << "\n";
+  }
+  return out.str();
+}
+
+void SceneConfig::validate() const {
+  require_positive("cell.wall_diameter", wall_diameter);
+  for (int a = 0; a < 3; ++a) require_positive("cell.size", size[a]);
+  require_nonnegative("cell.shear_speed", shear_speed);
+  require(count > 0, "particles.count", "must be > 0", count);
+  require_positive("particles.mean_diameter", mean_diameter);
+  require(std::isfinite(spread) && spread >= 0 && spread < 1, "particles.spread", "must lie in [0, 1)", spread);
+  require(aspect_ratio >= 1 && aspect_ratio <= 50, "particles.aspect_ratio (AR)", "must be an integer in [1, 50]",
+          aspect_ratio);
+  require_positive("material.youngs", material.youngs);
+  require_poisson("material.poisson", material.poisson);
+  require_positive("material.density", material.density);
+  require_nonnegative("material.friction (mu)", material.friction);
+  require_nonnegative("material.damping", material.damping);
+  require_nonnegative("run.gravity", gravity);
+  require_nonnegative("run.dt", dt);
+  require_positive("run.reference_speed", step_rule.reference_speed);
+  require(std::isfinite(step_rule.steps_per_contact) && step_rule.steps_per_contact >= 5,
+          "run.steps_per_contact", "must be >= 5 (the step must resolve a contact)", step_rule.steps_per_contact);
+  require_positive("run.skin", skin);
+  require(threads >= 0, "run.threads", "must be >= 0", threads);
+  require_positive("fill.max_time", fill_max_time);
+  require_nonnegative("fill.min_time", fill_min_time);
+  require_positive("fill.kinetic_tolerance", fill_kinetic_tolerance);
+  require_positive("fill.check_interval", fill_check_interval);
+  require_positive("shear.end_time", end_time);
+  require_positive("shear.output_interval", output_interval);
+  require_positive("shear.series_interval", series_interval);
+  require_positive("shear.checkpoint_interval", checkpoint_interval);
+  require_nonnegative("coarsegrain.cell_size", cg_cell_size);
+  require(std::isfinite(window_begin) && std::isfinite(window_end) && window_begin < window_end,
+          "coarsegrain.window", "must be [begin, end] with begin < end", window_begin);
+  require(std::isfinite(position_a) && std::isfinite(position_b), "profiles.position_a/b", "must be finite",
+          position_a);
+}
+
+}  // namespace lsc
