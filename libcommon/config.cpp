@@ -117,6 +117,20 @@ SceneConfig load_config(const std::string& path) {
   return parse_config(ss.str(), path);
 }
 
+void set_value(SceneConfig& c, const std::string& dotted, const std::string& value) {
+  const auto dot = dotted.find('.');
+  if (dot == std::string::npos) throw UsageError("--set " + dotted + ": expected section.key=value");
+  // Re-parse the whole scene with the one value replaced.
+  std::string text = c.to_toml();
+  const std::string section = "[" + dotted.substr(0, dot) + "]\n", key = dotted.substr(dot + 1) + " = ";
+  const auto sec = text.find(section);
+  const auto at = sec == std::string::npos ? sec : text.find("\n" + key, sec);
+  if (at == std::string::npos) throw UsageError("--set " + dotted + ": not a known setting");
+  const auto eol = text.find('\n', at + 1);
+  text.replace(at + 1, eol - at - 1, key + value);
+  c = parse_config(text, "--set " + dotted);
+}
+
 std::string SceneConfig::to_toml() const {
   SceneConfig copy = *this;
   std::ostringstream out;

@@ -49,6 +49,9 @@ struct SceneConfig {
 // errors). `origin` names the source in error messages.
 SceneConfig parse_config(const std::string& toml_text, const std::string& origin);
 SceneConfig load_config(const std::string& path);
+// Sets one value by its dotted key ("material.friction") from TOML value
+// text ("0.4", "[25, 25, 20]"), then validates.
+void set_value(SceneConfig& c, const std::string& dotted_key, const std::string& value);
 // The built-in default scene (pipelines/lsc.toml's values).
 inline SceneConfig default_config() { return SceneConfig{}; }
 

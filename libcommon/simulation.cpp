@@ -21,6 +21,8 @@ Simulation::Simulation(State& state, Scalar dt, Scalar skin, Effects effects)
   if (!(dt > 0) || !std::isfinite(dt)) throw Error("time step must be positive and finite");
   if (!(skin >= 0) || !std::isfinite(skin)) throw Error("neighbour skin must be >= 0");
   nl_.skin = skin;
+  t0_ = s_.time;
+  step0_ = s_.step;
   rigid_ = false;
   const Bodies& b = s_.bodies;
   for (std::size_t k = 0; k < b.size(); ++k) {
@@ -244,8 +246,8 @@ void Simulation::run_kernel(int64_t steps) {
         b.w[k] += h * BT[k] / b.inertia[k][0];
       }
     }
-    s_.time += dt;
     ++s_.step;
+    s_.time = t0_ + static_cast<Scalar>(s_.step - step0_) * dt;  // no drift from summing dt
     timers.integrate += omp_get_wtime() - t0;
   }
   if constexpr (!Rigid) s_.spheres.x = s_.bodies.x;

@@ -89,6 +89,8 @@ class Simulation {
   // Per body: force and torque (rigid scenes; else the sphere arrays).
   std::vector<Vec3> bf_, bt_;
   bool forces_valid_ = false;
+  Scalar t0_ = 0;  // time and step at construction
+  int64_t step0_ = 0;
 };
 
 }  // namespace lsc

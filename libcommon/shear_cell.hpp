@@ -1,0 +1,57 @@
+// The linear split-bottom shear cell (SPEC §1): particle sizes, the two
+// L-shaped walls of spheres, placement of the particles, wall motion.
+//
+// Geometry: x in [0, Lx) periodic; y in [-Ly/2, Ly/2], split at y = 0;
+// the bottom wall-sphere centres lie in the plane z = 0, z up. The wall at
+// y < 0 (bottom half y < 0 and the side wall at y = -Ly/2) moves at +V0/2
+// in x, the wall at y > 0 at -V0/2.
+#pragma once
+#include <vector>
+
+#include "libcommon/config.hpp"
+#include "libcommon/state.hpp"
+
+namespace lsc {
+
+// N equivalent diameters uniform in <d> (1 +- spread), from the seed.
+std::vector<Scalar> generate_diameters(const SceneConfig& c);
+
+// An empty LSC state: domain, material, gravity and the wall spheres (at rest).
+State make_cell(const SceneConfig& c);
+
+// Places bodies of the given equivalent diameters (rods of c.aspect_ratio
+// spheres) at random non-overlapping positions (periodic images checked)
+// with isotropically random orientations, in the cell above the bottom
+// wall, filling upwards as high as needed. Throws lsc::Error when they do
+// not fit below `max_height`.
+void place_particles(State& s, const SceneConfig& c, const std::vector<Scalar>& diameters,
+                     Scalar max_height);
+
+// Wall velocities for shearing at V0 (0 stops them).
+void set_wall_velocities(State& s, Scalar v0);
+
+// +1 for the wall at y < 0, -1 for the wall at y > 0, 0 for particles.
+int wall_side(const State& s, int32_t body);
+
+// The smallest constituent-sphere radius of the particles.
+Scalar min_particle_radius(const State& s);
+
+// The time step of the scene: the configured dt, or the default rule.
+// Throws when a configured dt exceeds the stability bound (t_c / 5).
+Scalar scene_time_step(const SceneConfig& c, const State& s);
+
+// The largest overlap between two spheres relative to the smaller radius.
+Scalar max_relative_overlap(const State& s);
+
+}  // namespace lsc
+
+namespace lsc {
+
+// The filling height H: the highest z where the packing fraction of
+// horizontal slabs (exact sphere-slab volumes, thickness <d>/4, full x
+// period, y inside the side walls) falls to half its bulk value; bulk = the
+// mean over the slabs between 10 % and 50 % of the particle volume from the
+// bottom. Measured from the plane of the bottom wall-sphere centres (z = 0).
+Scalar bed_height(const State& s, const SceneConfig& c);
+
+}  // namespace lsc

@@ -1,0 +1,232 @@
+#include "libcommon/stages.hpp"
+
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "libcommon/cli.hpp"
+#include "libcommon/progress.hpp"
+#include "libcommon/schema.hpp"
+#include "libcommon/shear_cell.hpp"
+
+namespace fs = std::filesystem;
+
+namespace lsc {
+
+Effects scene_effects(const SceneConfig& c) {
+  Effects fx;
+  fx.friction = c.material.friction > 0;
+  fx.damping = c.material.damping > 0;
+  fx.gravity = c.gravity > 0;
+  return fx;
+}
+
+namespace {
+Scalar skin_length(const SceneConfig& c, const State& s) {
+  // Skin in units of the mean constituent-sphere diameter.
+  Scalar sum = 0;
+  int n = 0;
+  for (std::size_t k = 0; k < s.num_spheres(); ++k)
+    if (!s.bodies.kinematic[s.spheres.body[k]]) {
+      sum += 2 * s.spheres.r[k];
+      ++n;
+    }
+  return c.skin * (n ? sum / n : c.mean_diameter);
+}
+
+int64_t steps_for(Scalar interval, Scalar dt) {
+  return std::max<int64_t>(1, std::llround(interval / dt));
+}
+}  // namespace
+
+FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters, bool progress) {
+  State s = make_cell(c);
+  // Up to 40 cell heights of loose packing above the bottom.
+  place_particles(s, c, diameters, 40 * c.cell_length()[2]);
+  const Scalar dt = scene_time_step(c, s);
+  Simulation sim(s, dt, skin_length(c, s), scene_effects(c));
+  Scalar mass = 0;
+  int n = 0;
+  for (std::size_t b = 0; b < s.num_bodies(); ++b)
+    if (!s.bodies.kinematic[b]) {
+      mass += s.bodies.mass[b];
+      ++n;
+    }
+  const Scalar scale = mass * c.gravity * c.mean_diameter;  // N <m> g <d>
+  const int64_t chunk = steps_for(c.fill_check_interval, dt);
+  Progress bar("lsc-fill", c.fill_max_time);
+  int64_t steps = 0;
+  FillResult r;
+  for (;;) {
+    sim.run(chunk);
+    steps += chunk;
+    r.kinetic_ratio = sim.kinetic_energy() / scale;
+    if (progress) bar.update(s.time, steps);
+    if (s.time >= c.fill_min_time && r.kinetic_ratio < c.fill_kinetic_tolerance) break;
+    if (s.time >= c.fill_max_time)
+      throw Error("fill: not settled after " + std::to_string(c.fill_max_time) +
+                  " s (E_kin / (N m g <d>) = " + std::to_string(r.kinetic_ratio) +
+                  "); raise fill.max_time");
+  }
+  if (progress) bar.finish(s.time, steps);
+  sim.store_history();
+  r.settle_time = s.time;
+  r.state = std::move(s);
+  return r;
+}
+
+namespace {
+
+void append_series(SnapshotWriter& w, const Simulation& sim) {
+  const State& s = sim.state();
+  SeriesRow row;
+  row.time = s.time;
+  row.kinetic_energy = sim.kinetic_energy();
+  const std::vector<Contact> cs = sim.contacts();
+  row.contacts = static_cast<int64_t>(cs.size());
+  Scalar overlap = 0;
+  for (const Contact& k : cs)
+    overlap += s.spheres.r[k.si] + s.spheres.r[k.sj] -
+               (s.spheres.x[k.si] - s.spheres.x[k.sj] - k.shift).norm();
+  row.mean_overlap = cs.empty() ? 0 : overlap / cs.size();
+  const auto& f = sim.sphere_forces();
+  for (std::size_t k = 0; k < s.num_spheres(); ++k) {
+    const int side = wall_side(s, s.spheres.body[k]);
+    if (side > 0) row.wall_force_lower += f[k];
+    if (side < 0) row.wall_force_upper += f[k];
+  }
+  w.append_series(row);
+}
+
+std::string segment_path(const std::string& dir, int k) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "seg_%05d.h5", k);
+  return (fs::path(dir) / buf).string();
+}
+
+// A State holding snapshot k of a series (static parts from `initial`).
+State snapshot_state(const State& initial, const Snapshot& snap) {
+  State s = initial;
+  s.bodies.x = snap.x;
+  s.bodies.v = snap.v;
+  s.bodies.w = snap.w;
+  s.bodies.q = snap.q;
+  s.time = snap.time;
+  s.step = snap.step;
+  update_sphere_positions(s);
+  return s;
+}
+
+void copy_series(SnapshotWriter& out, const SnapshotReader& in) {
+  const State init = in.initial();
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    const Snapshot snap = in.read(k);
+    out.append(snapshot_state(init, snap), snap.contacts);
+  }
+  const Series se = in.series();
+  for (std::size_t k = 0; k < se.size(); ++k)
+    out.append_series({se.time[k], se.kinetic_energy[k], se.contacts[k], se.mean_overlap[k],
+                       se.wall_force_lower[k], se.wall_force_upper[k]});
+}
+
+}  // namespace
+
+void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& o) {
+  const std::string partial = o.output + ".partial";
+  State start = initial;
+  if (!o.extend.empty()) {
+    const h5::File prev = open_checked(o.extend, "snapshots");
+    if (!prev.exists("final")) throw Error(o.extend + ": no /final state to extend from");
+    start = read_state(prev.open_group("final"));
+  } else {
+    start.time = 0;
+    start.step = 0;
+  }
+  set_wall_velocities(start, c.shear_speed);
+  // A whole number of steps per output interval.
+  const Scalar dt0 = scene_time_step(c, start);
+  const Scalar dt = c.output_interval / std::ceil(c.output_interval / dt0 - 1e-9);
+  const int64_t n_out = steps_for(c.output_interval, dt);
+  const int64_t n_ser = steps_for(c.series_interval, dt);
+  const int64_t n_ck = n_out * std::max<int64_t>(1, std::llround(c.checkpoint_interval / c.output_interval));
+  const int64_t first_step = start.step;
+  const int64_t last_step = std::llround(c.end_time / dt);
+  if (last_step <= first_step) throw Error("shear: end time " + std::to_string(c.end_time) +
+                                           " s is not after the start time " + std::to_string(start.time) + " s");
+  const Provenance prov{"lsc-shear", o.command_line, o.config_toml};
+
+  // Resume from the last complete segment, or start afresh.
+  int seg = 0;
+  State state = start;
+  if (o.resume && fs::exists(partial)) {
+    while (fs::exists(segment_path(partial, seg))) ++seg;
+    if (seg > 0) {
+      const h5::File f = open_checked(segment_path(partial, seg - 1), "snapshots");
+      state = read_state(f.open_group("checkpoint"));
+      std::fprintf(stderr, "lsc-shear: resuming at t = %.6g s from %s\n", state.time,
+                   segment_path(partial, seg - 1).c_str());
+    }
+  } else {
+    fs::remove_all(partial);
+  }
+  fs::create_directories(partial);
+
+  Progress bar("lsc-shear", c.end_time);
+  const Scalar skin = skin_length(c, state);
+  const Effects fx = scene_effects(c);
+  while (state.step < last_step) {
+    const int64_t seg_end = std::min(last_step, (state.step / n_ck + 1) * n_ck);
+    h5::AtomicFile file(segment_path(partial, seg));
+    write_provenance(file.file(), "snapshots", prov);
+    {
+      // A fresh engine per segment: resumed and straight runs do the same.
+      Simulation sim(state, dt, skin, fx);
+      SnapshotWriter w(file.file(), state);
+      if (state.step == first_step && o.extend.empty()) {
+        sim.run(0);  // forces of the initial state
+        w.append(state, sim.contacts());
+        append_series(w, sim);
+      }
+      while (state.step < seg_end) {
+        const int64_t next = std::min({seg_end, (state.step / n_ser + 1) * n_ser, (state.step / n_out + 1) * n_out});
+        sim.run(next - state.step);
+        if (state.step % n_ser == 0) append_series(w, sim);
+        if (state.step % n_out == 0) w.append(state, sim.contacts());
+        if (o.progress) bar.update(state.time, state.step - first_step);
+      }
+      sim.store_history();
+      w.flush();
+    }
+    write_state(file.file().create_group("checkpoint"), state);
+    file.commit();
+    ++seg;
+  }
+  if (o.progress) bar.finish(state.time, state.step - first_step);
+
+  // Merge: previous run (when extending), then every segment, then /final.
+  h5::AtomicFile out(o.output);
+  write_provenance(out.file(), "snapshots", prov);
+  {
+    std::unique_ptr<SnapshotWriter> w;
+    if (!o.extend.empty()) {
+      const h5::File prev = open_checked(o.extend, "snapshots");
+      const SnapshotReader r(prev);
+      w = std::make_unique<SnapshotWriter>(out.file(), r.initial());
+      copy_series(*w, r);
+    }
+    for (int k = 0; k < seg; ++k) {
+      const h5::File f = open_checked(segment_path(partial, k), "snapshots");
+      const SnapshotReader r(f);
+      if (!w) w = std::make_unique<SnapshotWriter>(out.file(), r.initial());
+      copy_series(*w, r);
+    }
+    w->flush();
+  }
+  write_state(out.file().create_group("final"), state);
+  out.commit();
+  fs::remove_all(partial);
+}
+
+}  // namespace lsc

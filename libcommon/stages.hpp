@@ -1,0 +1,42 @@
+// The work of the fill and shear stages, callable from the programs and
+// the tests. File handling (atomic outputs, checkpoints) lives here too, so
+// that each program only parses flags.
+#pragma once
+#include <string>
+
+#include "libcommon/config.hpp"
+#include "libcommon/simulation.hpp"
+
+namespace lsc {
+
+// Effects of the LSC scenes: friction when mu > 0, damping when A_n > 0.
+Effects scene_effects(const SceneConfig& c);
+
+struct FillResult {
+  State state;
+  Scalar settle_time = 0;  // simulated time until the criterion held [s]
+  Scalar kinetic_ratio = 0;  // E_kin / (N m g <d>) at the end
+};
+
+// Builds the cell, places the particles and lets them settle under gravity
+// until E_kin < fill_kinetic_tolerance * N <m> g <d> (after fill_min_time,
+// checked every fill_check_interval); throws when fill_max_time passes first.
+FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters, bool progress);
+
+struct ShearOptions {
+  std::string output;           // sheared.h5
+  bool resume = false;          // continue from the last complete checkpoint
+  std::string extend;           // a previous sheared.h5 to continue (optional)
+  std::string config_toml;      // provenance
+  std::string command_line;
+  bool progress = true;
+};
+
+// Shears `initial` (time reset to 0 unless extending) to c.end_time. The run
+// is cut into checkpoint segments written to <output>.partial/; each segment
+// restarts the engine from the stored state, so a resumed run equals an
+// uninterrupted one bit for bit. At the end the segments are merged into
+// <output> (atomic rename) and the partial folder is removed.
+void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& o);
+
+}  // namespace lsc

@@ -1,0 +1,48 @@
+// lsc-shear: move the walls at +-V0/2 and run to the end time -> sheared.h5.
+#include "libcommon/cli.hpp"
+#include "libcommon/h5.hpp"
+#include "libcommon/schema.hpp"
+#include "libcommon/shear_cell.hpp"
+#include "libcommon/stages.hpp"
+#include "scene_flags.hpp"
+
+namespace {
+
+int run(int argc, char** argv) {
+  using namespace lsc;
+  CLI::App app{"Shear the filled cell: the y<0 wall moves at +V0/2, the y>0 wall at -V0/2; snapshots "
+               "(bodies and contacts) every output interval, a light per-step series, checkpoints"};
+  app.set_version_flag("--version", LSC_VERSION);
+  std::string input = "filled.h5", output = "sheared.h5", extend;
+  bool resume = false, quiet = false;
+  app.add_option("-i,--input", input, "filled state from lsc-fill");
+  app.add_option("-o,--output", output, "output snapshot file");
+  app.add_flag("--resume", resume, "continue from the last checkpoint in <output>.partial/");
+  app.add_option("--extend", extend, "continue a previous sheared.h5 (from its final state) to --end-time");
+  app.add_flag("-q,--quiet", quiet, "no progress on stderr");
+  SceneFlags flags;
+  flags.add_to(app);
+  if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
+
+  const std::string source = extend.empty() ? input : extend;
+  const h5::File in = open_checked(source, extend.empty() ? "state" : "snapshots");
+  const SceneConfig c = flags.resolve(read_provenance(in).config_toml, source + ":/config");
+  State initial = read_state(in.open_group(extend.empty() ? "state" : "final"));
+  const Scalar overlap = max_relative_overlap(initial);
+  if (overlap > 0.1)
+    throw Error(source + ": overlapping initial particles (largest overlap " + std::to_string(overlap) +
+                " of the smaller radius, limit 0.1)");
+  ShearOptions o;
+  o.output = output;
+  o.resume = resume;
+  o.extend = extend;
+  o.config_toml = c.to_toml();
+  o.command_line = command_line(argc, argv);
+  o.progress = !quiet;
+  shear_cell(initial, c, o);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return lsc::guarded_main("lsc-shear", run, argc, argv); }

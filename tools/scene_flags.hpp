@@ -1,0 +1,80 @@
+// Flags shared by the stage programs: the scene file and single-value
+// overrides that Make recipes use to sweep a study.
+#pragma once
+#include <omp.h>
+
+#include <CLI/CLI.hpp>
+#include <sstream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "libcommon/cli.hpp"
+#include "libcommon/config.hpp"
+
+namespace lsc {
+
+struct SceneFlags {
+  std::string config_path;
+  std::vector<std::string> sets;
+  std::optional<double> mu, end_time, dt;
+  std::optional<int> aspect_ratio, count, threads;
+  std::optional<int64_t> seed;
+
+  void add_to(CLI::App& app) {
+    app.add_option("--config", config_path,
+                   "scene file (TOML, see pipelines/lsc.toml); default: the scene stored in the input");
+    app.add_option("--set", sets, "override one setting: section.key=value (repeatable)");
+    app.add_option("--mu", mu, "friction coefficient (material.friction)");
+    app.add_option("--aspect-ratio", aspect_ratio, "particle aspect ratio AR >= 1 (particles.aspect_ratio)");
+    app.add_option("--count", count, "number of particles (particles.count)");
+    app.add_option("--seed", seed, "random seed (particles.seed)");
+    app.add_option("--end-time", end_time, "end of the shear run [s] (shear.end_time)");
+    app.add_option("--dt", dt, "time step [s] (run.dt; 0: the default rule)");
+    app.add_option("--threads", threads, "OpenMP threads (run.threads; 0: default)");
+  }
+
+  // The scene: --config, else `stored` (from the input file), else the
+  // built-in default; then the overrides in order.
+  SceneConfig resolve(const std::string& stored = "", const std::string& origin = "") const {
+    SceneConfig c = !config_path.empty() ? load_config(config_path)
+                    : !stored.empty()    ? parse_config(stored, origin)
+                                         : default_config();
+    for (const std::string& kv : sets) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) throw UsageError("--set " + kv + ": expected section.key=value");
+      set_value(c, kv.substr(0, eq), kv.substr(eq + 1));
+    }
+    auto num = [](double v) {
+      std::ostringstream o;
+      o.precision(17);
+      o << v;
+      std::string s = o.str();
+      if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // TOML float
+      return s;
+    };
+    if (mu) set_value(c, "material.friction", num(*mu));
+    if (end_time) set_value(c, "shear.end_time", num(*end_time));
+    if (dt) set_value(c, "run.dt", num(*dt));
+    if (aspect_ratio) set_value(c, "particles.aspect_ratio", std::to_string(*aspect_ratio));
+    if (count) set_value(c, "particles.count", std::to_string(*count));
+    if (seed) set_value(c, "particles.seed", std::to_string(*seed));
+    if (threads) set_value(c, "run.threads", std::to_string(*threads));
+    c.validate();
+    if (c.threads > 0) omp_set_num_threads(c.threads);
+    return c;
+  }
+};
+
+// Parses flags; returns an exit code to stop with (help, version, bad flag), or -1.
+inline int parse_flags(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitUsage;
+  }
+  return -1;
+}
+
+}  // namespace lsc
