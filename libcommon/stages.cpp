@@ -43,8 +43,8 @@ int64_t steps_for(Scalar interval, Scalar dt) {
 
 FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters, bool progress) {
   State s = make_cell(c);
-  // Up to 40 cell heights of loose packing above the bottom.
-  place_particles(s, c, diameters, 40 * c.cell_length()[2]);
+  // Inside the cell: below the top of the side walls.
+  place_particles(s, c, diameters, c.cell_length()[2]);
   const Scalar dt = scene_time_step(c, s);
   Simulation sim(s, dt, skin_length(c, s), scene_effects(c));
   Scalar mass = 0;

@@ -1,0 +1,80 @@
+// Engine throughput on settled LSC beds: sphere-steps per second on 1 and 2
+// threads with the time split, and the cost of each effect (full law,
+// frictionless, frictionless and undamped). The beds are filled.h5 files
+// named by LSC_BENCH_SPHERES and LSC_BENCH_RODS (bench/run_engine_bench.sh
+// makes them with lsc-generate and lsc-fill).
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+#include <cstdlib>
+#include <map>
+
+#include "libcommon/h5.hpp"
+#include "libcommon/schema.hpp"
+#include "libcommon/shear_cell.hpp"
+#include "libcommon/stages.hpp"
+
+using namespace lsc;
+
+namespace {
+
+struct Bed {
+  State state;
+  SceneConfig config;
+};
+
+const Bed& bed(const char* env) {
+  static std::map<std::string, Bed> cache;
+  const char* path = std::getenv(env);
+  if (!path) throw Error(std::string(env) + " is not set (run bench/run_engine_bench.sh)");
+  auto it = cache.find(path);
+  if (it == cache.end()) {
+    const h5::File f = open_checked(path, "state");
+    Bed b{read_state(f.open_group("state")), parse_config(read_provenance(f).config_toml, path)};
+    set_wall_velocities(b.state, b.config.shear_speed);  // sheared, as in production
+    it = cache.emplace(path, std::move(b)).first;
+  }
+  return it->second;
+}
+
+void run_bed(benchmark::State& st, const char* env, Effects fx) {
+  const Bed& b = bed(env);
+  omp_set_num_threads(static_cast<int>(st.range(0)));
+  State s = b.state;
+  // dt = 2e-5 s for spheres as in the LIGGGHTS reference run; rods use the
+  // default rule of their smaller spheres.
+  const Scalar dt = b.config.aspect_ratio == 1 ? 2e-5 : scene_time_step(b.config, s);
+  Scalar mean_d = 0;
+  int n = 0;
+  for (std::size_t k = 0; k < s.num_spheres(); ++k)
+    if (!s.bodies.kinematic[s.spheres.body[k]]) mean_d += 2 * s.spheres.r[k], ++n;
+  mean_d /= n;
+  Simulation sim(s, dt, 0.2 * mean_d, fx);
+  sim.run(200);  // warm up
+  sim.timers = {};
+  const int64_t steps = 500;
+  for (auto _ : st) sim.run(steps);
+  const double total = sim.timers.neighbor + sim.timers.force + sim.timers.integrate;
+  const double sphere_steps = static_cast<double>(s.num_spheres()) * steps * st.iterations();
+  st.counters["sphere_steps_per_s"] = benchmark::Counter(sphere_steps, benchmark::Counter::kIsRate);
+  st.counters["spheres"] = static_cast<double>(s.num_spheres());
+  st.counters["pairs_per_sphere"] = static_cast<double>(sim.neighbors().num_pairs()) / s.num_spheres();
+  st.counters["neighbor_frac"] = sim.timers.neighbor / total;
+  st.counters["force_frac"] = sim.timers.force / total;
+  st.counters["integrate_frac"] = sim.timers.integrate / total;
+  st.counters["dt"] = dt;
+}
+
+const Effects kFull{true, true, true};
+const Effects kFrictionless{false, true, true};
+const Effects kElastic{false, false, true};
+
+}  // namespace
+
+BENCHMARK_CAPTURE(run_bed, spheres_full, "LSC_BENCH_SPHERES", kFull)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, spheres_frictionless, "LSC_BENCH_SPHERES", kFrictionless)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, spheres_frictionless_undamped, "LSC_BENCH_SPHERES", kElastic)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, rods_full, "LSC_BENCH_RODS", kFull)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, rods_frictionless, "LSC_BENCH_RODS", kFrictionless)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
