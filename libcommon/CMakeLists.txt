@@ -15,3 +15,14 @@ if(LSC_WITH_CGAL)
   add_library(lscvoronoi STATIC ${CMAKE_CURRENT_SOURCE_DIR}/voronoi.cpp)
   target_link_libraries(lscvoronoi PUBLIC lsccommon CGAL::CGAL)
 endif()
+
+# VTK export (XML files for ParaView) and off-screen rendering: libcommon/vtk_*.cpp.
+if(LSC_WITH_VTK)
+  find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML FiltersSources
+               RenderingCore RenderingOpenGL2 RenderingAnnotation RenderingFreeType IOImage)
+  find_package(X11 REQUIRED)
+  file(GLOB LSCVTK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vtk_*.cpp)
+  add_library(lscvtk STATIC ${LSCVTK_SOURCES})
+  target_link_libraries(lscvtk PUBLIC lsccommon ${VTK_LIBRARIES} PRIVATE X11::X11)
+  vtk_module_autoinit(TARGETS lscvtk MODULES ${VTK_LIBRARIES})
+endif()

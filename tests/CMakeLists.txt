@@ -15,3 +15,9 @@ if(TARGET lscvoronoi)
 else()
   target_compile_definitions(test_voronoi PRIVATE LSC_NO_CGAL)  # built without CGAL: tests skip
 endif()
+if(TARGET lscvtk)
+  target_link_libraries(test_vtk PRIVATE lscvtk)
+  add_dependencies(test_vtk lsc-vtk lsc-render)  # the test also runs the tools
+else()
+  target_compile_definitions(test_vtk PRIVATE LSC_NO_VTK)  # built without VTK: tests skip
+endif()

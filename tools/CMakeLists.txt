@@ -5,3 +5,13 @@ foreach(src ${TOOL_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE lsccommon CLI11::CLI11)
 endforeach()
+
+# VTK tools (tools/vtk/lsc-*.cpp), only when the lscvtk library is built.
+if(TARGET lscvtk)
+  file(GLOB VTK_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vtk/lsc-*.cpp)
+  foreach(src ${VTK_TOOL_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE lscvtk CLI11::CLI11)
+  endforeach()
+endif()
