@@ -1,8 +1,10 @@
 // lsc-validate: canonical cases through the real engine, one JSON object per call.
 #include <CLI/CLI.hpp>
+#include <array>
 #include <cstdio>
 
 #include "libcommon/cli.hpp"
+#include "libcommon/overlap.hpp"
 #include "libcommon/validation.hpp"
 
 namespace {
@@ -27,6 +29,15 @@ int run(int argc, char** argv) {
   col->add_option("--friction", mu, "Coulomb friction mu (enables the Mindlin tangential law)");
   col->add_option("--angle", c.angle_deg, "angle of the relative velocity to the line of centres [deg]");
   col->add_option("--dt", c.dt, "time step [s] (default: the engine's rule, contact time / 20 at 1 m/s)");
+
+  std::array<double, 3> centre{}, lo{}, hi{};
+  double radius = 0;
+  auto* ovl = app.add_subcommand(
+      "overlap", "Exact volume of the ball |x - centre| <= R inside the box [lo, hi]");
+  ovl->add_option("--center", centre, "ball centre X Y Z [m]")->required();
+  ovl->add_option("--radius", radius, "ball radius R >= 0 [m]")->required();
+  ovl->add_option("--lo", lo, "lower box corner X Y Z [m]")->required();
+  ovl->add_option("--hi", hi, "upper box corner X Y Z [m], hi >= lo on every axis")->required();
 
   try {
     app.parse(argc, argv);
@@ -57,6 +68,19 @@ int run(int argc, char** argv) {
         "\"spin\": %.17g}\n",
         r.restitution, r.contact_time, r.max_overlap, r.dt, static_cast<long long>(r.steps),
         r.tangential_ratio, r.spin);
+  }
+  if (ovl->parsed()) {
+    const char* axis[3] = {"x", "y", "z"};
+    for (int a = 0; a < 3; ++a) {
+      const std::string n = std::string(" ") + axis[a];
+      require(std::isfinite(centre[a]), "--center" + n, "must be finite", centre[a]);
+      require(std::isfinite(lo[a]), "--lo" + n, "must be finite", lo[a]);
+      require(std::isfinite(hi[a]), "--hi" + n, "must be finite", hi[a]);
+      require(lo[a] <= hi[a], "--hi" + n, "must be >= --lo" + n, hi[a]);
+    }
+    require_nonnegative("--radius", radius);
+    const Vec3 ctr(centre[0], centre[1], centre[2]), l(lo[0], lo[1], lo[2]), h(hi[0], hi[1], hi[2]);
+    std::printf("{\"volume\": %.17g}\n", sphere_box_volume(ctr, radius, l, h));
   }
   return 0;
 }
