@@ -15,3 +15,10 @@ if(TARGET lscvtk)
     target_link_libraries(${name} PRIVATE lscvtk CLI11::CLI11)
   endforeach()
 endif()
+
+# lsc-profiles: the Laguerre-cell packing fraction needs lscvoronoi (CGAL).
+if(TARGET lscvoronoi)
+  target_link_libraries(lsc-profiles PRIVATE lscvoronoi)
+else()
+  target_compile_definitions(lsc-profiles PRIVATE LSC_NO_CGAL)
+endif()
