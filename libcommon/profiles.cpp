@@ -162,4 +162,25 @@ MeanSpread mean_over_bodies(const std::vector<Scalar>& value, const std::vector<
   return mean_spread(v);
 }
 
+std::vector<Scalar> read_row(const h5::Group& g, const std::string& name, hsize_t k) {
+  const std::vector<hsize_t> dims = g.shape(name);
+  if (dims.empty() || k >= dims[0])
+    throw Error(g.where(name) + ": no row " + std::to_string(k));
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[0] = k;
+  count[0] = 1;
+  hsize_t m = 1;
+  for (std::size_t i = 1; i < dims.size(); ++i) m *= dims[i];
+  std::vector<Scalar> out(m);
+  const h5::Handle d(H5Dopen2(g.id(), name.c_str(), H5P_DEFAULT));
+  if (!d.valid()) throw Error(g.where(name) + ": cannot open dataset");
+  const h5::Handle fs(H5Dget_space(d.id()));
+  const h5::Handle ms(H5Screate_simple(1, &m, nullptr));
+  if (!fs.valid() || !ms.valid() ||
+      H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr) < 0 ||
+      H5Dread(d.id(), H5T_NATIVE_DOUBLE, ms.id(), fs.id(), H5P_DEFAULT, out.data()) < 0)
+    throw Error(g.where(name) + ": cannot read row " + std::to_string(k));
+  return out;
+}
+
 }  // namespace lsc

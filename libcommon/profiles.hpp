@@ -10,6 +10,7 @@
 #include <limits>
 #include <vector>
 
+#include "libcommon/h5.hpp"
 #include "libcommon/state.hpp"
 #include "libcommon/types.hpp"
 
@@ -116,5 +117,10 @@ std::vector<Scalar> body_packing_fractions(const State& s, const VoronoiInput& i
 // selection (NaN values left out).
 MeanSpread mean_over_bodies(const std::vector<Scalar>& value, const std::vector<Vec3>& x,
                             const std::vector<uint8_t>& kinematic, const Selection& sel);
+
+// Row k (along the first dimension) of a float64 dataset of any rank, e.g.
+// one snapshot (ny * nz * 9 values) of fields.h5's /snapshots/stress.
+// Throws lsc::Error naming the file and dataset.
+std::vector<Scalar> read_row(const h5::Group& g, const std::string& name, hsize_t k);
 
 }  // namespace lsc

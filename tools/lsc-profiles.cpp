@@ -168,9 +168,9 @@ int run(int argc, char** argv) {
   RowStats py, phiy, surf, field_p, field_phi, ratio;
   std::vector<Scalar> py0, phiy0, surf0, field_p0;
   for (std::size_t k = 0; k < n; ++k) {
-    const std::vector<Scalar> P = ff.read_f64("snapshots/pressure", k, 1);
-    const std::vector<Scalar> phi = ff.read_f64("snapshots/phi", k, 1);
-    const std::vector<Scalar> S = ff.read_f64("snapshots/stress", k, 1);
+    const std::vector<Scalar> P = read_row(ff, "snapshots/pressure", k);
+    const std::vector<Scalar> phi = read_row(ff, "snapshots/phi", k);
+    const std::vector<Scalar> S = read_row(ff, "snapshots/stress", k);
     if (P.size() != nc || phi.size() != nc || S.size() != 9 * nc)
       throw Error(fields_path + ": /snapshots: snapshot " + std::to_string(k) + " has the wrong size");
     pA[k] = column_mean(P, nz, iA, mid);
