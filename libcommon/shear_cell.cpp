@@ -58,8 +58,8 @@ Quat random_rotation(std::mt19937_64& rng) {
 }
 }  // namespace
 
-void place_particles(State& s, const SceneConfig& c, const std::vector<Scalar>& diameters,
-                     Scalar max_height) {
+std::size_t place_particles(State& s, const SceneConfig& c, const std::vector<Scalar>& diameters,
+                            std::size_t first, Scalar max_height) {
   std::mt19937_64 rng(static_cast<uint64_t>(c.seed) * 7919 + 17);
   std::uniform_real_distribution<Scalar> u(0, 1);
   const Scalar dp = c.wall_diameter;
@@ -110,7 +110,7 @@ void place_particles(State& s, const SceneConfig& c, const std::vector<Scalar>& 
   // positions in [z_lo, z_lo + band], raise z_lo after repeated failures.
   const Scalar band = 3 * c.mean_diameter * c.aspect_ratio;
   Scalar z_lo = zmin;
-  for (std::size_t n = 0; n < diameters.size(); ++n) {
+  for (std::size_t n = first; n < diameters.size(); ++n) {
     rod_shape(diameters[n], c.aspect_ratio, off, rad);
     const Scalar half = std::abs(off.back()[2]) + rad[0];  // half length of the rod
     int failures = 0;
@@ -122,10 +122,7 @@ void place_particles(State& s, const SceneConfig& c, const std::vector<Scalar>& 
       const Scalar ez = std::abs(axis[2]) * (half - rad[0]) + rad[0];
       if (ymax - ey <= -ymax + ey) throw Error("fill: the cell is too narrow for the particles");
       const Vec3 x(u(rng) * L[0], (-ymax + ey) + u(rng) * 2 * (ymax - ey), z_lo + ez + u(rng) * band);
-      if (x[2] + ez > max_height)
-        throw Error("fill: cannot place " + std::to_string(diameters.size()) +
-                    " particles without overlap below z = " + std::to_string(max_height) +
-                    " m (placed " + std::to_string(n) + "); the cell is too small or N too large");
+      if (x[2] + ez > max_height) return n - first;  // full up to the top
       bool ok = true;
       for (std::size_t k = 0; k < off.size() && ok; ++k) ok = free_at(x + q * off[k], rad[k]);
       if (ok) {
@@ -139,6 +136,7 @@ void place_particles(State& s, const SceneConfig& c, const std::vector<Scalar>& 
       }
     }
   }
+  return diameters.size() - first;
 }
 
 int wall_side(const State& s, int32_t b) {

@@ -19,13 +19,13 @@ std::vector<Scalar> generate_diameters(const SceneConfig& c);
 // An empty LSC state: domain, material, gravity and the wall spheres (at rest).
 State make_cell(const SceneConfig& c);
 
-// Places bodies of the given equivalent diameters (rods of c.aspect_ratio
-// spheres) at random non-overlapping positions (periodic images checked)
-// with isotropically random orientations, in the cell above the bottom
-// wall, filling upwards as high as needed. Throws lsc::Error when they do
-// not fit below `max_height`.
-void place_particles(State& s, const SceneConfig& c, const std::vector<Scalar>& diameters,
-                     Scalar max_height);
+// Places bodies of diameters[first..] (rods of c.aspect_ratio spheres) at
+// random non-overlapping positions (periodic images checked) with
+// isotropically random orientations, in the cell above what is already
+// there, rising as it fills, up to `max_height`. Returns how many were placed
+// (the rest did not fit this time).
+std::size_t place_particles(State& s, const SceneConfig& c, const std::vector<Scalar>& diameters,
+                            std::size_t first, Scalar max_height);
 
 // Wall velocities for shearing at V0 (0 stops them).
 void set_wall_velocities(State& s, Scalar v0);

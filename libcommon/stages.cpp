@@ -43,35 +43,45 @@ int64_t steps_for(Scalar interval, Scalar dt) {
 
 FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters, bool progress) {
   State s = make_cell(c);
-  // Inside the cell: below the top of the side walls.
-  place_particles(s, c, diameters, c.cell_length()[2]);
+  // Pour in rounds: fill the cell up to the top of the side walls with
+  // non-overlapping particles, let them fall for pour_time, repeat.
+  const Scalar pour_time = 0.15;
+  std::size_t placed = place_particles(s, c, diameters, 0, c.cell_length()[2]);
   const Scalar dt = scene_time_step(c, s);
-  Simulation sim(s, dt, skin_length(c, s), scene_effects(c));
   Scalar mass = 0;
-  int n = 0;
-  for (std::size_t b = 0; b < s.num_bodies(); ++b)
-    if (!s.bodies.kinematic[b]) {
-      mass += s.bodies.mass[b];
-      ++n;
-    }
+  for (Scalar d : diameters) mass += c.material.density * kPi / 6 * d * d * d;
   const Scalar scale = mass * c.gravity * c.mean_diameter;  // N <m> g <d>
   const int64_t chunk = steps_for(c.fill_check_interval, dt);
   Progress bar("lsc-fill", c.fill_max_time);
   int64_t steps = 0;
   FillResult r;
   for (;;) {
-    sim.run(chunk);
-    steps += chunk;
-    r.kinetic_ratio = sim.kinetic_energy() / scale;
-    if (progress) bar.update(s.time, steps);
-    if (s.time >= c.fill_min_time && r.kinetic_ratio < c.fill_kinetic_tolerance) break;
-    if (s.time >= c.fill_max_time)
-      throw Error("fill: not settled after " + std::to_string(c.fill_max_time) +
-                  " s (E_kin / (N m g <d>) = " + std::to_string(r.kinetic_ratio) +
-                  "); raise fill.max_time");
+    Simulation sim(s, dt, skin_length(c, s), scene_effects(c));
+    const Scalar pour_end = s.time + pour_time;
+    for (;;) {
+      sim.run(chunk);
+      steps += chunk;
+      r.kinetic_ratio = sim.kinetic_energy() / scale;
+      if (progress) bar.update(s.time, steps);
+      if (s.time >= c.fill_max_time)
+        throw Error("fill: not settled after " + std::to_string(c.fill_max_time) +
+                    " s (E_kin / (N m g <d>) = " + std::to_string(r.kinetic_ratio) + ", " +
+                    std::to_string(placed) + " of " + std::to_string(diameters.size()) +
+                    " particles placed); raise fill.max_time");
+      if (placed < diameters.size() && s.time >= pour_end) break;
+      if (placed == diameters.size() && s.time >= c.fill_min_time &&
+          r.kinetic_ratio < c.fill_kinetic_tolerance)
+        break;
+    }
+    sim.store_history();
+    if (placed == diameters.size()) break;
+    const std::size_t more = place_particles(s, c, diameters, placed, c.cell_length()[2]);
+    if (more == 0)
+      throw Error("fill: cannot place " + std::to_string(diameters.size()) + " particles without overlap in the cell (" +
+                  std::to_string(placed) + " fit); the cell is too small or N too large");
+    placed += more;
   }
   if (progress) bar.finish(s.time, steps);
-  sim.store_history();
   r.settle_time = s.time;
   r.state = std::move(s);
   return r;
