@@ -121,8 +121,18 @@ std::size_t place_particles(State& s, const SceneConfig& c, const std::vector<Sc
       const Scalar ey = std::abs(axis[1]) * (half - rad[0]) + rad[0];
       const Scalar ez = std::abs(axis[2]) * (half - rad[0]) + rad[0];
       if (ymax - ey <= -ymax + ey) throw Error("fill: the cell is too narrow for the particles");
-      const Vec3 x(u(rng) * L[0], (-ymax + ey) + u(rng) * 2 * (ymax - ey), z_lo + ez + u(rng) * band);
-      if (x[2] + ez > max_height) return n - first;  // full up to the top
+      // Candidate heights in [z_lo + ez, z_lo + ez + band], below the top.
+      const Scalar top = std::min(z_lo + ez + band, max_height - ez);
+      if (top < z_lo + ez) {
+        if (z_lo + 2 * rad[0] > max_height) return n - first;  // full up to the top
+        if (++failures > 50) {  // too steep for what is left: try higher up
+          z_lo += 0.25 * c.mean_diameter;
+          failures = 0;
+        }
+        continue;
+      }
+      const Vec3 x(u(rng) * L[0], (-ymax + ey) + u(rng) * 2 * (ymax - ey),
+                   z_lo + ez + u(rng) * (top - z_lo - ez));
       bool ok = true;
       for (std::size_t k = 0; k < off.size() && ok; ++k) ok = free_at(x + q * off[k], rad[k]);
       if (ok) {

@@ -47,6 +47,7 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
   // non-overlapping particles, let them fall for pour_time, repeat.
   const Scalar pour_time = 0.15;
   std::size_t placed = place_particles(s, c, diameters, 0, c.cell_length()[2]);
+  if (placed == 0) throw Error("fill: cannot place a single particle in the cell; the cell is too small");
   const Scalar dt = scene_time_step(c, s);
   Scalar mass = 0;
   for (Scalar d : diameters) mass += c.material.density * kPi / 6 * d * d * d;
