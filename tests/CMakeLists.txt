@@ -21,3 +21,10 @@ if(TARGET lscvtk)
 else()
   target_compile_definitions(test_vtk PRIVATE LSC_NO_VTK)  # built without VTK: tests skip
 endif()
+# test_profiles: Laguerre crystals need lscvoronoi; the tool tests run lsc-profiles.
+if(TARGET lscvoronoi)
+  target_link_libraries(test_profiles PRIVATE lscvoronoi)
+else()
+  target_compile_definitions(test_profiles PRIVATE LSC_NO_CGAL)
+endif()
+add_dependencies(test_profiles lsc-profiles)
