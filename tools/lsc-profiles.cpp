@@ -242,15 +242,14 @@ int run(int argc, char** argv) {
   std::vector<Scalar> vA, vB;
   std::vector<int64_t> vnA, vnB;
 #ifndef LSC_NO_CGAL
-  const bool have_voronoi = true;
-  {
+  const bool have_voronoi = voronoi_snapshots > 0;
+  if (have_voronoi) {
     std::vector<int64_t> pick{0};
     const int w = int(in_window.size()), m = std::min(voronoi_snapshots, w);
     for (int i = 0; i < m; ++i) {
       const int64_t k = in_window[m == 1 ? w - 1 : std::size_t(std::llround(double(i) * (w - 1) / (m - 1)))];
       if (k != pick.back()) pick.push_back(k);
     }
-    if (voronoi_snapshots == 0) pick.clear();
     for (int64_t k : pick) {
       st.bodies.x = snaps.read_frame_vec3("x", k);
       st.bodies.q = snaps.read_frame_quat("q", k);
@@ -431,6 +430,11 @@ int run(int argc, char** argv) {
 
   const h5::Group vg = f.create_group("voronoi");
   vg.set_attr("available", int64_t(have_voronoi ? 1 : 0));
+#ifdef LSC_NO_CGAL
+  vg.set_attr("reason", "built without CGAL");
+#else
+  if (!have_voronoi) vg.set_attr("reason", "--voronoi-snapshots 0");
+#endif
   if (have_voronoi) {
     vg.set_attr("z_top", z_top, "m");
     vg.write("snapshots", vor_k);
@@ -458,7 +462,7 @@ int run(int argc, char** argv) {
       "lsc-profiles: %zu snapshots (%zu in [%g, %g] s), H = %.4g m, A = column %d, B = column %d, "
       "P_A = %.4g Pa, P_B = %.4g Pa (window), W = %.4g m, Voronoi: %s, %.2f s\n",
       n, in_window.size(), cfg.window_begin, cfg.window_end, H, iA, iB, win(pA).mean,
-      win(pB).mean, bw.mean, have_voronoi ? "yes" : "absent (built without CGAL)",
+      win(pB).mean, bw.mean, have_voronoi ? "yes" : "absent",
       omp_get_wtime() - t_start);
   return 0;
 }
