@@ -28,3 +28,6 @@ else()
   target_compile_definitions(test_profiles PRIVATE LSC_NO_CGAL)
 endif()
 add_dependencies(test_profiles lsc-profiles)
+# The tiny study through Makefile.runs (needs every tool built).
+add_test(NAME study_makefile COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_study.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(study_makefile PROPERTIES TIMEOUT 600)
