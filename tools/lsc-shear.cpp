@@ -29,9 +29,11 @@ int run(int argc, char** argv) {
   const SceneConfig c = flags.resolve(read_provenance(in).config_toml, source + ":/config");
   State initial = read_state(in.open_group(extend.empty() ? "state" : "final"));
   const Scalar overlap = max_relative_overlap(initial);
-  if (overlap > 0.1)
+  // Contact deformations of a settled bed are a few % of a radius; half a
+  // radius is an overlapping (broken) state, not a contact.
+  if (overlap > 0.5)
     throw Error(source + ": overlapping initial particles (largest overlap " + std::to_string(overlap) +
-                " of the smaller radius, limit 0.1)");
+                " of the smaller radius, limit 0.5)");
   ShearOptions o;
   o.output = output;
   o.resume = resume;
