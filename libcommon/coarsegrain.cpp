@@ -64,8 +64,10 @@ std::vector<Scalar> Grid::z_centres() const {
 
 Scalar default_cell_size(const SceneConfig& cfg) {
   if (cfg.cg_cell_size > 0) return cfg.cg_cell_size;
-  // Constituent-sphere diameter d / AR^(1/3) (= d for AR = 1).
-  return cfg.mean_diameter / std::cbrt(Scalar(std::max(1, cfg.aspect_ratio)));
+  // Half the constituent-sphere diameter d / AR^(1/3) (d for AR = 1): the
+  // middle layer of the LSC bed (H/3 ~ 2 <d>) then spans several rows, and
+  // each of its three slices at least one row of its own.
+  return 0.5 * cfg.mean_diameter / std::cbrt(Scalar(std::max(1, cfg.aspect_ratio)));
 }
 
 Grid default_grid(const State& s, const SceneConfig& cfg, Scalar cell_size) {

@@ -45,8 +45,8 @@ struct Grid {
   std::vector<Scalar> z_centres() const;  // nz
 };
 
-// The default cell size: cfg.cg_cell_size, or when 0 one mean diameter
-// (AR = 1) or the constituent-sphere diameter <d> / AR^(1/3) (rods).
+// The default cell size: cfg.cg_cell_size, or when 0 half the mean
+// diameter (AR = 1) or half the constituent-sphere diameter <d> / AR^(1/3).
 Scalar default_cell_size(const SceneConfig& cfg);
 
 // The default grid for a state of the LSC: y in [-Ly/2, Ly/2] (Ly from the

@@ -483,4 +483,19 @@ Series SnapshotReader::series() const {
   return s;
 }
 
+State snapshot_state(const State& initial, const Snapshot& snap) {
+  State s = initial;
+  if (snap.x.size() != s.num_bodies())
+    throw Error("snapshot has " + std::to_string(snap.x.size()) + " bodies, /initial has " +
+                std::to_string(s.num_bodies()));
+  s.bodies.x = snap.x;
+  s.bodies.v = snap.v;
+  s.bodies.w = snap.w;
+  s.bodies.q = snap.q;
+  s.time = snap.time;
+  s.step = snap.step;
+  update_sphere_positions(s);
+  return s;
+}
+
 }  // namespace lsc

@@ -107,4 +107,8 @@ class SnapshotReader {
   std::size_t n_bodies_ = 0, n_spheres_ = 0;
 };
 
+// The full State at snapshot `snap`: the static parts from `initial`, the
+// motion from the snapshot; sphere positions recomputed.
+State snapshot_state(const State& initial, const Snapshot& snap);
+
 }  // namespace lsc

@@ -117,19 +117,6 @@ std::string segment_path(const std::string& dir, int k) {
   return (fs::path(dir) / buf).string();
 }
 
-// A State holding snapshot k of a series (static parts from `initial`).
-State snapshot_state(const State& initial, const Snapshot& snap) {
-  State s = initial;
-  s.bodies.x = snap.x;
-  s.bodies.v = snap.v;
-  s.bodies.w = snap.w;
-  s.bodies.q = snap.q;
-  s.time = snap.time;
-  s.step = snap.step;
-  update_sphere_positions(s);
-  return s;
-}
-
 void copy_series(SnapshotWriter& out, const SnapshotReader& in) {
   const State init = in.initial();
   for (std::size_t k = 0; k < in.size(); ++k) {

@@ -98,21 +98,6 @@ vtkSmartPointer<vtkPolyData> sphere_points(const State& s, bool walls) {
   return pd;
 }
 
-State snapshot_state(const State& initial, const Snapshot& snap) {
-  State s = initial;
-  if (snap.x.size() != s.num_bodies())
-    throw Error("snapshot has " + std::to_string(snap.x.size()) + " bodies, /initial has " +
-                std::to_string(s.num_bodies()));
-  s.bodies.x = snap.x;
-  s.bodies.v = snap.v;
-  s.bodies.w = snap.w;
-  s.bodies.q = snap.q;
-  s.time = snap.time;
-  s.step = snap.step;
-  update_sphere_positions(s);
-  return s;
-}
-
 void write_atomic(vtkXMLWriter* writer, vtkDataObject* data, const std::string& path) {
   const std::string tmp = temp_name(path);
   ErrorCatcher err(writer);

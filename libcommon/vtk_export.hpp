@@ -27,9 +27,6 @@ namespace lsc::viz {
 // Uses s.spheres.x as the sphere positions.
 vtkSmartPointer<vtkPolyData> sphere_points(const State& s, bool walls);
 
-// The State at snapshot k of a snapshot file: /initial with the bodies of
-// snapshot k, time, step and sphere positions updated.
-State snapshot_state(const State& initial, const Snapshot& snap);
 
 // The State at snapshot `snapshot` (-1: the last) of a "snapshots" file, or
 // the State of a "state"/"particles" file (snapshot -1 or 0), sphere

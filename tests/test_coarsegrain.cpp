@@ -577,10 +577,10 @@ TEST(CoarseGrain, DefaultGridFollowsTheConfig) {
   const Vec3 len = cfg.cell_length();
   s.domain.lo = Vec3(0, -0.5 * len.y() - 5e-3, -5e-3);
   s.domain.hi = Vec3(len.x(), 0.5 * len.y() + 5e-3, len.z());
-  add_sphere(s, Vec3(0.1, 0, -1e-3), 3e-3);  // reaches below z = 0
+  add_sphere(s, Vec3(0.1, 0, 0.5e-3), 3e-3);  // reaches 2.5 mm below z = 0
   update_sphere_positions(s);
   const Scalar h = default_cell_size(cfg);
-  EXPECT_DOUBLE_EQ(h, 7.6e-3);
+  EXPECT_DOUBLE_EQ(h, 3.8e-3);  // half a mean diameter
   const Grid g = default_grid(s, cfg, h);
   EXPECT_EQ(g.ny % 2, 1);
   EXPECT_LE(g.hy, h);
@@ -589,10 +589,10 @@ TEST(CoarseGrain, DefaultGridFollowsTheConfig) {
   EXPECT_NEAR(g.y0 + g.ny * g.hy, 0.5 * len.y(), 1e-15);
   EXPECT_NEAR(g.z0, -h, 1e-15);  // one whole cell below 0
   EXPECT_NEAR(g.z0 + g.nz * g.hz, len.z(), 1e-12);
-  EXPECT_LE(g.hz, h);
+  EXPECT_LE(g.hz, h * (1 + 1e-12));  // to rounding
   EXPECT_DOUBLE_EQ(g.x_length, len.x());
   cfg.aspect_ratio = 5;
-  EXPECT_NEAR(default_cell_size(cfg), 7.6e-3 / std::cbrt(5.0), 1e-15);
+  EXPECT_NEAR(default_cell_size(cfg), 0.5 * 7.6e-3 / std::cbrt(5.0), 1e-15);
   cfg.cg_cell_size = 5e-3;
   EXPECT_DOUBLE_EQ(default_cell_size(cfg), 5e-3);
 }
