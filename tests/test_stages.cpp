@@ -151,6 +151,26 @@ TEST(Shear, ParticlesTouchingEachWallMoveWithIt) {
     }
 }
 
+TEST(Shear, ExtendContinuesAPreviousRun) {
+  make_filled();
+  const std::string first = at("extend_a.h5"), second = at("extend_b.h5");
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + first +
+               " --end-time 0.2 --set shear.output_interval=0.1"),
+            0)
+      << last_stderr();
+  ASSERT_EQ(sh(bin + "/lsc-shear -q --extend " + first + " -o " + second + " --end-time 0.4"), 0) << last_stderr();
+  const h5::File a = open_checked(first, "snapshots"), b = open_checked(second, "snapshots");
+  const SnapshotReader ra(a), rb(b);
+  ASSERT_EQ(ra.size(), 3u);
+  ASSERT_EQ(rb.size(), 5u);
+  for (std::size_t k = 0; k < rb.size(); ++k) EXPECT_NEAR(rb.times()[k], 0.1 * k, 1e-12);
+  for (std::size_t k = 0; k < ra.size(); ++k) EXPECT_EQ(ra.read(k).x, rb.read(k).x);  // the old part is kept
+  // The continuation starts from the previous run's final state.
+  const State fin = read_state(a.open_group("final"));
+  EXPECT_EQ(fin.time, ra.times().back());
+  EXPECT_GT(read_state(b.open_group("final")).time, fin.time);
+}
+
 TEST(Shear, ResumeAfterAKillEqualsAnUninterruptedRun) {
   make_filled();
   const std::string common = " -q -i " + at("filled.h5") +
