@@ -254,6 +254,12 @@ TEST(Stages, BadInputGivesOneLineErrorAndLeavesOutputsUntouched) {
     write_state(bad.file().create_group("state"), s);
     bad.commit();
   }
+  // A file of another schema version is refused by name.
+  fs::copy_file(at("filled.h5"), at("version.h5"), fs::copy_options::overwrite_existing);
+  h5::File::open(at("version.h5"), h5::Mode::ReadWrite).set_attr("schema_version", int64_t(99));
+  EXPECT_NE(sh(bin + "/lsc-shear -q -i " + at("version.h5") + " -o " + out), 0);
+  EXPECT_NE(last_stderr().find("version"), std::string::npos) << last_stderr();
+  EXPECT_EQ(file_bytes(out), before);
   EXPECT_NE(sh(bin + "/lsc-shear -q -i " + at("overlap.h5") + " -o " + out), 0);
   EXPECT_NE(last_stderr().find("overlapping"), std::string::npos) << last_stderr();
   EXPECT_EQ(file_bytes(out), before);
