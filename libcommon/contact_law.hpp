@@ -22,8 +22,8 @@ struct ContactGeometry {
 template <bool Friction, bool Damping>
 inline Vec3 contact_force(const PairMaterial& m, const ContactGeometry& c, Scalar dt,
                           Vec3& spring) {
-  const Scalar sqrt_xi = std::sqrt(c.xi);
-  const Scalar k = 4.0 / 3.0 * m.e_star * std::sqrt(c.r_star);  // Hertz stiffness k = 4/3 E* sqrt(R*)
+  const Scalar sqrt_xi = std::sqrt(c.xi), sqrt_r = std::sqrt(c.r_star);
+  const Scalar k = 4.0 / 3.0 * m.e_star * sqrt_r;                // Hertz stiffness k = 4/3 E* sqrt(R*)
   const Scalar vn = c.v_rel.dot(c.n);                            // = -d(xi)/dt
   Scalar fn = k * c.xi * sqrt_xi;                                // Hertz: k xi^(3/2)
   if constexpr (Damping) fn -= 1.5 * m.a_n * k * sqrt_xi * vn;   // BSHP damping, Brilliantov 1996
@@ -31,7 +31,7 @@ inline Vec3 contact_force(const PairMaterial& m, const ContactGeometry& c, Scala
   Vec3 f = fn * c.n;
   if constexpr (Friction) {
     const Vec3 vt = c.v_rel - vn * c.n;
-    const Scalar sqrt_rxi = std::sqrt(c.r_star * c.xi);
+    const Scalar sqrt_rxi = sqrt_r * sqrt_xi;  // sqrt(R* xi)
     // Keep the spring in the current tangent plane, with its length (the
     // contact rotates as a rigid pair: the spring rotates with it).
     const Scalar len2 = spring.squaredNorm();

@@ -114,7 +114,7 @@ void Simulation::compute_forces() {
       }
       const Scalar dist = std::sqrt(d2);
       ContactGeometry c;
-      c.n = d / dist;
+      c.n = d * (1 / dist);
       c.xi = rsum - dist;
       c.r_star = R[i] * R[j] / rsum;
       c.v_rel = V[i] - V[j];
