@@ -2,14 +2,17 @@
 // y-z grid (fields.h5) and from the bodies of a snapshot series: layers and
 // slices of the bed, column averages at positions A and B, y profiles over
 // the middle layer, rod alignment theta_x and a Laguerre-cell packing
-// fraction per body. Pure functions of arrays; lsc-profiles wires them.
+// fraction per body. Pure functions of arrays, and compute_profiles /
+// write_profiles, which put them together for lsc-profiles.
 // Layout of the output: docs/hdf5-schema.md, section "profiles.h5".
 #pragma once
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <vector>
 
+#include "libcommon/config.hpp"
 #include "libcommon/h5.hpp"
 #include "libcommon/state.hpp"
 #include "libcommon/types.hpp"
@@ -122,5 +125,99 @@ MeanSpread mean_over_bodies(const std::vector<Scalar>& value, const std::vector<
 // one snapshot (ny * nz * 9 values) of fields.h5's /snapshots/stress.
 // Throws lsc::Error naming the file and dataset.
 std::vector<Scalar> read_row(const h5::Group& g, const std::string& name, hsize_t k);
+
+// Per-element mean, std and sem (mean_spread) over the window snapshots of
+// equally long rows (a profile or a field per snapshot).
+struct RowSpread {
+  std::vector<Scalar> mean, std, sem;
+};
+
+// The inputs of compute_profiles: coarse-grained fields (kind "fields") and
+// the snapshot series they came from (kind "snapshots"), both open; the paths
+// name them in error messages.
+struct ProfilesInput {
+  h5::Group fields, snapshots;
+  std::string fields_path, snapshots_path;
+};
+
+// laguerre_cell_volumes of voronoi.hpp (in its own library, lscvoronoi).
+using CellVolumesFn = std::vector<Scalar> (*)(const std::vector<Vec3>& centres,
+                                              const std::vector<Scalar>& radii, const Vec3& lo,
+                                              const Vec3& hi, const std::array<bool, 3>& periodic);
+
+struct ProfilesOptions {
+  // Window snapshots (evenly spaced, snapshot 0 added) for the Laguerre
+  // packing fraction; 0 = none.
+  int voronoi_snapshots = 5;
+  // The Laguerre cell volumes; nullptr when built without CGAL (no Laguerre
+  // packing fraction).
+  CellVolumesFn cell_volumes = nullptr;
+};
+
+// Everything of profiles.h5 but the provenance (see write_profiles). Series
+// per snapshot k; A and B the columns at cfg.position_a / position_b over the
+// middle layer; "start" = snapshot 0 (the filled state), "end" = the window.
+struct Profiles {
+  SceneConfig cfg;  // the config used (window included)
+  std::string fields_path, snapshots_path;
+  std::vector<Scalar> y_edges, z_edges, y_centres, z_centres;  // fields.h5's grid
+
+  // layers and slices of the bed 0 .. H, H = bed height of snapshot 0
+  Layers layers;
+  MeanSpread bed_height_window;
+  RowRange middle;
+  std::array<RowRange, 3> slices;
+  int column_A = 0, column_B = 0;
+
+  // the averaging window
+  std::vector<int64_t> window;  // snapshot indices
+
+  // time series and their window statistics
+  std::vector<Scalar> time, bed_height, pressure_A, pressure_B, phi_A, phi_B, theta_x_A,
+      theta_x_B, band_width;  // theta_x [deg]
+  std::vector<Vec3> stress_A, stress_B;  // sigma_xx, yy, zz
+  std::vector<int64_t> rods_A, rods_B;
+  MeanSpread w_pressure_A, w_pressure_B, w_phi_A, w_phi_B, w_theta_x_A, w_theta_x_B,
+      w_band_width;
+  std::array<MeanSpread, 3> w_stress_A, w_stress_B;  // xx, yy, zz
+
+  // pressure at A, at B and delta_P = A - B of each slice j over the window
+  std::array<MeanSpread, 3> slice_pressure_A, slice_pressure_B, slice_delta_P;
+
+  // middle-layer profiles vs y; P0 = pressure at B at t = 0
+  Scalar P0 = 0;
+  std::vector<Scalar> pressure_start, phi_start, surface_start;
+  RowSpread pressure_end, pressure_ratio_end, phi_end, surface_end;
+
+  // the band fit of the window-averaged fields (fields.h5's /average/band)
+  // and its statistics over the middle-layer rows that fit
+  std::vector<Scalar> band_y_c, band_w;
+  std::vector<int32_t> band_status;
+  MeanSpread band_mean_width, band_mean_y_c;
+
+  // fields over the window, flat [ny][nz]
+  std::vector<Scalar> field_pressure_start;
+  RowSpread field_pressure, field_phi;
+
+  // Laguerre packing fraction at the snapshots voronoi_snapshots
+  bool have_voronoi = false;
+  std::string voronoi_reason;  // why not, when !have_voronoi
+  Scalar z_top = 0;
+  std::vector<int64_t> voronoi_snapshots, voronoi_bodies_A, voronoi_bodies_B;
+  std::vector<Scalar> voronoi_phi_A, voronoi_phi_B;
+  MeanSpread voronoi_window_phi_A, voronoi_window_phi_B;  // over those in the window
+};
+
+// The profiles of SPEC §4 with the config `cfg` (fields.h5's /config, the
+// window possibly overridden). Checks that the fields and the series agree
+// (grid, snapshot count and times); throws lsc::Error naming the file.
+Profiles compute_profiles(const ProfilesInput& in, const SceneConfig& cfg,
+                          const ProfilesOptions& opt);
+
+// Writes the groups of profiles.h5 (grid, layers, positions, window,
+// time_series, window_average, slices, profiles_y, band, field, voronoi) and
+// the root attributes fields_file and snapshots_file under `out`; the
+// provenance is the caller's.
+void write_profiles(const h5::Group& out, const Profiles& p);
 
 }  // namespace lsc
