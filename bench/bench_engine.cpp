@@ -44,12 +44,7 @@ void run_bed(benchmark::State& st, const char* env, Effects fx) {
   // dt = 2e-5 s for spheres as in the LIGGGHTS reference run; rods use the
   // default rule of their smaller spheres.
   const Scalar dt = b.config.aspect_ratio == 1 ? 2e-5 : scene_time_step(b.config, s);
-  Scalar mean_d = 0;
-  int n = 0;
-  for (std::size_t k = 0; k < s.num_spheres(); ++k)
-    if (!s.bodies.kinematic[s.spheres.body[k]]) mean_d += 2 * s.spheres.r[k], ++n;
-  mean_d /= n;
-  Simulation sim(s, dt, 0.2 * mean_d, fx);
+  Simulation sim(s, dt, scene_skin(b.config, s), fx);  // run.skin = 0.2 <d>
   sim.run(200);  // warm up
   sim.timers = {};
   const int64_t steps = 500;

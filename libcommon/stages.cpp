@@ -23,9 +23,7 @@ Effects scene_effects(const SceneConfig& c) {
   return fx;
 }
 
-namespace {
-Scalar skin_length(const SceneConfig& c, const State& s) {
-  // Skin in units of the mean constituent-sphere diameter.
+Scalar scene_skin(const SceneConfig& c, const State& s) {
   Scalar sum = 0;
   int n = 0;
   for (std::size_t k = 0; k < s.num_spheres(); ++k)
@@ -36,6 +34,7 @@ Scalar skin_length(const SceneConfig& c, const State& s) {
   return c.skin * (n ? sum / n : c.mean_diameter);
 }
 
+namespace {
 int64_t steps_for(Scalar interval, Scalar dt) {
   return std::max<int64_t>(1, std::llround(interval / dt));
 }
@@ -57,7 +56,7 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
   int64_t steps = 0;
   FillResult r;
   for (;;) {
-    Simulation sim(s, dt, skin_length(c, s), scene_effects(c));
+    Simulation sim(s, dt, scene_skin(c, s), scene_effects(c));
     const Scalar pour_end = s.time + pour_time;
     for (;;) {
       sim.run(chunk);
@@ -172,7 +171,7 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   fs::create_directories(partial);
 
   Progress bar("lsc-shear", c.end_time);
-  const Scalar skin = skin_length(c, state);
+  const Scalar skin = scene_skin(c, state);
   const Effects fx = scene_effects(c);
   while (state.step < last_step) {
     const int64_t seg_end = std::min(last_step, (state.step / n_ck + 1) * n_ck);

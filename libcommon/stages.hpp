@@ -12,6 +12,10 @@ namespace lsc {
 // Effects of the LSC scenes: friction when mu > 0, damping when A_n > 0.
 Effects scene_effects(const SceneConfig& c);
 
+// The Verlet skin of the scene: run.skin times the mean constituent-sphere
+// diameter of the particles.
+Scalar scene_skin(const SceneConfig& c, const State& s);
+
 struct FillResult {
   State state;
   Scalar settle_time = 0;  // simulated time until the criterion held [s]

@@ -14,6 +14,7 @@
 #include "libcommon/coarsegrain.hpp"
 #include "libcommon/config.hpp"
 #include "libcommon/schema.hpp"
+#include "parse_flags.hpp"
 
 namespace {
 
@@ -31,17 +32,12 @@ int run(int argc, char** argv) {
   app.add_option("--input", input, "snapshot series, e.g. sheared.h5")->required();
   app.add_option("--output", output, "fields file to write, e.g. fields.h5")->required();
   app.add_option("--cell-size", cell_size,
-                 "cell size [m] (default: [coarsegrain] cell_size, or one mean diameter / the "
-                 "rods' sphere diameter)");
+                 "cell size [m] (default: [coarsegrain] cell_size, or half the mean diameter / "
+                 "half the rods' sphere diameter)");
   app.add_option("--window", window, "averaging window BEGIN END [s] (default: [coarsegrain] window)")
       ->expected(2);
   app.add_option("--threads", threads, "OpenMP threads (default: [run] threads or all cores)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitUsage;
-  }
+  if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
   if (app.count("--cell-size")) require_positive("--cell-size", cell_size);
   if (!window.empty()) {
     require(std::isfinite(window[0]), "--window BEGIN", "must be finite", window[0]);

@@ -17,6 +17,7 @@
 #include "libcommon/schema.hpp"
 #ifndef LSC_NO_CGAL
 #include "libcommon/voronoi.hpp"
+#include "parse_flags.hpp"
 #endif
 
 namespace {
@@ -42,12 +43,7 @@ int run(int argc, char** argv) {
                  "window snapshots (evenly spaced) for the Laguerre packing fraction; 0 = none "
                  "(default 5)");
   app.add_option("--threads", threads, "OpenMP threads (default: [run] threads or all cores)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitUsage;
-  }
+  if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
   if (!window.empty()) {
     require(std::isfinite(window[0]), "--window BEGIN", "must be finite", window[0]);
     require(std::isfinite(window[1]) && window[1] > window[0], "--window END",

@@ -6,6 +6,7 @@
 #include "libcommon/cli.hpp"
 #include "libcommon/overlap.hpp"
 #include "libcommon/validation.hpp"
+#include "parse_flags.hpp"
 
 namespace {
 
@@ -39,12 +40,7 @@ int run(int argc, char** argv) {
   ovl->add_option("--lo", lo, "lower box corner X Y Z [m]")->required();
   ovl->add_option("--hi", hi, "upper box corner X Y Z [m], hi >= lo on every axis")->required();
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitUsage;
-  }
+  if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
 
   if (col->parsed()) {
     require_positive("--radius", c.radius);

@@ -11,6 +11,7 @@
 
 #include "libcommon/cli.hpp"
 #include "libcommon/config.hpp"
+#include "parse_flags.hpp"
 
 namespace lsc {
 
@@ -65,16 +66,5 @@ struct SceneFlags {
     return c;
   }
 };
-
-// Parses flags; returns an exit code to stop with (help, version, bad flag), or -1.
-inline int parse_flags(CLI::App& app, int argc, char** argv) {
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitUsage;
-  }
-  return -1;
-}
 
 }  // namespace lsc

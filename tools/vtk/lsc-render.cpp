@@ -5,6 +5,7 @@
 
 #include "libcommon/cli.hpp"
 #include "libcommon/vtk_render.hpp"
+#include "../parse_flags.hpp"
 
 namespace {
 
@@ -23,12 +24,7 @@ int run(int argc, char** argv) {
   app.add_option("--snapshot", snapshot, "snapshot index K (default -1: the last)");
   app.add_option("--output", output, "PNG file to write")->required();
   app.add_option("--size", size, "image width and height [pixels]")->expected(2);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitUsage;
-  }
+  if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
   require(snapshot >= -1, "--snapshot", "must be >= 0 (or -1 for the last)",
           static_cast<double>(snapshot));
   for (const int v : size) require(v >= 16 && v <= 16384, "--size", "must lie in [16, 16384]", v);

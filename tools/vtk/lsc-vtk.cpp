@@ -4,6 +4,7 @@
 
 #include "libcommon/cli.hpp"
 #include "libcommon/vtk_export.hpp"
+#include "../parse_flags.hpp"
 
 namespace {
 
@@ -22,12 +23,7 @@ int run(int argc, char** argv) {
   app.add_option("--output-dir", out_dir, "directory for the VTK files (created if missing)")
       ->required();
   app.add_option("--every", every, "export every N-th snapshot (k = 0, N, 2N, ...)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitUsage;
-  }
+  if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
   if (input.empty() && fields.empty()) throw UsageError("give --input and/or --fields");
   require(every >= 1, "--every", "must be an integer >= 1", every);
 
