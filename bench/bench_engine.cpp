@@ -37,14 +37,18 @@ const Bed& bed(const char* env) {
   return it->second;
 }
 
+// fx picks the kernel through the material (effects_of): an effect left out
+// is switched off by zeroing its coefficient.
 void run_bed(benchmark::State& st, const char* env, Effects fx) {
   const Bed& b = bed(env);
   omp_set_num_threads(static_cast<int>(st.range(0)));
   State s = b.state;
+  if (!fx.friction) s.material.friction = 0;
+  if (!fx.damping) s.material.damping = 0;
   // dt = 2e-5 s for spheres as in the LIGGGHTS reference run; rods use the
   // default rule of their smaller spheres.
   const Scalar dt = b.config.aspect_ratio == 1 ? 2e-5 : scene_time_step(b.config, s);
-  Simulation sim(s, dt, scene_skin(b.config, s), fx);  // run.skin = 0.2 <d>
+  Simulation sim(s, dt, scene_skin(b.config, s));  // run.skin = 0.2 <d>
   sim.run(200);  // warm up
   sim.timers = {};
   const int64_t steps = 500;

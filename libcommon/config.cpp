@@ -51,10 +51,12 @@ std::vector<Field> fields(SceneConfig& c) {
       {"shear", "output_interval", &c.output_interval},
       {"shear", "series_interval", &c.series_interval},
       {"shear", "checkpoint_interval", &c.checkpoint_interval},
+      {"shear", "stop_steady_strain", &c.stop_steady_strain},
       {"coarsegrain", "cell_size", &c.cg_cell_size},
       {"coarsegrain", "window", std::vector<Scalar*>{&c.window_begin, &c.window_end}},
       {"profiles", "position_a", &c.position_a},
       {"profiles", "position_b", &c.position_b},
+      {"profiles", "column_width", &c.column_width},
   };
 }
 
@@ -131,6 +133,43 @@ void set_value(SceneConfig& c, const std::string& dotted, const std::string& val
   c = parse_config(text, "--set " + dotted);
 }
 
+namespace {
+// "section.key" -> "value" lines of to_toml, in order.
+std::vector<std::pair<std::string, std::string>> settings(const SceneConfig& c) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::istringstream in(c.to_toml());
+  std::string line, section;
+  while (std::getline(in, line)) {
+    if (line.size() > 2 && line.front() == '[') section = line.substr(1, line.size() - 2);
+    const auto eq = line.find(" = ");
+    if (eq != std::string::npos) out.emplace_back(section + "." + line.substr(0, eq), line.substr(eq + 3));
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<std::string> config_differences(const SceneConfig& a, const SceneConfig& b) {
+  const auto sa = settings(a), sb = settings(b);
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < sa.size() && k < sb.size(); ++k)
+    if (sa[k].second != sb[k].second) out.push_back(sa[k].first + " = " + sa[k].second + " -> " + sb[k].second);
+  return out;
+}
+
+void refuse_changes(const SceneConfig& stored, const SceneConfig& requested,
+                    const std::vector<std::string>& fixed, const std::string& source,
+                    const std::string& advice, const std::vector<std::string>& except) {
+  auto starts = [](const std::string& s, const std::vector<std::string>& prefixes) {
+    for (const std::string& p : prefixes)
+      if (s.compare(0, p.size(), p) == 0) return true;
+    return false;
+  };
+  std::string list;
+  for (const std::string& d : config_differences(stored, requested))
+    if (starts(d, fixed) && !starts(d, except)) list += (list.empty() ? "" : ", ") + d;
+  if (!list.empty()) throw UsageError(list + ": fixed by " + source + "; " + advice);
+}
+
 std::string SceneConfig::to_toml() const {
   SceneConfig copy = *this;
   std::ostringstream out;
@@ -192,6 +231,8 @@ void SceneConfig::validate() const {
           "coarsegrain.window", "must be [begin, end] with begin < end", window_begin);
   require(std::isfinite(position_a) && std::isfinite(position_b), "profiles.position_a/b", "must be finite",
           position_a);
+  require_positive("profiles.column_width", column_width);
+  require_nonnegative("shear.stop_steady_strain", stop_steady_strain);
 }
 
 }  // namespace lsc

@@ -3,6 +3,7 @@
 // back as TOML into every output file.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "libcommon/material.hpp"
 
@@ -33,11 +34,15 @@ struct SceneConfig {
   // [shear]
   Scalar end_time = 500, output_interval = 1.0, series_interval = 0.01,
          checkpoint_interval = 10;
+  // Stop before end_time once the monitored series have been stationary for
+  // this strain V0 (t - t_steady) / d_p [d_p]; 0 = run to end_time.
+  Scalar stop_steady_strain = 0;
   // [coarsegrain]
   Scalar cg_cell_size = 0;
   Scalar window_begin = 400, window_end = 500;
   // [profiles]
-  Scalar position_a = 0, position_b = 0.08;
+  Scalar position_a = 0, position_b = 0.08;  // A at y_a, B at -+y_b [m]
+  Scalar column_width = 0.01;               // width of the A and B columns [m] (docs/statistics.md)
 
   Vec3 cell_length() const { return size * wall_diameter; }
   // Checks every value; throws UsageError naming the key.
@@ -52,6 +57,22 @@ SceneConfig load_config(const std::string& path);
 // Sets one value by its dotted key ("material.friction") from TOML value
 // text ("0.4", "[25, 25, 20]"), then validates.
 void set_value(SceneConfig& c, const std::string& dotted_key, const std::string& value);
+// The settings ("section.key") whose values differ between a and b, each
+// as "section.key = <a> -> <b>", in the order of the scene table.
+std::vector<std::string> config_differences(const SceneConfig& a, const SceneConfig& b);
+
+// Settings fixed once a stage has run: the particle sizes and shapes by
+// lsc-generate, and in addition the cell and the fill by lsc-fill.
+inline const std::vector<std::string> kFixedByParticles{"particles."};
+inline const std::vector<std::string> kFixedByFill{"particles.", "cell.wall_diameter", "cell.size", "fill."};
+
+// Throws UsageError naming every setting of `requested` that differs from
+// `stored` (read from `source`), starts with one of `fixed` ("" = any) and
+// with none of `except`, followed by `advice` (what to do instead).
+void refuse_changes(const SceneConfig& stored, const SceneConfig& requested,
+                    const std::vector<std::string>& fixed, const std::string& source,
+                    const std::string& advice, const std::vector<std::string>& except = {});
+
 // The built-in default scene (pipelines/lsc.toml's values).
 inline SceneConfig default_config() { return SceneConfig{}; }
 

@@ -159,6 +159,17 @@ void set_wall_velocities(State& s, Scalar v0) {
     if (s.bodies.kinematic[b]) s.bodies.v[b] = Vec3(0.5 * v0 * wall_side(s, static_cast<int32_t>(b)), 0, 0);
 }
 
+void apply_physics(State& s, const SceneConfig& c) {
+  const Scalar scale = c.material.density / s.material.density;
+  for (std::size_t k = 0; k < s.num_bodies(); ++k)
+    if (!s.bodies.kinematic[k] && scale != 1) {
+      s.bodies.mass[k] *= scale;
+      s.bodies.inertia[k] *= scale;
+    }
+  s.material = c.material;
+  s.gravity = Vec3(0, 0, -c.gravity);
+}
+
 Scalar min_particle_radius(const State& s) {
   Scalar r = std::numeric_limits<Scalar>::infinity();
   for (std::size_t k = 0; k < s.num_spheres(); ++k)

@@ -27,6 +27,11 @@ State make_cell(const SceneConfig& c);
 std::size_t place_particles(State& s, const SceneConfig& c, const std::vector<Scalar>& diameters,
                             std::size_t first, Scalar max_height);
 
+// Gives a state (a filled bed) the scene's material and gravity, so that
+// what the engine integrates is what the scene says: the masses and moments
+// of inertia of the particles scale with the density.
+void apply_physics(State& s, const SceneConfig& c);
+
 // Wall velocities for shearing at V0 (0 stops them).
 void set_wall_velocities(State& s, Scalar v0);
 

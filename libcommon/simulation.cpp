@@ -16,8 +16,16 @@ Index ssize(const std::vector<int32_t>& v) { return static_cast<Index>(v.size())
 constexpr Index kParallelMin = 512;
 }  // namespace
 
-Simulation::Simulation(State& state, Scalar dt, Scalar skin, Effects effects)
-    : s_(state), dt_(dt), fx_(effects), pm_(mix(state.material, state.material)) {
+Effects effects_of(const State& s) {
+  Effects fx;
+  fx.friction = s.material.friction > 0;
+  fx.damping = s.material.damping > 0;
+  fx.gravity = s.gravity.squaredNorm() > 0;
+  return fx;
+}
+
+Simulation::Simulation(State& state, Scalar dt, Scalar skin)
+    : s_(state), dt_(dt), fx_(effects_of(state)), pm_(mix(state.material, state.material)) {
   if (!(dt > 0) || !std::isfinite(dt)) throw Error("time step must be positive and finite");
   if (!(skin >= 0) || !std::isfinite(skin)) throw Error("neighbour skin must be >= 0");
   nl_.skin = skin;

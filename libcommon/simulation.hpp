@@ -12,14 +12,18 @@
 
 namespace lsc {
 
-// The effects a scene calls for. Rigid multi-sphere bodies (and so rotation
-// of orientations) are enabled when the state holds a body of more than one
-// sphere; sphere rotation (angular velocity only) comes with friction.
+// The effects a state calls for, derived from what the engine integrates
+// and nothing else: friction when its material has mu > 0, damping when
+// A_n > 0, gravity when its gravity vector is non-zero. Rigid multi-sphere
+// bodies (and so rotation of orientations) are enabled when the state holds
+// a body of more than one sphere; sphere rotation (angular velocity only)
+// comes with friction.
 struct Effects {
   bool friction = true;   // Mindlin tangential force with history, Coulomb cap
   bool damping = true;    // BSHP normal damping
   bool gravity = true;
 };
+Effects effects_of(const State& s);
 
 struct StepTimers {
   double neighbor = 0, force = 0, integrate = 0;  // wall seconds
@@ -36,7 +40,8 @@ struct Contact {
 
 class Simulation {
  public:
-  Simulation(State& state, Scalar dt, Scalar skin, Effects effects);
+  // The kernel is chosen by effects_of(state) (material and gravity of the state).
+  Simulation(State& state, Scalar dt, Scalar skin);
 
   // Advances `steps` time steps; state.spheres.x is current on return.
   void run(int64_t steps);

@@ -15,14 +15,6 @@ namespace fs = std::filesystem;
 
 namespace lsc {
 
-Effects scene_effects(const SceneConfig& c) {
-  Effects fx;
-  fx.friction = c.material.friction > 0;
-  fx.damping = c.material.damping > 0;
-  fx.gravity = c.gravity > 0;
-  return fx;
-}
-
 Scalar scene_skin(const SceneConfig& c, const State& s) {
   Scalar sum = 0;
   int n = 0;
@@ -56,7 +48,7 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
   int64_t steps = 0;
   FillResult r;
   for (;;) {
-    Simulation sim(s, dt, scene_skin(c, s), scene_effects(c));
+    Simulation sim(s, dt, scene_skin(c, s));
     const Scalar pour_end = s.time + pour_time;
     for (;;) {
       sim.run(chunk);
@@ -136,11 +128,15 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   if (!o.extend.empty()) {
     const h5::File prev = open_checked(o.extend, "snapshots");
     if (!prev.exists("final")) throw Error(o.extend + ": no /final state to extend from");
+    refuse_changes(parse_config(read_provenance(prev).config_toml, o.extend + ":/config"), c, {""},
+                   o.extend, "an extension continues the same run to a later shear.end_time",
+                   {"shear.end_time", "run.threads"});
     start = read_state(prev.open_group("final"));
   } else {
     start.time = 0;
     start.step = 0;
   }
+  apply_physics(start, c);
   set_wall_velocities(start, c.shear_speed);
   // A whole number of steps per output interval.
   const Scalar dt0 = scene_time_step(c, start);
@@ -152,7 +148,7 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   const int64_t last_step = std::llround(c.end_time / dt);
   if (last_step <= first_step) throw Error("shear: end time " + std::to_string(c.end_time) +
                                            " s is not after the start time " + std::to_string(start.time) + " s");
-  const Provenance prov{"lsc-shear", o.command_line, o.config_toml};
+  const Provenance prov{"lsc-shear", o.command_line, c.to_toml()};  // the settings used
 
   // Resume from the last complete segment, or start afresh.
   int seg = 0;
@@ -160,6 +156,12 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   if (o.resume && fs::exists(partial)) {
     while (fs::exists(segment_path(partial, seg))) ++seg;
     if (seg > 0) {
+      const h5::File first = open_checked(segment_path(partial, 0), "snapshots");
+      refuse_changes(parse_config(read_provenance(first).config_toml, partial + ":/config"), c, {""},
+                     "the checkpoints in " + partial,
+                     "resume with the same settings (a longer run: --extend the finished "
+                     "sheared.h5; other settings: start afresh without --resume)",
+                     {"run.threads"});
       const h5::File f = open_checked(segment_path(partial, seg - 1), "snapshots");
       state = read_state(f.open_group("checkpoint"));
       std::fprintf(stderr, "lsc-shear: resuming at t = %.6g s from %s\n", state.time,
@@ -172,14 +174,13 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
 
   Progress bar("lsc-shear", c.end_time);
   const Scalar skin = scene_skin(c, state);
-  const Effects fx = scene_effects(c);
   while (state.step < last_step) {
     const int64_t seg_end = std::min(last_step, (state.step / n_ck + 1) * n_ck);
     h5::AtomicFile file(segment_path(partial, seg));
     write_provenance(file.file(), "snapshots", prov);
     {
       // A fresh engine per segment: resumed and straight runs do the same.
-      Simulation sim(state, dt, skin, fx);
+      Simulation sim(state, dt, skin);
       SnapshotWriter w(file.file(), state);
       if (state.step == first_step && o.extend.empty()) {
         sim.run(0);  // forces of the initial state

@@ -9,9 +9,6 @@
 
 namespace lsc {
 
-// Effects of the LSC scenes: friction when mu > 0, damping when A_n > 0.
-Effects scene_effects(const SceneConfig& c);
-
 // The Verlet skin of the scene: run.skin times the mean constituent-sphere
 // diameter of the particles.
 Scalar scene_skin(const SceneConfig& c, const State& s);
@@ -31,16 +28,19 @@ struct ShearOptions {
   std::string output;           // sheared.h5
   bool resume = false;          // continue from the last complete checkpoint
   std::string extend;           // a previous sheared.h5 to continue (optional)
-  std::string config_toml;      // provenance
   std::string command_line;
   bool progress = true;
 };
 
-// Shears `initial` (time reset to 0 unless extending) to c.end_time. The run
+// Shears `initial` (time reset to 0 unless extending) to c.end_time, with
+// the scene's material and gravity applied to it (apply_physics). The run
 // is cut into checkpoint segments written to <output>.partial/; each segment
 // restarts the engine from the stored state, so a resumed run equals an
 // uninterrupted one bit for bit. At the end the segments are merged into
-// <output> (atomic rename) and the partial folder is removed.
+// <output> (atomic rename) and the partial folder is removed. A resume whose
+// settings differ from the checkpoints' (other than run.threads), and an
+// extension that changes anything but shear.end_time and run.threads, are
+// refused (UsageError naming the settings).
 void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& o);
 
 }  // namespace lsc

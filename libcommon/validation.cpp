@@ -22,11 +22,8 @@ CollisionResult simulate_collision(const CollisionSetup& c) {
   s.bodies.v[0] = 0.5 * vrel;
   s.bodies.v[1] = -0.5 * vrel;
   const Scalar dt = c.dt > 0 ? c.dt : default_time_step(R, s.material);
-  Effects fx;
-  fx.friction = c.friction;
-  fx.damping = s.material.damping > 0;
-  fx.gravity = false;
-  Simulation sim(s, dt, 0.5 * R, fx);
+  s.gravity = Vec3::Zero();
+  Simulation sim(s, dt, 0.5 * R);
 
   CollisionResult out{};
   out.dt = dt;

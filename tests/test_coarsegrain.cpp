@@ -417,7 +417,7 @@ const SettledBed& settled_bed() {
                      r);
         }
     const Scalar dt = default_time_step(0.9e-3, s.material);
-    Simulation sim(s, dt, 0.2e-3, Effects{});
+    Simulation sim(s, dt, 0.2e-3);
     // Settle until the kinetic energy is below 1e-9 of N m g d (or 1 s).
     const Scalar scale = 300 * s.material.density * ball(1e-3) * 9.81 * d;
     const int64_t chunk = static_cast<int64_t>(0.01 / dt);

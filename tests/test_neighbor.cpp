@@ -41,9 +41,8 @@ TEST(NeighborList, EqualsBruteForceWithPeriodicImages) {
 
 TEST(NeighborList, HoldsEveryTouchingPairWhileBodiesMoveAndWrap) {
   State s = random_gas(150, 2, 1e-3, 7e-3, 1.0, 21);
-  Effects fx;
-  fx.gravity = false;
-  Simulation sim(s, 2e-7, 0.2e-3, fx);
+  s.gravity = Vec3::Zero();
+  Simulation sim(s, 2e-7, 0.2e-3);
   const int64_t builds0 = sim.neighbors().builds;
   for (int n = 0; n < 40; ++n) {
     sim.run(250);

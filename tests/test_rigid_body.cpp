@@ -56,10 +56,9 @@ TEST(RigidBody, SymmetricTopPrecessesAtTheoreticalRate) {
   const Vec3 w_body(3.0, 0.0, 40.0);
   s.bodies.w[0] = s.bodies.q[0] * w_body;
   const Vec3 L = s.bodies.q[0] * I.cwiseProduct(w_body);
-  Effects fx;
-  fx.gravity = false;
+  s.gravity = Vec3::Zero();
   const double dt = 2e-5;
-  Simulation sim(s, dt, 1e-3, fx);
+  Simulation sim(s, dt, 1e-3);
   // Euler: in the body frame w_perp rotates at Omega = (I3 - I1)/I1 w3; in
   // the world the axis precesses about L at |L| / I1.
   const double precession = L.norm() / I[0];

@@ -18,11 +18,9 @@ double total_energy(const Simulation& sim) {
 void expect_energy_conserved(State s, double dt, int steps, double tol, int min_contacts) {
   s.material.damping = 0;
   s.material.friction = 0;
-  Effects fx;
-  fx.friction = false;
-  fx.damping = false;
-  fx.gravity = false;
-  Simulation sim(s, dt, 0.3e-3, fx);
+  s.gravity = Vec3::Zero();
+  Simulation sim(s, dt, 0.3e-3);
+  ASSERT_FALSE(sim.effects().friction || sim.effects().damping || sim.effects().gravity);
   const double e0 = total_energy(sim);
   int64_t contact_steps = 0;
   double worst = 0;
@@ -63,7 +61,7 @@ State dense_frictional_gas() {
 }
 
 void run_state(State& s, double skin, int steps) {
-  Simulation sim(s, 2e-7, skin, Effects{});
+  Simulation sim(s, 2e-7, skin);
   sim.run(steps);
 }
 }  // namespace

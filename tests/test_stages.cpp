@@ -9,11 +9,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sys/wait.h>
 
 #include <algorithm>
 #include <thread>
 
+#include "libcommon/cli.hpp"
 #include "libcommon/h5.hpp"
 #include "libcommon/rigid_body.hpp"
 #include "libcommon/schema.hpp"
@@ -151,6 +153,74 @@ TEST(Shear, ParticlesTouchingEachWallMoveWithIt) {
     }
 }
 
+// Every physics override of lsc-shear changes what the engine integrates and
+// is what the output records; settings fixed by the fill are refused.
+TEST(Shear, PhysicsOverridesTakeEffectAndAreRecorded) {
+  make_filled();
+  const std::string common = bin + "/lsc-shear -q -i " + at("filled.h5") +
+                             " --end-time 0.1 --set shear.output_interval=0.05 --set shear.checkpoint_interval=0.05";
+  ASSERT_EQ(sh(common + " -o " + at("base.h5")), 0) << last_stderr();
+  const h5::File bf = open_checked(at("base.h5"), "snapshots");
+  const State base = read_state(bf.open_group("final"));
+  EXPECT_EQ(base.material.friction, 0.3);  // the fill's value
+  struct Override {
+    std::string flag;
+    std::function<double(const State&)> used;   // what the engine integrated
+    std::function<double(const SceneConfig&)> recorded;  // /config
+    double want;
+  };
+  const std::vector<Override> overrides{
+      {"--mu 0.8", [](const State& s) { return s.material.friction; },
+       [](const SceneConfig& c) { return c.material.friction; }, 0.8},
+      {"--set material.youngs=4e6", [](const State& s) { return s.material.youngs; },
+       [](const SceneConfig& c) { return c.material.youngs; }, 4e6},
+      {"--set material.poisson=0.2", [](const State& s) { return s.material.poisson; },
+       [](const SceneConfig& c) { return c.material.poisson; }, 0.2},
+      {"--set material.damping=2e-5", [](const State& s) { return s.material.damping; },
+       [](const SceneConfig& c) { return c.material.damping; }, 2e-5},
+      {"--set material.density=1700", [](const State& s) { return s.material.density; },
+       [](const SceneConfig& c) { return c.material.density; }, 1700},
+      {"--set run.gravity=4.0", [](const State& s) { return -s.gravity.z(); },
+       [](const SceneConfig& c) { return c.gravity; }, 4.0},
+  };
+  for (const Override& o : overrides) {
+    const std::string out = at("override.h5");
+    ASSERT_EQ(sh(common + " " + o.flag + " -o " + out), 0) << o.flag << ": " << last_stderr();
+    const h5::File f = open_checked(out, "snapshots");
+    const State fin = read_state(f.open_group("final"));
+    EXPECT_EQ(o.used(fin), o.want) << o.flag;
+    EXPECT_EQ(o.recorded(parse_config(read_provenance(f).config_toml, out)), o.want) << o.flag;
+    EXPECT_NE(fin.bodies.x, base.bodies.x) << o.flag << " did not change the trajectory";
+  }
+  for (const std::string flag : {"--aspect-ratio 5", "--count 10", "--seed 9", "--set cell.size=[6,7,9]",
+                                 "--set cell.wall_diameter=0.009", "--set particles.spread=0.1",
+                                 "--set fill.min_time=0.5"}) {
+    EXPECT_EQ(sh(common + " " + flag + " -o " + at("refused.h5")), kExitUsage) << flag;
+    const std::string key = flag.rfind("--set ", 0) == 0 ? flag.substr(6, flag.find('=') - 6) : "particles.";
+    EXPECT_NE(last_stderr().find(key), std::string::npos) << flag << ": " << last_stderr();
+    EXPECT_NE(last_stderr().find("fixed by"), std::string::npos) << flag << ": " << last_stderr();
+    EXPECT_FALSE(fs::exists(at("refused.h5"))) << flag;
+  }
+}
+
+TEST(Shear, DensityOverrideScalesMassesAndInertia) {
+  make_filled();
+  const h5::File in = open_checked(at("filled.h5"), "state");
+  const State filled = read_state(in.open_group("state"));
+  SceneConfig c = parse_config(read_provenance(in).config_toml, "filled.h5");
+  State s = filled;
+  c.material.density = 2 * filled.material.density;
+  apply_physics(s, c);
+  for (std::size_t b = 0; b < s.num_bodies(); ++b) {
+    if (filled.bodies.kinematic[b]) {
+      EXPECT_EQ(s.bodies.mass[b], filled.bodies.mass[b]);
+      continue;
+    }
+    EXPECT_DOUBLE_EQ(s.bodies.mass[b], 2 * filled.bodies.mass[b]);
+    EXPECT_TRUE(s.bodies.inertia[b].isApprox(2 * filled.bodies.inertia[b], 1e-15));
+  }
+}
+
 TEST(Shear, ExtendContinuesAPreviousRun) {
   make_filled();
   const std::string first = at("extend_a.h5"), second = at("extend_b.h5");
@@ -173,8 +243,9 @@ TEST(Shear, ExtendContinuesAPreviousRun) {
 
 TEST(Shear, ResumeAfterAKillEqualsAnUninterruptedRun) {
   make_filled();
-  const std::string common = " -q -i " + at("filled.h5") +
-                             " --end-time 0.6 --set shear.output_interval=0.05 --set shear.checkpoint_interval=0.15";
+  const std::string settings = " -q -i " + at("filled.h5") +
+                               " --set shear.output_interval=0.05 --set shear.checkpoint_interval=0.15";
+  const std::string common = settings + " --end-time 0.6";
   ASSERT_EQ(sh(bin + "/lsc-shear" + common + " -o " + at("straight.h5")), 0) << last_stderr();
   // Start a second run, kill it hard once two segments are on disk.
   const std::string out = at("killed.h5");
@@ -193,6 +264,14 @@ TEST(Shear, ResumeAfterAKillEqualsAnUninterruptedRun) {
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status)) << "the run finished before it could be killed";
   EXPECT_FALSE(fs::exists(out));  // nothing that looks complete
+  // A resume with other settings is refused, naming them; the checkpoints stay.
+  for (const auto& [flags, key] : std::vector<std::pair<std::string, std::string>>{
+           {settings + " --end-time 1.0", "shear.end_time"}, {common + " --mu 0.5", "material.friction"}}) {
+    EXPECT_EQ(sh(bin + "/lsc-shear" + flags + " --resume -o " + out), kExitUsage);
+    EXPECT_NE(last_stderr().find(key), std::string::npos) << last_stderr();
+    EXPECT_NE(last_stderr().find("--extend"), std::string::npos) << last_stderr();
+    EXPECT_TRUE(fs::exists(out + ".partial/seg_00000.h5"));
+  }
   ASSERT_EQ(sh(bin + "/lsc-shear" + common + " --resume -o " + out), 0) << last_stderr();
   EXPECT_NE(last_stderr().find("resuming"), std::string::npos);
   EXPECT_FALSE(fs::exists(out + ".partial"));

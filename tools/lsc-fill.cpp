@@ -27,8 +27,7 @@ int run(int argc, char** argv) {
   const h5::File in = open_checked(input, "particles");
   const SceneConfig stored = parse_config(read_provenance(in).config_toml, input + ":/config");
   const SceneConfig c = flags.resolve(stored.to_toml(), input + ":/config");
-  if (c.aspect_ratio != stored.aspect_ratio || c.count != stored.count || c.seed != stored.seed)
-    throw UsageError("aspect ratio, count and seed are fixed by " + input + "; regenerate it instead");
+  refuse_changes(stored, c, kFixedByParticles, input, "generate new particles (lsc-generate) instead");
   const std::vector<Scalar> d = in.open_group("particles").read_f64("diameter");
   for (Scalar v : d)
     if (!(std::isfinite(v) && v > 0)) throw Error(input + ":/particles/diameter: non-positive or NaN value");

@@ -26,7 +26,10 @@ int run(int argc, char** argv) {
 
   const std::string source = extend.empty() ? input : extend;
   const h5::File in = open_checked(source, extend.empty() ? "state" : "snapshots");
-  const SceneConfig c = flags.resolve(read_provenance(in).config_toml, source + ":/config");
+  const std::string stored_toml = read_provenance(in).config_toml;
+  const SceneConfig c = flags.resolve(stored_toml, source + ":/config");
+  refuse_changes(parse_config(stored_toml, source + ":/config"), c, kFixedByFill, source,
+                 "make a new case (lsc-generate, lsc-fill) instead");
   State initial = read_state(in.open_group(extend.empty() ? "state" : "final"));
   const Scalar overlap = max_relative_overlap(initial);
   // Contact deformations of a settled bed are a few % of a radius; half a
@@ -38,7 +41,6 @@ int run(int argc, char** argv) {
   o.output = output;
   o.resume = resume;
   o.extend = extend;
-  o.config_toml = c.to_toml();
   o.command_line = command_line(argc, argv);
   o.progress = !quiet;
   shear_cell(initial, c, o);
