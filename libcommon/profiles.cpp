@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "libcommon/cli.hpp"
 #include "libcommon/coarsegrain.hpp"
 #include "libcommon/schema.hpp"
 
@@ -184,384 +185,568 @@ std::vector<Scalar> read_row(const h5::Group& g, const std::string& name, hsize_
   return out;
 }
 
+Column make_column(const std::vector<Scalar>& y_edges, Scalar centre, Scalar width) {
+  require_positive("profiles.column_width", width);
+  Column c{centre - width / 2, centre + width / 2, {}, {}};
+  const int ny = int(y_edges.size()) - 1;
+  if (ny < 1 || c.lo < y_edges.front() - 1e-12 || c.hi > y_edges.back() + 1e-12)
+    throw Error("column y = " + std::to_string(c.lo) + " .. " + std::to_string(c.hi) +
+                " m leaves the grid [" + std::to_string(ny < 1 ? 0.0 : y_edges.front()) + ", " +
+                std::to_string(ny < 1 ? 0.0 : y_edges.back()) + "] m");
+  for (int i = 0; i < ny; ++i) {
+    const Scalar inside = std::min(c.hi, y_edges[i + 1]) - std::max(c.lo, y_edges[i]);
+    if (inside > 1e-9 * width) {  // not a rounding sliver at a shared edge
+      c.iy.push_back(i);
+      c.w.push_back(inside / (y_edges[i + 1] - y_edges[i]));
+    }
+  }
+  return c;
+}
+
+Scalar column_mean(const std::vector<Scalar>& f, int nz, const Column& col, RowRange rows,
+                   int stride, int comp) {
+  Scalar sum = 0, weight = 0;
+  for (std::size_t c = 0; c < col.iy.size(); ++c)
+    for (int iz = rows.first; iz < rows.first + rows.count; ++iz) {
+      const Scalar v = f[(std::size_t(col.iy[c]) * std::size_t(nz) + std::size_t(iz)) * stride + comp];
+      if (std::isfinite(v)) {
+        sum += col.w[c] * v;
+        weight += col.w[c];
+      }
+    }
+  return weight > 0 ? sum / weight : kProfilesNaN;
+}
+
+void PositionSeries::push(const PositionSample& s) {
+  pressure.push_back(s.pressure);
+  phi.push_back(s.phi);
+  theta_x.push_back(s.theta_x);
+  stress.push_back(s.stress);
+  rods.push_back(s.rods);
+  for (int j = 0; j < 3; ++j) slice_pressure[j].push_back(s.slice_pressure[j]);
+}
+
+std::vector<Scalar> PositionSeries::stress_component(int a) const {
+  std::vector<Scalar> r;
+  for (const Vec3& v : stress) r.push_back(v[a]);
+  return r;
+}
+
 namespace {
 
 constexpr Scalar kDeg = 180.0 / kPi;
 
-// mean, std, sem as a (3,) dataset.
-void write_spread(const h5::Group& g, const std::string& name, const MeanSpread& m,
-                  const std::string& units) {
-  g.write(name, std::vector<Scalar>{m.mean, m.std, m.sem}, units);
-}
-
-// Per-element window statistics of equally long rows.
-struct RowStats {
-  std::vector<std::vector<Scalar>> rows;
-  void add(const std::vector<Scalar>& r) { rows.push_back(r); }
-  RowSpread get() const {
-    const std::size_t m = rows.empty() ? 0 : rows[0].size();
-    RowSpread r;
-    r.mean.assign(m, 0);
-    r.std.assign(m, 0);
-    r.sem.assign(m, 0);
-    std::vector<Scalar> col(rows.size());
-    for (std::size_t i = 0; i < m; ++i) {
-      for (std::size_t k = 0; k < rows.size(); ++k) col[k] = rows[k][i];
-      const MeanSpread s = mean_spread(col);
-      r.mean[i] = s.mean;
-      r.std[i] = s.std;
-      r.sem[i] = s.sem;
-    }
-    return r;
-  }
+// One snapshot's fields, flat [ny][nz] (stress [ny][nz][9]).
+struct Frame {
+  std::vector<Scalar> P, phi, S;
+  std::vector<Vec3> x;
+  std::vector<Quat> q;
 };
 
-std::vector<Scalar> scaled(std::vector<Scalar> v, Scalar f) {
-  for (Scalar& x : v) x *= f;
-  return v;
+PositionSample sample(const Frame& f, int nz, const Column& col, const Profiles& p,
+                      const State& st) {
+  PositionSample s;
+  s.pressure = column_mean(f.P, nz, col, p.middle);
+  s.phi = column_mean(f.phi, nz, col, p.middle);
+  for (int a = 0; a < 3; ++a) s.stress[a] = column_mean(f.S, nz, col, p.middle, 9, 4 * a);  // sigma_aa
+  for (int j = 0; j < 3; ++j) s.slice_pressure[j] = column_mean(f.P, nz, col, p.slices[j]);
+  const Selection sel{col.lo, col.hi, p.layers.layer_edges[1], p.layers.layer_edges[2]};
+  const MeanSpread t = mean_theta_x(f.x, f.q, st.bodies.count, st.bodies.kinematic, sel);
+  s.theta_x = t.mean * kDeg;
+  s.rods = t.n;
+  return s;
+}
+
+// B: the union of the two mirror columns (equal weights; rods of both).
+PositionSample union_of(const PositionSample& a, const PositionSample& b) {
+  auto avg = [](Scalar x, Scalar y) {
+    if (!std::isfinite(x)) return y;
+    if (!std::isfinite(y)) return x;
+    return 0.5 * (x + y);
+  };
+  PositionSample u;
+  u.pressure = avg(a.pressure, b.pressure);
+  u.phi = avg(a.phi, b.phi);
+  for (int k = 0; k < 3; ++k) u.stress[k] = avg(a.stress[k], b.stress[k]);
+  for (int j = 0; j < 3; ++j) u.slice_pressure[j] = avg(a.slice_pressure[j], b.slice_pressure[j]);
+  u.rods = a.rods + b.rods;
+  if (u.rods > 0)
+    u.theta_x = ((a.rods ? a.rods * a.theta_x : 0) + (b.rods ? b.rods * b.theta_x : 0)) / Scalar(u.rods);
+  return u;
+}
+
+std::vector<Scalar> pick(const std::vector<Scalar>& v, const std::vector<int64_t>& idx) {
+  std::vector<Scalar> r;
+  for (int64_t k : idx) r.push_back(v[std::size_t(k)]);
+  return r;
+}
+
+std::vector<Scalar> minus(const std::vector<Scalar>& a, const std::vector<Scalar>& b) {
+  std::vector<Scalar> r(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) r[k] = a[k] - b[k];
+  return r;
+}
+
+std::vector<Scalar> as_scalar(const std::vector<int64_t>& v) { return {v.begin(), v.end()}; }
+
+// Window estimate of a one-sided series (A), or of a two-sided one (B) with
+// the spread between its sides.
+Estimate window_of(const std::vector<Scalar>& v, const std::vector<int64_t>& w) {
+  return time_average(pick(v, w));
+}
+Estimate window_of(const std::vector<Scalar>& v, const std::vector<Scalar>& minus_side,
+                   const std::vector<Scalar>& plus_side, const std::vector<int64_t>& w) {
+  return with_space(time_average(pick(v, w)), mirror_spread(pick(minus_side, w), pick(plus_side, w)));
+}
+
+PositionWindow position_window(const PositionSeries& s, const PositionSeries* m,
+                               const PositionSeries* pl, const std::vector<int64_t>& w) {
+  auto est = [&](const std::vector<Scalar>& v, auto get) {
+    return m ? window_of(v, get(*m), get(*pl), w) : window_of(v, w);
+  };
+  PositionWindow r;
+  r.pressure = est(s.pressure, [](const PositionSeries& x) { return x.pressure; });
+  r.phi = est(s.phi, [](const PositionSeries& x) { return x.phi; });
+  r.theta_x = est(s.theta_x, [](const PositionSeries& x) { return x.theta_x; });
+  r.rods = window_of(as_scalar(s.rods), w);
+  for (int a = 0; a < 3; ++a)
+    r.stress[a] = est(s.stress_component(a), [a](const PositionSeries& x) { return x.stress_component(a); });
+  for (int j = 0; j < 3; ++j)
+    r.slice_pressure[j] = est(s.slice_pressure[j], [j](const PositionSeries& x) { return x.slice_pressure[j]; });
+  return r;
 }
 
 }  // namespace
 
-Profiles compute_profiles(const ProfilesInput& in, const SceneConfig& cfg,
-                          const ProfilesOptions& opt) {
-  const h5::Group& ff = in.fields;
-  const h5::Group& sf = in.snapshots;
-  const std::string& fields_path = in.fields_path;
-  const std::string& snaps_path = in.snapshots_path;
-  Profiles p;
-  p.cfg = cfg;
-  p.fields_path = fields_path;
-  p.snapshots_path = snaps_path;
+namespace {
 
-  // ---- inputs ----
+// Grid and snapshot times of fields.h5, checked against each other and
+// against the snapshot series.
+void read_grid(const ProfilesInput& in, Profiles& p) {
+  const h5::Group& ff = in.fields;
   p.y_edges = ff.read_f64("grid/y_edges");
   p.z_edges = ff.read_f64("grid/z_edges");
   p.y_centres = ff.read_f64("grid/y_centres");
   p.z_centres = ff.read_f64("grid/z_centres");
-  const std::vector<Scalar>&y_edges = p.y_edges, &z_edges = p.z_edges, &yc = p.y_centres,
-                          &zc = p.z_centres;
-  const int ny = int(yc.size()), nz = int(zc.size());
-  if (ny < 1 || nz < 1 || y_edges.size() != yc.size() + 1 || z_edges.size() != zc.size() + 1)
-    throw Error(fields_path + ": /grid: edges and centres disagree in length");
-  const std::size_t nc = std::size_t(ny) * std::size_t(nz);
+  const std::size_t ny = p.y_centres.size(), nz = p.z_centres.size();
+  if (ny < 1 || nz < 1 || p.y_edges.size() != ny + 1 || p.z_edges.size() != nz + 1)
+    throw Error(in.fields_path + ": /grid: edges and centres disagree in length");
   p.time = ff.read_f64("snapshots/time");
   p.bed_height = ff.read_f64("snapshots/bed_height");
-  const std::vector<Scalar>&times = p.time, &bed = p.bed_height;
-  const std::size_t n = times.size();
-  if (n == 0) throw Error(fields_path + ": /snapshots/time: no snapshots");
-  if (bed.size() != n) throw Error(fields_path + ": /snapshots/bed_height: length differs from time");
+  const std::size_t n = p.time.size();
+  if (n == 0) throw Error(in.fields_path + ": /snapshots/time: no snapshots");
+  if (p.bed_height.size() != n)
+    throw Error(in.fields_path + ": /snapshots/bed_height: length differs from time");
   for (const char* d : {"snapshots/phi", "snapshots/pressure", "snapshots/stress"}) {
     const auto sh = ff.shape(d);
     if (sh.size() < 3 || sh[0] != n || sh[1] != hsize_t(ny) || sh[2] != hsize_t(nz))
       throw Error(ff.where(d) + ": shape does not match the grid and snapshot count");
   }
+  p.band_width.assign(n, kProfilesNaN);
+  if (ff.exists("snapshots/band/mean_width")) p.band_width = ff.read_f64("snapshots/band/mean_width");
+  if (p.band_width.size() != n) throw Error(ff.where("snapshots/band/mean_width") + ": length differs from time");
+}
 
-  const SnapshotReader reader(sf);
+void check_series(const SnapshotReader& reader, const ProfilesInput& in, const Profiles& p) {
+  const std::size_t n = p.time.size();
   if (reader.size() != n)
-    throw Error(snaps_path + ": " + std::to_string(reader.size()) + " snapshots, but " +
-                fields_path + " has " + std::to_string(n) + " (not the series coarse-grained)");
+    throw Error(in.snapshots_path + ": " + std::to_string(reader.size()) + " snapshots, but " +
+                in.fields_path + " has " + std::to_string(n) + " (not the series coarse-grained)");
   for (std::size_t k = 0; k < n; ++k)
-    if (std::abs(reader.times()[k] - times[k]) > 1e-9 * std::max(1.0, std::abs(times[k])))
-      throw Error(snaps_path + ": snapshot " + std::to_string(k) + " time differs from " +
-                  fields_path + " (not the series coarse-grained)");
-  State st = reader.initial();
-  const h5::Group snaps = sf.open_group("snapshots");
+    if (std::abs(reader.times()[k] - p.time[k]) > 1e-9 * std::max(1.0, std::abs(p.time[k])))
+      throw Error(in.snapshots_path + ": snapshot " + std::to_string(k) + " time differs from " +
+                  in.fields_path + " (not the series coarse-grained)");
+}
 
-  p.window = window_snapshots(times, cfg, fields_path);
-  const std::vector<int64_t>& in_window = p.window;
-
-  // ---- geometry: layers, slices, columns ----
-  const Scalar H = bed[0];  // the filling height: bed height of the filled state (snapshot 0)
+// Layers, slices and the columns of A and B (B at -+position_b).
+void set_geometry(const ProfilesInput& in, const SceneConfig& cfg, Profiles& p) {
+  const Scalar H = p.bed_height[0];  // the filling height: bed height of the filled state
   if (!(std::isfinite(H) && H > 0))
-    throw Error(fields_path + ": /snapshots/bed_height: snapshot 0 has no bed height");
+    throw Error(in.fields_path + ": /snapshots/bed_height: snapshot 0 has no bed height");
   p.layers = make_layers(H);
-  const Layers& L = p.layers;
-  p.middle = rows_between(z_edges, L.layer_edges[1], L.layer_edges[2]);
-  const RowRange mid = p.middle;
+  p.middle = rows_between(p.z_edges, p.layers.layer_edges[1], p.layers.layer_edges[2]);
   for (int j = 0; j < 3; ++j)
-    p.slices[j] = rows_between(z_edges, L.slice_edges[j], L.slice_edges[j + 1]);
-  if (mid.count == 0) throw Error(fields_path + ": /grid: the middle layer lies outside the grid");
-  p.column_A = column_of(y_edges, cfg.position_a);
-  p.column_B = column_of(y_edges, cfg.position_b);
-  const int iA = p.column_A, iB = p.column_B;
-  const Selection selA{y_edges[iA], y_edges[iA + 1], L.layer_edges[1], L.layer_edges[2]};
-  const Selection selB{y_edges[iB], y_edges[iB + 1], L.layer_edges[1], L.layer_edges[2]};
+    p.slices[j] = rows_between(p.z_edges, p.layers.slice_edges[j], p.layers.slice_edges[j + 1]);
+  if (p.middle.count == 0) throw Error(in.fields_path + ": /grid: the middle layer lies outside the grid");
+  try {
+    p.col_A = make_column(p.y_edges, cfg.position_a, cfg.column_width);
+    p.col_Bm = make_column(p.y_edges, -cfg.position_b, cfg.column_width);
+    p.col_Bp = make_column(p.y_edges, cfg.position_b, cfg.column_width);
+  } catch (const Error& e) {
+    throw Error(in.fields_path + ": positions A, B (profiles.position_a/_b, column_width): " + e.what());
+  }
+}
 
-  // ---- per snapshot ----
-  p.pressure_A.resize(n);
-  p.pressure_B.resize(n);
-  p.phi_A.resize(n);
-  p.phi_B.resize(n);
-  p.theta_x_A.resize(n);
-  p.theta_x_B.resize(n);
-  p.rods_A.resize(n);
-  p.rods_B.resize(n);
-  p.stress_A.resize(n);
-  p.stress_B.resize(n);
-  std::array<std::vector<Scalar>, 3> slA, slB, dP;
-  RowStats py, phiy, surf, field_p, field_phi, ratio;
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::vector<Scalar> P = read_row(ff, "snapshots/pressure", k);
-    const std::vector<Scalar> phi = read_row(ff, "snapshots/phi", k);
-    const std::vector<Scalar> S = read_row(ff, "snapshots/stress", k);
-    if (P.size() != nc || phi.size() != nc || S.size() != 9 * nc)
-      throw Error(fields_path + ": /snapshots: snapshot " + std::to_string(k) + " has the wrong size");
-    p.pressure_A[k] = column_mean(P, nz, iA, mid);
-    p.pressure_B[k] = column_mean(P, nz, iB, mid);
-    p.phi_A[k] = column_mean(phi, nz, iA, mid);
-    p.phi_B[k] = column_mean(phi, nz, iB, mid);
-    for (int a = 0; a < 3; ++a) {
-      p.stress_A[k][a] = column_mean(S, nz, iA, mid, 9, 4 * a);  // diagonal component 3a + a
-      p.stress_B[k][a] = column_mean(S, nz, iB, mid, 9, 4 * a);
-    }
-    // Rod alignment of the bodies whose centre lies in the column and the middle layer.
-    const std::vector<Vec3> x = snaps.read_frame_vec3("x", k);
-    const std::vector<Quat> q = snaps.read_frame_quat("q", k);
-    const MeanSpread ta = mean_theta_x(x, q, st.bodies.count, st.bodies.kinematic, selA);
-    const MeanSpread tb = mean_theta_x(x, q, st.bodies.count, st.bodies.kinematic, selB);
-    p.theta_x_A[k] = ta.mean * kDeg;
-    p.theta_x_B[k] = tb.mean * kDeg;
-    p.rods_A[k] = ta.n;
-    p.rods_B[k] = tb.n;
-    const std::vector<Scalar> prof_p = layer_profile(P, ny, nz, mid);
-    const std::vector<Scalar> prof_phi = layer_profile(phi, ny, nz, mid);
-    const std::vector<Scalar> h = surface_profile(zc, ny, phi);
+// Per-y window estimates of middle-layer profiles, with the spread between
+// the mirror positions -y and y where the grid is symmetric.
+std::vector<Estimate> profile_estimates(const std::vector<std::vector<Scalar>>& rows,
+                                        const std::vector<Scalar>& y) {
+  const std::size_t ny = y.size();
+  std::vector<std::vector<Scalar>> col(ny);
+  for (const auto& r : rows)
+    for (std::size_t i = 0; i < ny; ++i) col[i].push_back(r[i]);
+  std::vector<Estimate> out(ny);
+  const Scalar tol = 1e-9 * std::max(std::abs(y.front()), std::abs(y.back()));
+  for (std::size_t i = 0; i < ny; ++i) {
+    const std::size_t m = ny - 1 - i;
+    const bool mirrored = std::abs(y[m] + y[i]) <= tol;
+    out[i] = with_space(time_average(col[i]), mirrored ? mirror_spread(col[i], col[m]) : kProfilesNaN);
+  }
+  return out;
+}
+
+std::vector<Estimate> scaled(std::vector<Estimate> v, Scalar f) {
+  for (Estimate& e : v) {
+    e.mean *= f;
+    e.se *= f;
+    e.se_time *= f;
+    e.se_space *= f;
+  }
+  return v;
+}
+
+// Window statistics of the time series: A, B, their differences.
+void window_statistics(Profiles& p) {
+  const std::vector<int64_t>& w = p.window;
+  p.wA = position_window(p.A, nullptr, nullptr, w);
+  p.wB = position_window(p.B, &p.Bm, &p.Bp, w);
+  for (int j = 0; j < 3; ++j) {
+    p.delta_P[j] = window_of(minus(p.A.slice_pressure[j], p.B.slice_pressure[j]), p.Bm.slice_pressure[j],
+                             p.Bp.slice_pressure[j], w);
+    p.delta_P_start[j] = window_of(minus(p.A.slice_pressure[j], p.B.slice_pressure[j]),
+                                   p.Bm.slice_pressure[j], p.Bp.slice_pressure[j], {0});
+  }
+  p.delta_phi = window_of(minus(p.A.phi, p.B.phi), p.Bm.phi, p.Bp.phi, w);
+  p.sigma_yy_minus_xx_A = window_of(minus(p.A.stress_component(1), p.A.stress_component(0)), w);
+  p.sigma_zz_minus_xx_A = window_of(minus(p.A.stress_component(2), p.A.stress_component(0)), w);
+  p.band_width_w = window_of(p.band_width, w);
+  std::vector<Scalar> change(p.B.theta_x.size());
+  for (std::size_t k = 0; k < change.size(); ++k) change[k] = p.B.theta_x[k] - p.B.theta_x[0];
+  std::vector<Scalar> cm(change.size()), cp(change.size());
+  for (std::size_t k = 0; k < change.size(); ++k) {
+    cm[k] = p.Bm.theta_x[k] - p.Bm.theta_x[0];
+    cp[k] = p.Bp.theta_x[k] - p.Bp.theta_x[0];
+  }
+  p.theta_x_B_change = window_of(change, cm, cp, w);
+  p.bed_height_window = mean_spread(pick(p.bed_height, w));
+}
+
+}  // namespace
+
+namespace {
+
+// The shear force of the walls on the bed: the mean of the lower wall's
+// +x force and the upper wall's -x force [N].
+std::vector<Scalar> wall_shear_force(const Series& se) {
+  std::vector<Scalar> drag(se.size());
+  for (std::size_t k = 0; k < se.size(); ++k)
+    drag[k] = 0.5 * (se.wall_force_lower[k].x() - se.wall_force_upper[k].x());
+  return drag;
+}
+
+// MSER on each monitored series (docs/statistics.md): batches of 5 samples
+// for the per-step series, single snapshots for the A/B series.
+SteadyState detect_steady(const Series& se, const Profiles& p, bool rods) {
+  SteadyState s;
+  auto add = [&](const std::string& name, const std::vector<Scalar>& t, const std::vector<Scalar>& x) {
+    const int batch = x.size() >= 100 ? 5 : 1;
+    const int64_t d = mser_truncation(x, batch);
+    s.names.push_back(name);
+    s.from.push_back(d < 0 ? kProfilesNaN : t[std::size_t(d)]);
+  };
+  add("kinetic_energy", se.time, se.kinetic_energy);
+  add("contacts", se.time, as_scalar(se.contacts));
+  add("wall_shear_force", se.time, wall_shear_force(se));
+  add("pressure_A", p.time, p.A.pressure);
+  add("pressure_B", p.time, p.B.pressure);
+  if (rods) {
+    add("theta_x_A", p.time, p.A.theta_x);
+    add("theta_x_B", p.time, p.B.theta_x);
+  }
+  s.steady_from = 0;
+  for (Scalar t : s.from) s.steady_from = std::isfinite(t) ? std::max(s.steady_from, t) : kProfilesNaN;
+  return s;
+}
+
+struct WindowRows {
+  std::vector<std::vector<Scalar>> pressure, phi, surface, field_p, field_phi;
+};
+
+// Every snapshot: the positions' samples, the y profiles and the fields of
+// the window.
+void scan_snapshots(const ProfilesInput& in, const SnapshotReader& reader, Profiles& p,
+                    WindowRows& rows) {
+  const int ny = int(p.y_centres.size()), nz = int(p.z_centres.size());
+  const std::size_t nc = std::size_t(ny) * std::size_t(nz);
+  const State st = reader.initial();
+  const h5::Group snaps = in.snapshots.open_group("snapshots");
+  for (std::size_t k = 0; k < p.time.size(); ++k) {
+    Frame f{read_row(in.fields, "snapshots/pressure", k), read_row(in.fields, "snapshots/phi", k),
+            read_row(in.fields, "snapshots/stress", k), snaps.read_frame_vec3("x", k),
+            snaps.read_frame_quat("q", k)};
+    if (f.P.size() != nc || f.phi.size() != nc || f.S.size() != 9 * nc)
+      throw Error(in.fields_path + ": /snapshots: snapshot " + std::to_string(k) + " has the wrong size");
+    const PositionSample a = sample(f, nz, p.col_A, p, st), bm = sample(f, nz, p.col_Bm, p, st),
+                         bp = sample(f, nz, p.col_Bp, p, st);
+    p.A.push(a);
+    p.Bm.push(bm);
+    p.Bp.push(bp);
+    p.B.push(union_of(bm, bp));
+    const std::vector<Scalar> prof_p = layer_profile(f.P, ny, nz, p.middle);
+    const std::vector<Scalar> prof_phi = layer_profile(f.phi, ny, nz, p.middle);
+    const std::vector<Scalar> h = surface_profile(p.z_centres, ny, f.phi);
     if (k == 0) {
       p.pressure_start = prof_p;
       p.phi_start = prof_phi;
       p.surface_start = h;
-      p.field_pressure_start = P;
+      p.field_pressure_start = f.P;
     }
-    if (std::find(in_window.begin(), in_window.end(), int64_t(k)) != in_window.end()) {
-      for (int j = 0; j < 3; ++j) {
-        slA[j].push_back(column_mean(P, nz, iA, p.slices[j]));
-        slB[j].push_back(column_mean(P, nz, iB, p.slices[j]));
-        dP[j].push_back(slA[j].back() - slB[j].back());
-      }
-      py.add(prof_p);
-      phiy.add(prof_phi);
-      surf.add(h);
-      field_p.add(P);
-      field_phi.add(phi);
-    }
+    if (std::find(p.window.begin(), p.window.end(), int64_t(k)) == p.window.end()) continue;
+    rows.pressure.push_back(prof_p);
+    rows.phi.push_back(prof_phi);
+    rows.surface.push_back(h);
+    rows.field_p.push_back(f.P);
+    rows.field_phi.push_back(f.phi);
   }
-  p.P0 = p.pressure_B[0];  // middle-layer pressure at B at t = 0
-  for (const auto& r : py.rows) ratio.add(scaled(r, 1 / p.P0));
-  p.pressure_end = py.get();
-  p.pressure_ratio_end = ratio.get();
-  p.phi_end = phiy.get();
-  p.surface_end = surf.get();
-  p.field_pressure = field_p.get();
-  p.field_phi = field_phi.get();
-  for (int j = 0; j < 3; ++j) {
-    p.slice_pressure_A[j] = mean_spread(slA[j]);
-    p.slice_pressure_B[j] = mean_spread(slB[j]);
-    p.slice_delta_P[j] = mean_spread(dP[j]);
-  }
+}
 
-  // ---- shear band ----
+// Per-cell window mean and population std of a field.
+void field_stats(const std::vector<std::vector<Scalar>>& rows, std::vector<Scalar>& mean,
+                 std::vector<Scalar>* std_out) {
+  const std::size_t m = rows.empty() ? 0 : rows[0].size();
+  mean.assign(m, kProfilesNaN);
+  if (std_out) std_out->assign(m, kProfilesNaN);
+  std::vector<Scalar> col(rows.size());
+  for (std::size_t i = 0; i < m; ++i) {
+    for (std::size_t k = 0; k < rows.size(); ++k) col[k] = rows[k][i];
+    const MeanSpread s = mean_spread(col);
+    mean[i] = s.mean;
+    if (std_out) (*std_out)[i] = s.std;
+  }
+}
+
+// v_x / V0 of the window-mean field at the rows of the three slice centres.
+void read_velocity(const h5::Group& ff, Profiles& p) {
+  const std::size_t ny = p.y_centres.size(), nz = p.z_centres.size();
+  const auto shape = ff.shape("average/v");
+  if (shape != std::vector<hsize_t>{hsize_t(ny), hsize_t(nz), 3})
+    throw Error(ff.where("average/v") + ": shape does not match the grid");
+  std::vector<std::vector<Scalar>> v(ny);  // v[iy][iz * 3 + a]
+  for (std::size_t iy = 0; iy < ny; ++iy) v[iy] = read_row(ff, "average/v", iy);
+  p.velocity_x.clear();
+  for (int j = 0; j < 3; ++j) {
+    const RowRange r = rows_between(p.z_edges, p.layers.slice_centre(j), p.layers.slice_centre(j) + 1e-12);
+    p.velocity_rows[j] = r.first;
+    for (std::size_t iy = 0; iy < ny; ++iy) p.velocity_x.push_back(v[iy][std::size_t(r.first) * 3] / p.cfg.shear_speed);
+  }
+}
+
+void read_band(const h5::Group& ff, Profiles& p) {
   const h5::Group fband = ff.open_group("average/band");
   p.band_y_c = fband.read_f64("y_c");
   p.band_w = fband.read_f64("width");
   p.band_status = fband.read_i32("status");
   std::vector<Scalar> mid_w, mid_yc;
-  for (int iz = mid.first; iz < mid.first + mid.count; ++iz)
+  for (int iz = p.middle.first; iz < p.middle.first + p.middle.count; ++iz)
     if (iz < int(p.band_status.size()) && p.band_status[iz] == 0) {
       mid_w.push_back(p.band_w[iz]);
       mid_yc.push_back(p.band_y_c[iz]);
     }
   p.band_mean_width = mean_spread(mid_w);
   p.band_mean_y_c = mean_spread(mid_yc);
-  p.band_width.assign(n, kProfilesNaN);
-  if (ff.exists("snapshots/band/mean_width")) p.band_width = ff.read_f64("snapshots/band/mean_width");
+}
 
-  // ---- window statistics of the time series ----
-  auto win = [&](const std::vector<Scalar>& v) {
-    std::vector<Scalar> w;
-    for (int64_t k : in_window) w.push_back(v[k]);
-    return mean_spread(w);
-  };
-  auto split = [](const std::vector<Vec3>& s, int a) {
-    std::vector<Scalar> r;
-    for (const Vec3& v : s) r.push_back(v[a]);
-    return r;
-  };
-  p.bed_height_window = win(bed);
-  p.w_pressure_A = win(p.pressure_A);
-  p.w_pressure_B = win(p.pressure_B);
-  p.w_phi_A = win(p.phi_A);
-  p.w_phi_B = win(p.phi_B);
-  p.w_theta_x_A = win(p.theta_x_A);
-  p.w_theta_x_B = win(p.theta_x_B);
-  p.w_band_width = win(p.band_width);
-  for (int c = 0; c < 3; ++c) {
-    p.w_stress_A[c] = win(split(p.stress_A, c));
-    p.w_stress_B[c] = win(split(p.stress_B, c));
-  }
+}  // namespace
 
-  // ---- Laguerre-cell packing fraction ----
-  p.z_top = H + 2 * cfg.mean_diameter;
+namespace {
+
+// Laguerre-cell packing fraction at snapshot 0 and evenly spaced window
+// snapshots, at A and B (both sides).
+void laguerre_packing(const ProfilesInput& in, const SnapshotReader& reader, const ProfilesOptions& opt,
+                      Profiles& p) {
+  p.z_top = p.layers.H + 2 * p.cfg.mean_diameter;
   p.have_voronoi = opt.cell_volumes != nullptr && opt.voronoi_snapshots > 0;
   if (!opt.cell_volumes) p.voronoi_reason = "built without CGAL";
   else if (!p.have_voronoi) p.voronoi_reason = "--voronoi-snapshots 0";
-  if (p.have_voronoi) {
-    std::vector<int64_t> pick{0};
-    const int w = int(in_window.size()), m = std::min(opt.voronoi_snapshots, w);
-    for (int i = 0; i < m; ++i) {
-      const int64_t k = in_window[m == 1 ? w - 1 : std::size_t(std::llround(double(i) * (w - 1) / (m - 1)))];
-      if (k != pick.back()) pick.push_back(k);
-    }
-    for (int64_t k : pick) {
-      st.bodies.x = snaps.read_frame_vec3("x", k);
-      st.bodies.q = snaps.read_frame_quat("q", k);
-      update_sphere_positions(st);
-      const VoronoiInput vin = voronoi_input(st, p.z_top);
-      const std::vector<Scalar> cells =
-          opt.cell_volumes(vin.centres, vin.radii, vin.lo, vin.hi, vin.periodic);
-      const std::vector<Scalar> pf = body_packing_fractions(st, vin, cells);
-      const MeanSpread a = mean_over_bodies(pf, st.bodies.x, st.bodies.kinematic, selA);
-      const MeanSpread b = mean_over_bodies(pf, st.bodies.x, st.bodies.kinematic, selB);
-      p.voronoi_snapshots.push_back(k);
-      p.voronoi_phi_A.push_back(a.mean);
-      p.voronoi_phi_B.push_back(b.mean);
-      p.voronoi_bodies_A.push_back(a.n);
-      p.voronoi_bodies_B.push_back(b.n);
-    }
-    // Window statistics over the Laguerre snapshots in the window (all but snapshot 0
-    // unless it lies in the window).
-    std::vector<Scalar> a, b;
-    for (std::size_t i = 0; i < pick.size(); ++i)
-      if (times[pick[i]] >= cfg.window_begin && times[pick[i]] <= cfg.window_end) {
-        a.push_back(p.voronoi_phi_A[i]);
-        b.push_back(p.voronoi_phi_B[i]);
-      }
-    p.voronoi_window_phi_A = mean_spread(a);
-    p.voronoi_window_phi_B = mean_spread(b);
+  if (!p.have_voronoi) return;
+  const std::vector<int64_t>& win = p.window;
+  std::vector<int64_t> picked{0};
+  const int w = int(win.size()), m = std::min(opt.voronoi_snapshots, w);
+  for (int i = 0; i < m; ++i) {
+    const int64_t k = win[m == 1 ? w - 1 : std::size_t(std::llround(double(i) * (w - 1) / (m - 1)))];
+    if (k != picked.back()) picked.push_back(k);
   }
+  State st = reader.initial();
+  const h5::Group snaps = in.snapshots.open_group("snapshots");
+  const Scalar z0 = p.layers.layer_edges[1], z1 = p.layers.layer_edges[2];
+  std::vector<Scalar> a_win, b_win;
+  for (int64_t k : picked) {
+    st.bodies.x = snaps.read_frame_vec3("x", k);
+    st.bodies.q = snaps.read_frame_quat("q", k);
+    update_sphere_positions(st);
+    const VoronoiInput vin = voronoi_input(st, p.z_top);
+    const std::vector<Scalar> pf =
+        body_packing_fractions(st, vin, opt.cell_volumes(vin.centres, vin.radii, vin.lo, vin.hi, vin.periodic));
+    auto at = [&](const Column& c) { return mean_over_bodies(pf, st.bodies.x, st.bodies.kinematic, {c.lo, c.hi, z0, z1}); };
+    const MeanSpread a = at(p.col_A), bm = at(p.col_Bm), bp = at(p.col_Bp);
+    const int64_t nb = bm.n + bp.n;
+    const Scalar b = nb ? ((bm.n ? bm.n * bm.mean : 0) + (bp.n ? bp.n * bp.mean : 0)) / Scalar(nb) : kProfilesNaN;
+    p.voronoi_snapshots.push_back(k);
+    p.voronoi_phi_A.push_back(a.mean);
+    p.voronoi_phi_B.push_back(b);
+    p.voronoi_bodies_A.push_back(a.n);
+    p.voronoi_bodies_B.push_back(nb);
+    if (p.time[k] >= p.cfg.window_begin && p.time[k] <= p.cfg.window_end) {
+      a_win.push_back(a.mean);
+      b_win.push_back(b);
+    }
+  }
+  p.voronoi_window_phi_A = mean_spread(a_win);
+  p.voronoi_window_phi_B = mean_spread(b_win);
+}
+
+}  // namespace
+
+Profiles compute_profiles(const ProfilesInput& in, const SceneConfig& cfg, const ProfilesOptions& opt) {
+  Profiles p;
+  p.cfg = cfg;
+  p.fields_path = in.fields_path;
+  p.snapshots_path = in.snapshots_path;
+  read_grid(in, p);
+  const SnapshotReader reader(in.snapshots);
+  check_series(reader, in, p);
+  p.window = window_snapshots(p.time, cfg, in.fields_path);
+  set_geometry(in, cfg, p);
+  WindowRows rows;
+  scan_snapshots(in, reader, p, rows);
+  p.P0 = p.B.pressure[0];  // middle-layer pressure at B at t = 0
+  p.pressure_end = profile_estimates(rows.pressure, p.y_centres);
+  p.pressure_ratio_end = scaled(p.pressure_end, 1 / p.P0);
+  p.phi_end = profile_estimates(rows.phi, p.y_centres);
+  p.surface_end = profile_estimates(rows.surface, p.y_centres);
+  field_stats(rows.field_p, p.field_pressure, &p.field_pressure_std);
+  field_stats(rows.field_phi, p.field_phi, nullptr);
+  window_statistics(p);
+  read_band(in.fields, p);
+  read_velocity(in.fields, p);
+  p.series = reader.series();
+  const State& st0 = reader.initial();
+  for (std::size_t b = 0; b < st0.num_bodies(); ++b) p.particles += st0.bodies.kinematic[b] ? 0 : 1;
+  p.steady = detect_steady(p.series, p, cfg.aspect_ratio > 1);
+  laguerre_packing(in, reader, opt, p);
   return p;
 }
 
-void write_profiles(const h5::Group& f, const Profiles& p) {
-  const SceneConfig& cfg = p.cfg;
-  const Layers& L = p.layers;
-  const int iA = p.column_A, iB = p.column_B;
-  const std::size_t ny = p.y_centres.size(), nz = p.z_centres.size();
-  f.set_attr("fields_file", p.fields_path);
-  f.set_attr("snapshots_file", p.snapshots_path);
+namespace {
 
+constexpr const char* kEstimateColumns = "mean, se, se_time, se_space, tau_int, n";
+
+// Estimates as a (k, 6) dataset (or (6,) for one), columns kEstimateColumns.
+void write_estimates(const h5::Group& g, const std::string& name, const std::vector<Estimate>& es,
+                     const std::string& units, bool single = false) {
+  std::vector<Scalar> v;
+  for (const Estimate& e : es) v.insert(v.end(), {e.mean, e.se, e.se_time, e.se_space, e.tau_int, Scalar(e.n)});
+  if (single) write_array(g, name, v, {6}, units);
+  else write_array(g, name, v, {hsize_t(es.size()), 6}, units);
+  g.set_attr("estimate_columns", kEstimateColumns);  // of every (.., 6) dataset in g
+}
+void write_estimate(const h5::Group& g, const std::string& name, const Estimate& e, const std::string& units) {
+  write_estimates(g, name, {e}, units, true);
+}
+std::vector<Estimate> list(const std::array<Estimate, 3>& a) { return {a.begin(), a.end()}; }
+
+void write_geometry(const h5::Group& f, const Profiles& p) {
   const h5::Group grid = f.create_group("grid");
   grid.write("y_edges", p.y_edges, "m");
   grid.write("z_edges", p.z_edges, "m");
   grid.write("y_centres", p.y_centres, "m");
   grid.write("z_centres", p.z_centres, "m");
-
-  const std::vector<Scalar> slice_z{L.slice_centre(0), L.slice_centre(1), L.slice_centre(2)};
+  const Layers& L = p.layers;
   const h5::Group lay = f.create_group("layers");
   lay.set_attr("bed_height", L.H, "m");
   lay.set_attr("bed_height_window", p.bed_height_window.mean, "m");
   lay.set_attr("bed_height_window_std", p.bed_height_window.std, "m");
   lay.write("layer_edges", std::vector<Scalar>(L.layer_edges.begin(), L.layer_edges.end()), "m");
   lay.write("slice_edges", std::vector<Scalar>(L.slice_edges.begin(), L.slice_edges.end()), "m");
-  lay.write("slice_z", slice_z, "m");
-  lay.write("slice_row_first",
-            std::vector<int32_t>{p.slices[0].first, p.slices[1].first, p.slices[2].first});
-  lay.write("slice_row_count",
-            std::vector<int32_t>{p.slices[0].count, p.slices[1].count, p.slices[2].count});
+  lay.write("slice_z", {L.slice_centre(0), L.slice_centre(1), L.slice_centre(2)}, "m");
+  lay.write("slice_row_first", std::vector<int32_t>{p.slices[0].first, p.slices[1].first, p.slices[2].first});
+  lay.write("slice_row_count", std::vector<int32_t>{p.slices[0].count, p.slices[1].count, p.slices[2].count});
   lay.set_attr("middle_row_first", int64_t(p.middle.first));
   lay.set_attr("middle_row_count", int64_t(p.middle.count));
-
   const h5::Group pos = f.create_group("positions");
-  pos.set_attr("y_A", cfg.position_a, "m");
-  pos.set_attr("y_B", cfg.position_b, "m");
-  pos.set_attr("column_A", int64_t(iA));
-  pos.set_attr("column_B", int64_t(iB));
-  pos.set_attr("y_lo_A", p.y_edges[iA], "m");
-  pos.set_attr("y_hi_A", p.y_edges[iA + 1], "m");
-  pos.set_attr("y_lo_B", p.y_edges[iB], "m");
-  pos.set_attr("y_hi_B", p.y_edges[iB + 1], "m");
-
+  pos.set_attr("y_A", p.cfg.position_a, "m");
+  pos.set_attr("y_B", p.cfg.position_b, "m");
+  pos.set_attr("column_width", p.cfg.column_width, "m");
+  pos.set_attr("y_lo_A", p.col_A.lo, "m");
+  pos.set_attr("y_hi_A", p.col_A.hi, "m");
+  pos.set_attr("y_lo_B", p.col_Bp.lo, "m");  // and its mirror -y_hi_B .. -y_lo_B
+  pos.set_attr("y_hi_B", p.col_Bp.hi, "m");
   const h5::Group wg = f.create_group("window");
-  wg.set_attr("begin", cfg.window_begin, "s");
-  wg.set_attr("end", cfg.window_end, "s");
+  wg.set_attr("begin", p.cfg.window_begin, "s");
+  wg.set_attr("end", p.cfg.window_end, "s");
   wg.set_attr("count", int64_t(p.window.size()));
   wg.write("snapshots", p.window);
-  {
-    std::vector<Scalar> tw;
-    for (int64_t k : p.window) tw.push_back(p.time[k]);
-    wg.write("time", tw, "s");
-  }
+  wg.write("time", pick(p.time, p.window), "s");
+}
 
-  const h5::Group ts = f.create_group("time_series");
-  ts.write("time", p.time, "s");
-  ts.write("bed_height", p.bed_height, "m");
-  ts.write("pressure_A", p.pressure_A, "Pa");
-  ts.write("pressure_B", p.pressure_B, "Pa");
-  ts.write("stress_A", p.stress_A, "Pa");
-  ts.write("stress_B", p.stress_B, "Pa");
-  ts.write("phi_A", p.phi_A, "1");
-  ts.write("phi_B", p.phi_B, "1");
-  ts.write("theta_x_A", p.theta_x_A, "deg");
-  ts.write("theta_x_B", p.theta_x_B, "deg");
-  ts.write("rods_A", p.rods_A);
-  ts.write("rods_B", p.rods_B);
-  ts.write("band_width", p.band_width, "m");
+void write_position_series(const h5::Group& ts, const std::string& q, const PositionSeries& s) {
+  ts.write("pressure_" + q, s.pressure, "Pa");
+  ts.write("phi_" + q, s.phi, "1");
+  ts.write("stress_" + q, s.stress, "Pa");
+  ts.write("theta_x_" + q, s.theta_x, "deg");
+  ts.write("theta_x_count_" + q, s.rods);
+  std::vector<Scalar> sl;
+  for (std::size_t k = 0; k < s.pressure.size(); ++k)
+    for (int j = 0; j < 3; ++j) sl.push_back(s.slice_pressure[j][k]);
+  write_array(ts, "slice_pressure_" + q, sl, {hsize_t(s.pressure.size()), 3}, "Pa");
+}
 
+void write_window(const h5::Group& f, const Profiles& p) {
   const h5::Group wa = f.create_group("window_average");
-  write_spread(wa, "pressure_A", p.w_pressure_A, "Pa");
-  write_spread(wa, "pressure_B", p.w_pressure_B, "Pa");
-  write_spread(wa, "phi_A", p.w_phi_A, "1");
-  write_spread(wa, "phi_B", p.w_phi_B, "1");
-  write_spread(wa, "theta_x_A", p.w_theta_x_A, "deg");
-  write_spread(wa, "theta_x_B", p.w_theta_x_B, "deg");
-  write_spread(wa, "band_width", p.w_band_width, "m");
-  {
-    std::vector<Scalar> a, b;  // (3, 3): component xx, yy, zz x (mean, std, sem)
-    for (int c = 0; c < 3; ++c) {
-      const MeanSpread &ma = p.w_stress_A[c], &mb = p.w_stress_B[c];
-      a.insert(a.end(), {ma.mean, ma.std, ma.sem});
-      b.insert(b.end(), {mb.mean, mb.std, mb.sem});
-    }
-    write_array(wa, "stress_A", a, {3, 3}, "Pa");
-    write_array(wa, "stress_B", b, {3, 3}, "Pa");
+  for (const auto& [q, w] : {std::pair<std::string, const PositionWindow*>{"A", &p.wA}, {"B", &p.wB}}) {
+    write_estimate(wa, "pressure_" + q, w->pressure, "Pa");
+    write_estimate(wa, "phi_" + q, w->phi, "1");
+    write_estimate(wa, "theta_x_" + q, w->theta_x, "deg");
+    write_estimate(wa, "theta_x_count_" + q, w->rods, "1");
+    write_estimates(wa, "stress_" + q, list(w->stress), "Pa");
   }
-
+  write_estimate(wa, "delta_phi", p.delta_phi, "1");
+  write_estimate(wa, "sigma_yy_minus_xx_A", p.sigma_yy_minus_xx_A, "Pa");
+  write_estimate(wa, "sigma_zz_minus_xx_A", p.sigma_zz_minus_xx_A, "Pa");
+  write_estimate(wa, "theta_x_B_change", p.theta_x_B_change, "deg");
+  write_estimate(wa, "band_width", p.band_width_w, "m");
   const h5::Group sl = f.create_group("slices");
-  sl.write("z", slice_z, "m");
-  {
-    const std::array<MeanSpread, 3>* src[3] = {&p.slice_pressure_A, &p.slice_pressure_B,
-                                               &p.slice_delta_P};
-    const char* names[3] = {"pressure_A", "pressure_B", "delta_P"};
-    for (int q = 0; q < 3; ++q) {
-      std::vector<Scalar> m, s, e;
-      for (const MeanSpread& x : *src[q]) {
-        m.push_back(x.mean);
-        s.push_back(x.std);
-        e.push_back(x.sem);
-      }
-      sl.write(names[q], m, "Pa");
-      sl.write(std::string(names[q]) + "_std", s, "Pa");
-      sl.write(std::string(names[q]) + "_sem", e, "Pa");
-    }
-  }
+  sl.write("z", {p.layers.slice_centre(0), p.layers.slice_centre(1), p.layers.slice_centre(2)}, "m");
+  write_estimates(sl, "pressure_A", list(p.wA.slice_pressure), "Pa");
+  write_estimates(sl, "pressure_B", list(p.wB.slice_pressure), "Pa");
+  write_estimates(sl, "delta_P", list(p.delta_P), "Pa");
+  write_estimates(sl, "delta_P_start", list(p.delta_P_start), "Pa");
+  const h5::Group st = f.create_group("steady");
+  st.set_attr("steady_from", p.steady.steady_from, "s");
+  st.set_attr("steady_from_strain", p.steady.steady_from * p.cfg.shear_speed / p.cfg.wall_diameter, "d_p");
+  st.set_attr("window_before_steady",
+              int64_t(!(p.steady.steady_from <= p.cfg.window_begin) ? 1 : 0));
+  for (std::size_t k = 0; k < p.steady.names.size(); ++k) st.set_attr(p.steady.names[k], p.steady.from[k], "s");
+}
 
-  // "<name>_start" (snapshot 0) and "<name>_end", "_end_std", "_end_sem" (the window).
-  auto start_end = [](const h5::Group& g, const std::string& name,
-                      const std::vector<Scalar>& start, const RowSpread& end,
-                      const std::string& units) {
-    g.write(name + "_start", start, units);
-    g.write(name + "_end", end.mean, units);
-    g.write(name + "_end_std", end.std, units);
-    g.write(name + "_end_sem", end.sem, units);
-  };
+void write_y_profiles(const h5::Group& f, const Profiles& p) {
   const h5::Group yp = f.create_group("profiles_y");
   yp.write("y", p.y_centres, "m");
   yp.set_attr("P0", p.P0, "Pa");
-  start_end(yp, "pressure", p.pressure_start, p.pressure_end, "Pa");
-  start_end(yp, "pressure_ratio", scaled(p.pressure_start, 1 / p.P0), p.pressure_ratio_end, "1");
-  start_end(yp, "phi", p.phi_start, p.phi_end, "1");
-  start_end(yp, "surface", p.surface_start, p.surface_end, "m");
+  std::vector<Scalar> ratio_start = p.pressure_start;
+  for (Scalar& v : ratio_start) v /= p.P0;
+  const std::tuple<const char*, const std::vector<Scalar>*, const std::vector<Estimate>*, const char*> rows[] = {
+      {"pressure", &p.pressure_start, &p.pressure_end, "Pa"},
+      {"pressure_ratio", &ratio_start, &p.pressure_ratio_end, "1"},
+      {"phi", &p.phi_start, &p.phi_end, "1"},
+      {"surface", &p.surface_start, &p.surface_end, "m"}};
+  for (const auto& [name, start, end, units] : rows) {
+    yp.write(std::string(name) + "_start", *start, units);
+    write_estimates(yp, std::string(name) + "_end", *end, units);
+  }
+}
 
+void write_band_field_voronoi(const h5::Group& f, const Profiles& p) {
   const h5::Group bg = f.create_group("band");
   bg.write("z", p.z_centres, "m");
   bg.write("y_c", p.band_y_c, "m");
@@ -569,34 +754,151 @@ void write_profiles(const h5::Group& f, const Profiles& p) {
   bg.write("status", p.band_status);
   bg.set_attr("mean_width", p.band_mean_width.mean, "m");
   bg.set_attr("mean_width_std", p.band_mean_width.std, "m");
-  bg.set_attr("mean_width_sem", p.band_mean_width.sem, "m");
   bg.set_attr("mean_y_c", p.band_mean_y_c.mean, "m");
   bg.set_attr("mean_y_c_std", p.band_mean_y_c.std, "m");
   bg.set_attr("rows", p.band_mean_width.n);
-
+  const h5::Group vel = f.create_group("velocity");
+  vel.write("y", p.y_centres, "m");
+  vel.write("rows", std::vector<int32_t>(p.velocity_rows.begin(), p.velocity_rows.end()));
+  std::vector<Scalar> zr, ycr, wr;
+  for (int r : p.velocity_rows) {
+    zr.push_back(p.z_centres[std::size_t(r)]);
+    ycr.push_back(r < int(p.band_y_c.size()) ? p.band_y_c[std::size_t(r)] : kProfilesNaN);
+    wr.push_back(r < int(p.band_w.size()) ? p.band_w[std::size_t(r)] : kProfilesNaN);
+  }
+  vel.write("z", zr, "m");
+  vel.write("y_c", ycr, "m");
+  vel.write("width", wr, "m");
+  write_array(vel, "vx_over_v0", p.velocity_x, {3, hsize_t(p.y_centres.size())}, "1");
+  const h5::Group se = f.create_group("series");
+  se.set_attr("particles", p.particles);
+  se.write("time", p.series.time, "s");
+  se.write("kinetic_energy", p.series.kinetic_energy, "J");
+  se.write("contacts", p.series.contacts);
+  se.write("mean_overlap", p.series.mean_overlap, "m");
+  se.write("wall_shear_force", wall_shear_force(p.series), "N");
   const h5::Group fg = f.create_group("field");
-  const std::vector<hsize_t> s2{hsize_t(ny), hsize_t(nz)};
-  write_array(fg, "pressure", p.field_pressure.mean, s2, "Pa");
-  write_array(fg, "pressure_std", p.field_pressure.std, s2, "Pa");
+  const std::vector<hsize_t> s2{hsize_t(p.y_centres.size()), hsize_t(p.z_centres.size())};
+  write_array(fg, "pressure", p.field_pressure, s2, "Pa");
+  write_array(fg, "pressure_std", p.field_pressure_std, s2, "Pa");
   write_array(fg, "pressure_start", p.field_pressure_start, s2, "Pa");
-  write_array(fg, "phi", p.field_phi.mean, s2, "1");
-
+  write_array(fg, "phi", p.field_phi, s2, "1");
   const h5::Group vg = f.create_group("voronoi");
   vg.set_attr("available", int64_t(p.have_voronoi ? 1 : 0));
-  if (!p.have_voronoi) vg.set_attr("reason", p.voronoi_reason);
-  if (p.have_voronoi) {
-    vg.set_attr("z_top", p.z_top, "m");
-    vg.write("snapshots", p.voronoi_snapshots);
-    std::vector<Scalar> tv;
-    for (int64_t k : p.voronoi_snapshots) tv.push_back(p.time[k]);
-    vg.write("time", tv, "s");
-    vg.write("phi_A", p.voronoi_phi_A, "1");
-    vg.write("phi_B", p.voronoi_phi_B, "1");
-    vg.write("bodies_A", p.voronoi_bodies_A);
-    vg.write("bodies_B", p.voronoi_bodies_B);
-    write_spread(vg, "window_phi_A", p.voronoi_window_phi_A, "1");
-    write_spread(vg, "window_phi_B", p.voronoi_window_phi_B, "1");
+  if (!p.have_voronoi) {
+    vg.set_attr("reason", p.voronoi_reason);
+    return;
   }
+  vg.set_attr("z_top", p.z_top, "m");
+  vg.write("snapshots", p.voronoi_snapshots);
+  std::vector<Scalar> tv;
+  for (int64_t k : p.voronoi_snapshots) tv.push_back(p.time[k]);
+  vg.write("time", tv, "s");
+  vg.write("phi_A", p.voronoi_phi_A, "1");
+  vg.write("phi_B", p.voronoi_phi_B, "1");
+  vg.write("bodies_A", p.voronoi_bodies_A);
+  vg.write("bodies_B", p.voronoi_bodies_B);
+  for (const auto& [name, m] : {std::pair<const char*, const MeanSpread*>{"window_phi_A", &p.voronoi_window_phi_A},
+                                {"window_phi_B", &p.voronoi_window_phi_B}})
+    vg.write(name, std::vector<Scalar>{m->mean, m->std, m->sem}, "1");
+}
+
+}  // namespace
+
+void write_profiles(const h5::Group& f, const Profiles& p) {
+  f.set_attr("fields_file", p.fields_path);
+  f.set_attr("snapshots_file", p.snapshots_path);
+  write_geometry(f, p);
+  const h5::Group ts = f.create_group("time_series");
+  ts.write("time", p.time, "s");
+  ts.write("bed_height", p.bed_height, "m");
+  ts.write("band_width", p.band_width, "m");
+  write_position_series(ts, "A", p.A);
+  write_position_series(ts, "B", p.B);
+  write_position_series(ts, "B_minus", p.Bm);
+  write_position_series(ts, "B_plus", p.Bp);
+  write_window(f, p);
+  write_y_profiles(f, p);
+  write_band_field_voronoi(f, p);
+}
+
+namespace {
+
+// JSON text: numbers in full precision, NaN/Inf as null.
+std::string json_number(Scalar v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+class JsonObject {
+ public:
+  void number(const std::string& key, Scalar v) { add(key, json_number(v)); }
+  void list(const std::string& key, const std::vector<Scalar>& v) {
+    std::string s = "[";
+    for (std::size_t k = 0; k < v.size(); ++k) s += (k ? ", " : "") + json_number(v[k]);
+    add(key, s + "]");
+  }
+  void estimate(const std::string& key, const Estimate& e) {
+    number(key, e.mean);
+    number(key + "_se", e.se);
+  }
+  void estimates(const std::string& key, const std::vector<Estimate>& es) {
+    std::vector<Scalar> m, s;
+    for (const Estimate& e : es) {
+      m.push_back(e.mean);
+      s.push_back(e.se);
+    }
+    list(key, m);
+    list(key + "_se", s);
+  }
+  void text(const std::string& key, const std::string& v) { add(key, "\"" + v + "\""); }
+  std::string str() const { return "{\n" + body_ + "\n}\n"; }
+
+ private:
+  void add(const std::string& key, const std::string& value) {
+    body_ += (body_.empty() ? "" : ",\n") + std::string("  \"") + key + "\": " + value;
+  }
+  std::string body_;
+};
+
+}  // namespace
+
+std::string summary_json(const Profiles& p) {
+  const bool rods = p.cfg.aspect_ratio > 1;
+  auto rod = [&](const Estimate& e) { return rods ? e : Estimate{}; };
+  JsonObject j;
+  j.number("aspect_ratio", p.cfg.aspect_ratio);
+  j.number("mu", p.cfg.material.friction);
+  j.number("seed", Scalar(p.cfg.seed));
+  j.number("seeds", 1);
+  j.list("window", {p.cfg.window_begin, p.cfg.window_end});
+  j.number("snapshots_in_window", Scalar(p.window.size()));
+  j.number("steady_from", p.steady.steady_from);
+  j.number("steady_from_strain", p.steady.steady_from * p.cfg.shear_speed / p.cfg.wall_diameter);
+  j.number("window_before_steady", !(p.steady.steady_from <= p.cfg.window_begin) ? 1 : 0);
+  j.number("column_width", p.cfg.column_width);
+  j.estimates("delta_p", list(p.delta_P));
+  j.estimates("delta_p_start", list(p.delta_P_start));
+  j.estimate("p_A", p.wA.pressure);
+  j.estimate("p_B", p.wB.pressure);
+  j.number("p0", p.P0);
+  j.estimate("phi_A", p.wA.phi);
+  j.estimate("phi_B", p.wB.phi);
+  j.estimate("delta_phi", p.delta_phi);
+  j.estimate("theta_x_A_deg", rod(p.wA.theta_x));
+  j.estimate("theta_x_B_deg", rod(p.wB.theta_x));
+  j.estimate("theta_x_B_change_deg", rod(p.theta_x_B_change));
+  j.number("theta_x_A_count", p.wA.rods.mean);
+  j.number("theta_x_B_count", p.wB.rods.mean);
+  j.estimate("sigma_xx_A", p.wA.stress[0]);
+  j.estimate("sigma_yy_A", p.wA.stress[1]);
+  j.estimate("sigma_zz_A", p.wA.stress[2]);
+  j.estimate("sigma_yy_minus_xx_A", p.sigma_yy_minus_xx_A);
+  j.estimate("sigma_zz_minus_xx_A", p.sigma_zz_minus_xx_A);
+  j.estimate("band_width", p.band_width_w);
+  return j.str();
 }
 
 }  // namespace lsc

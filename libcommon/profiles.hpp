@@ -14,12 +14,14 @@
 
 #include "libcommon/config.hpp"
 #include "libcommon/h5.hpp"
+#include "libcommon/schema.hpp"
 #include "libcommon/state.hpp"
+#include "libcommon/statistics.hpp"
 #include "libcommon/types.hpp"
 
 namespace lsc {
 
-inline constexpr Scalar kProfilesNaN = std::numeric_limits<Scalar>::quiet_NaN();
+inline constexpr Scalar kProfilesNaN = kNaN;
 
 // Mean and spread of a sample (NaN entries left out): std = population
 // standard deviation (1/n, as fields.h5), sem = standard error of the mean
@@ -126,10 +128,58 @@ MeanSpread mean_over_bodies(const std::vector<Scalar>& value, const std::vector<
 // Throws lsc::Error naming the file and dataset.
 std::vector<Scalar> read_row(const h5::Group& g, const std::string& name, hsize_t k);
 
-// Per-element mean, std and sem (mean_spread) over the window snapshots of
-// equally long rows (a profile or a field per snapshot).
-struct RowSpread {
-  std::vector<Scalar> mean, std, sem;
+// A column of the grid: the y interval [lo, hi) = centre -+ width / 2 and
+// the grid columns it covers, each weighted by the fraction of its width
+// inside. Throws lsc::Error when the interval leaves the grid or the width
+// is not positive.
+struct Column {
+  Scalar lo = 0, hi = 0;
+  std::vector<int> iy;
+  std::vector<Scalar> w;
+};
+Column make_column(const std::vector<Scalar>& y_edges, Scalar centre, Scalar width);
+
+// Overlap-weighted mean of component `comp` of a flat field
+// f[(iy * nz + iz) * stride + comp] over the cells of the column and rows
+// (NaN cells left out; NaN when none is left).
+Scalar column_mean(const std::vector<Scalar>& f, int nz, const Column& col, RowRange rows,
+                   int stride = 1, int comp = 0);
+
+// One position's values in one snapshot, over the middle layer: pressure,
+// packing fraction, the normal stresses, theta_x [deg] of the rods whose
+// centre lies in the column (and their number), and the pressure of each
+// slice.
+struct PositionSample {
+  Scalar pressure = kProfilesNaN, phi = kProfilesNaN, theta_x = kProfilesNaN;
+  Vec3 stress = Vec3::Constant(kProfilesNaN);
+  int64_t rods = 0;
+  std::array<Scalar, 3> slice_pressure{kProfilesNaN, kProfilesNaN, kProfilesNaN};
+};
+
+// The time series of one position.
+struct PositionSeries {
+  std::vector<Scalar> pressure, phi, theta_x;
+  std::vector<Vec3> stress;
+  std::vector<int64_t> rods;
+  std::array<std::vector<Scalar>, 3> slice_pressure;
+  void push(const PositionSample& s);
+  std::vector<Scalar> stress_component(int a) const;
+};
+
+// Window averages of one position (docs/statistics.md): for B the time
+// statistics of the two-sided series plus the spread between its sides.
+struct PositionWindow {
+  Estimate pressure, phi, theta_x, rods;
+  std::array<Estimate, 3> stress, slice_pressure;
+};
+
+// When each monitored series became stationary (mser_truncation): the time
+// of its first steady sample, NaN when it is not steady (yet). steady_from
+// is the latest of them, NaN if any is not steady.
+struct SteadyState {
+  std::vector<std::string> names;
+  std::vector<Scalar> from;
+  Scalar steady_from = kProfilesNaN;
 };
 
 // The inputs of compute_profiles: coarse-grained fields (kind "fields") and
@@ -155,8 +205,9 @@ struct ProfilesOptions {
 };
 
 // Everything of profiles.h5 but the provenance (see write_profiles). Series
-// per snapshot k; A and B the columns at cfg.position_a / position_b over the
-// middle layer; "start" = snapshot 0 (the filled state), "end" = the window.
+// per snapshot k; A the column at cfg.position_a, B the two columns at
+// -+cfg.position_b (B_minus, B_plus; B their union), all over the middle
+// layer; "start" = snapshot 0 (the filled state), "end" = the window.
 struct Profiles {
   SceneConfig cfg;  // the config used (window included)
   std::string fields_path, snapshots_path;
@@ -167,27 +218,26 @@ struct Profiles {
   MeanSpread bed_height_window;
   RowRange middle;
   std::array<RowRange, 3> slices;
-  int column_A = 0, column_B = 0;
+  Column col_A, col_Bm, col_Bp;
 
   // the averaging window
   std::vector<int64_t> window;  // snapshot indices
 
-  // time series and their window statistics
-  std::vector<Scalar> time, bed_height, pressure_A, pressure_B, phi_A, phi_B, theta_x_A,
-      theta_x_B, band_width;  // theta_x [deg]
-  std::vector<Vec3> stress_A, stress_B;  // sigma_xx, yy, zz
-  std::vector<int64_t> rods_A, rods_B;
-  MeanSpread w_pressure_A, w_pressure_B, w_phi_A, w_phi_B, w_theta_x_A, w_theta_x_B,
-      w_band_width;
-  std::array<MeanSpread, 3> w_stress_A, w_stress_B;  // xx, yy, zz
+  // time series
+  std::vector<Scalar> time, bed_height, band_width;
+  PositionSeries A, B, Bm, Bp;
 
-  // pressure at A, at B and delta_P = A - B of each slice j over the window
-  std::array<MeanSpread, 3> slice_pressure_A, slice_pressure_B, slice_delta_P;
+  // window averages (Estimate: mean, se, se_time, se_space, tau_int, n)
+  PositionWindow wA, wB;
+  std::array<Estimate, 3> delta_P, delta_P_start;  // per slice, A - B
+  Estimate delta_phi, sigma_yy_minus_xx_A, sigma_zz_minus_xx_A, band_width_w;
+  Estimate theta_x_B_change;  // theta_x at B: window minus snapshot 0 [deg]
+  SteadyState steady;
 
   // middle-layer profiles vs y; P0 = pressure at B at t = 0
   Scalar P0 = 0;
   std::vector<Scalar> pressure_start, phi_start, surface_start;
-  RowSpread pressure_end, pressure_ratio_end, phi_end, surface_end;
+  std::vector<Estimate> pressure_end, pressure_ratio_end, phi_end, surface_end;
 
   // the band fit of the window-averaged fields (fields.h5's /average/band)
   // and its statistics over the middle-layer rows that fit
@@ -195,9 +245,18 @@ struct Profiles {
   std::vector<int32_t> band_status;
   MeanSpread band_mean_width, band_mean_y_c;
 
+  // the per-step series of the shear (sheared.h5's /series) and the number
+  // of particles, for the series figure of each case
+  Series series;
+  int64_t particles = 0;
+
+  // window-mean v_x(y) / V0 at the rows of the slice centres (fields.h5's
+  // /average/v), [3][ny], with the band fit of those rows
+  std::array<int, 3> velocity_rows{};
+  std::vector<Scalar> velocity_x;  // flat [3][ny]
+
   // fields over the window, flat [ny][nz]
-  std::vector<Scalar> field_pressure_start;
-  RowSpread field_pressure, field_phi;
+  std::vector<Scalar> field_pressure_start, field_pressure, field_pressure_std, field_phi;
 
   // Laguerre packing fraction at the snapshots voronoi_snapshots
   bool have_voronoi = false;
@@ -215,9 +274,13 @@ Profiles compute_profiles(const ProfilesInput& in, const SceneConfig& cfg,
                           const ProfilesOptions& opt);
 
 // Writes the groups of profiles.h5 (grid, layers, positions, window,
-// time_series, window_average, slices, profiles_y, band, field, voronoi) and
-// the root attributes fields_file and snapshots_file under `out`; the
-// provenance is the caller's.
+// time_series, window_average, slices, profiles_y, steady, band, field,
+// voronoi) and the root attributes fields_file and snapshots_file under
+// `out`; the provenance is the caller's.
 void write_profiles(const h5::Group& out, const Profiles& p);
+
+// The case's summary.json (docs/hdf5-schema.md, "summary.json"): the
+// window averages the study reports, each with its "<key>_se".
+std::string summary_json(const Profiles& p);
 
 }  // namespace lsc

@@ -88,6 +88,23 @@ TEST(Profiles, LayersColumnsAndRows) {
   ASSERT_EQ(p.size(), 2u);
   EXPECT_DOUBLE_EQ(p[0], 0.5);
   EXPECT_DOUBLE_EQ(p[1], 10.5);
+
+  // A column 0.02 wide at y = 0.05 lies in cell 3 (0.02 .. 0.06) and covers half of it.
+  const Column c = make_column(ye, 0.05, 0.02);
+  ASSERT_EQ(c.iy, (std::vector<int>{3}));
+  EXPECT_NEAR(c.w[0], 0.5, 1e-12);
+  const Column wide = make_column(ye, 0.04, 0.06);  // 0.01 .. 0.07
+  ASSERT_EQ(wide.iy, (std::vector<int>{2, 3, 4}));
+  EXPECT_NEAR(wide.w[0], 0.25, 1e-12);
+  EXPECT_NEAR(wide.w[1], 1.0, 1e-12);
+  EXPECT_NEAR(wide.w[2], 0.25, 1e-12);
+  EXPECT_THROW(make_column(ye, 0.09, 0.04), Error);  // leaves the grid
+  EXPECT_THROW(make_column(ye, 0.0, 0.0), Error);
+  // Overlap-weighted: cells 0 (0.25) and 1 (1.0) of a 2-column grid.
+  const std::vector<Scalar> ye2{0.0, 0.04, 0.08};
+  const Column two = make_column(ye2, 0.045, 0.05);  // 0.02 .. 0.07: weights 0.5 and 0.75
+  ASSERT_EQ(two.iy.size(), 2u);
+  EXPECT_NEAR(column_mean(f, nz, two, {0, 1}, 2, 0), (0.5 * 0 + 0.75 * 10) / 1.25, 1e-12);
 }
 
 TEST(Profiles, SurfaceProfileIsTheHalfBulkHeightPerColumn) {
@@ -244,6 +261,7 @@ class ProfilesTool : public ::testing::Test {
     fs::create_directories(dir_);
     cfg_.aspect_ratio = 5;
     cfg_.material.friction = 0.2;
+    cfg_.column_width = 0.04;  // A = grid column 2, B = columns 0 and 4
     write_fields(file("fields.h5"));
     write_snapshots(file("sheared.h5"));
   }
@@ -303,6 +321,10 @@ class ProfilesTool : public ::testing::Test {
       bw.push_back(0.01 + 0.001 * iz);
       bst.push_back(iz == 5 ? 2 : 0);  // row 5 not converged
     }
+    std::vector<Scalar> v;  // v_x = -V0/2 erf(y / 0.02), v_y = v_z = 0
+    for (int iy = 0; iy < kNy; ++iy)
+      for (int iz = 0; iz < kNz; ++iz) v.insert(v.end(), {-0.019 * std::erf(yc(iy) / 0.02), 0.0, 0.0});
+    write_array(f, "average/v", v, {hsize_t(kNy), hsize_t(kNz), 3}, "m/s");
     f.write("average/band/y_c", byc, "m");
     f.write("average/band/width", bw, "m");
     f.write("average/band/status", bst);
@@ -384,15 +406,18 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
   const std::vector<Scalar> zj = f.read_f64("slices/z");
   EXPECT_NEAR(zj[0], 0.049, 1e-12);
   EXPECT_NEAR(zj[2], 0.077, 1e-12);
-  EXPECT_EQ(f.open_group("positions").attr_int("column_A"), 2);
-  EXPECT_EQ(f.open_group("positions").attr_int("column_B"), 4);
+  EXPECT_NEAR(f.open_group("positions").attr_double("y_lo_A"), -0.02, 1e-12);
+  EXPECT_NEAR(f.open_group("positions").attr_double("y_hi_B"), 0.1, 1e-12);
   EXPECT_EQ(f.read_i64("window/snapshots"), (std::vector<int64_t>{1, 2, 3}));
 
   // Time series over the middle layer (rows 4..7).
   const std::vector<Scalar> pA = f.read_f64("time_series/pressure_A"), pB = f.read_f64("time_series/pressure_B");
+  const std::vector<Scalar> pBm = f.read_f64("time_series/pressure_B_minus");
   for (int k = 0; k < kN; ++k) {
     EXPECT_NEAR(pA[k], p_rows(2, {4, 5, 6, 7}, k), 1e-9);
-    EXPECT_NEAR(pB[k], p_rows(4, {4, 5, 6, 7}, k), 1e-9);
+    // B: both mirror columns 0 and 4 (equal here: the field is symmetric in y).
+    EXPECT_NEAR(pB[k], 0.5 * (p_rows(4, {4, 5, 6, 7}, k) + p_rows(0, {4, 5, 6, 7}, k)), 1e-9);
+    EXPECT_NEAR(pBm[k], p_rows(0, {4, 5, 6, 7}, k), 1e-9);
   }
   const std::vector<Vec3> sA = f.read_vec3("time_series/stress_A");
   EXPECT_NEAR(sA[2].x(), 0.8 * pA[2], 1e-9);
@@ -409,17 +434,28 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
     EXPECT_NEAR(tA[k], 0.5 * (0 + 60 - 10 * k), 1e-5) << k;
     EXPECT_NEAR(tB[k], 90, 1e-9);
   }
-  EXPECT_EQ(f.read_i64("time_series/rods_A"), (std::vector<int64_t>{2, 2, 2, 2}));
-  EXPECT_EQ(f.read_i64("time_series/rods_B"), (std::vector<int64_t>{1, 1, 1, 1}));
-  // Window statistics of theta_A over k = 1, 2, 3: 25, 20, 15 deg.
+  EXPECT_EQ(f.read_i64("time_series/theta_x_count_A"), (std::vector<int64_t>{2, 2, 2, 2}));
+  EXPECT_EQ(f.read_i64("time_series/theta_x_count_B"), (std::vector<int64_t>{1, 1, 1, 1}));
+  // Window statistics of theta_A over k = 1, 2, 3: 25, 20, 15 deg. The lag
+  // autocorrelations are 0 and -1/2, so tau_int is clamped to 1/2 and
+  // se = sqrt(s^2 / n) = sqrt(25 / 3). Columns: mean, se, se_time, se_space, tau_int, n.
   const std::vector<Scalar> wt = f.read_f64("window_average/theta_x_A");
+  ASSERT_EQ(wt.size(), 6u);
   EXPECT_NEAR(wt[0], 20, 1e-5);
-  EXPECT_NEAR(wt[1], std::sqrt(50.0 / 3.0), 1e-5);
-  EXPECT_NEAR(wt[2], 5 / std::sqrt(3.0), 1e-5);  // sample std 5 / sqrt 3
+  EXPECT_NEAR(wt[1], 5 / std::sqrt(3.0), 1e-5);
+  EXPECT_NEAR(wt[2], 5 / std::sqrt(3.0), 1e-5);
+  EXPECT_TRUE(std::isnan(wt[3]));  // A has no mirror position
+  EXPECT_DOUBLE_EQ(wt[4], 0.5);
+  EXPECT_EQ(wt[5], 3);
+  // theta_x at B: rod 2 only (B_plus); B_minus holds no rod: no spatial term.
+  const std::vector<Scalar> wtB = f.read_f64("window_average/theta_x_B");
+  EXPECT_NEAR(wtB[0], 90, 1e-9);
+  EXPECT_NEAR(f.read_f64("window_average/theta_x_count_B")[0], 1, 1e-12);
 
   // Slices: window mean over k = 1..3 of the slice means.
-  const std::vector<Scalar> sPA = f.read_f64("slices/pressure_A"), sPB = f.read_f64("slices/pressure_B"),
-                            dP = f.read_f64("slices/delta_P"), sPA_std = f.read_f64("slices/pressure_A_std");
+  // (3, 6) estimates: [j * 6 + 0] the mean, [j * 6 + 1] its se.
+  const std::vector<Scalar> sPA = read_all(f, "slices/pressure_A"), sPB = read_all(f, "slices/pressure_B"),
+                            dP = read_all(f, "slices/delta_P"), dP0 = read_all(f, "slices/delta_P_start");
   const std::initializer_list<int> rows[3] = {{4, 5}, {6}, {7}};
   for (int j = 0; j < 3; ++j) {
     Scalar a = 0, b = 0;
@@ -429,30 +465,55 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
       a += as.back() / 3;
       b += p_rows(4, rows[j], k) / 3;
     }
-    EXPECT_NEAR(sPA[j], a, 1e-9) << j;
-    EXPECT_NEAR(sPB[j], b, 1e-9) << j;
-    EXPECT_NEAR(dP[j], a - b, 1e-9) << j;
+    EXPECT_NEAR(sPA[6 * j], a, 1e-9) << j;
+    EXPECT_NEAR(sPB[6 * j], b, 1e-9) << j;
+    EXPECT_NEAR(dP[6 * j], a - b, 1e-9) << j;
+    // The series grow linearly in k: tau_int = 1/2, se = sqrt(s^2 / 3), s^2
+    // the sample variance; B's sides are equal, so no spatial term.
     Scalar ss = 0;
     for (Scalar v : as) ss += (v - a) * (v - a);
-    EXPECT_NEAR(sPA_std[j], std::sqrt(ss / 3), 1e-9) << j;
+    EXPECT_NEAR(sPA[6 * j + 1], std::sqrt(ss / 2 / 3), 1e-9) << j;
+    EXPECT_NEAR(sPB[6 * j + 3], 0, 1e-9) << j;
+    // In the filled state (k = 0) the field has no excess: Delta P = 0.
+    EXPECT_NEAR(dP0[6 * j], 0, 1e-9) << j;
   }
   EXPECT_GT(dP[0], 0);  // the Gaussian excess at A
+  // The series still change through the window: no steady state.
+  const h5::Group steady = f.open_group("steady");
+  EXPECT_TRUE(std::isnan(steady.attr_double("steady_from")));
+  EXPECT_EQ(steady.attr_int("window_before_steady"), 1);
+  // summary.json beside the output, with the window means and their errors.
+  std::ifstream js(file("summary.json"));
+  const std::string summary((std::istreambuf_iterator<char>(js)), {});
+  auto value = [&](const std::string& key) {
+    const auto at = summary.find("\"" + key + "\": ");
+    return at == std::string::npos ? std::nan("") : std::strtod(summary.c_str() + at + key.size() + 4, nullptr);
+  };
+  EXPECT_NEAR(value("p_A"), p_rows(2, {4, 5, 6, 7}, 2), 1e-6);
+  EXPECT_NEAR(value("theta_x_A_deg"), 20, 1e-6);
+  EXPECT_NEAR(value("theta_x_A_deg_se"), 5 / std::sqrt(3.0), 1e-6);
+  EXPECT_NEAR(value("theta_x_A_count"), 2, 1e-12);
+  EXPECT_NEAR(value("mu"), 0.2, 1e-12);
+  EXPECT_NE(summary.find("\"delta_p\": ["), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"steady_from\": null"), std::string::npos) << summary;
 
   // y profiles: start (k = 0), end (window mean), ratio to P0 = P_B(t = 0).
   const Scalar P0 = p_rows(4, {4, 5, 6, 7}, 0);
   EXPECT_NEAR(f.open_group("profiles_y").attr_double("P0"), P0, 1e-9);
-  const std::vector<Scalar> ps = f.read_f64("profiles_y/pressure_start"), pe = f.read_f64("profiles_y/pressure_end"),
-                            rs = f.read_f64("profiles_y/pressure_ratio_end"),
-                            fe = f.read_f64("profiles_y/phi_end"), he = f.read_f64("profiles_y/surface_end"),
+  // (ny, 6) estimates; [iy * 6] the mean.
+  const std::vector<Scalar> ps = f.read_f64("profiles_y/pressure_start"), pe = read_all(f, "profiles_y/pressure_end"),
+                            rs = read_all(f, "profiles_y/pressure_ratio_end"),
+                            fe = read_all(f, "profiles_y/phi_end"), he = read_all(f, "profiles_y/surface_end"),
                             h0 = f.read_f64("profiles_y/surface_start");
   for (int iy = 0; iy < kNy; ++iy) {
     const Scalar end = (p_rows(iy, {4, 5, 6, 7}, 1) + p_rows(iy, {4, 5, 6, 7}, 2) + p_rows(iy, {4, 5, 6, 7}, 3)) / 3;
     EXPECT_NEAR(ps[iy], p_rows(iy, {4, 5, 6, 7}, 0), 1e-9);
-    EXPECT_NEAR(pe[iy], end, 1e-9);
-    EXPECT_NEAR(rs[iy], end / P0, 1e-12);
-    EXPECT_NEAR(fe[iy], iy == 2 ? 0.58 : 0.6, 1e-12);
+    EXPECT_NEAR(pe[6 * iy], end, 1e-9);
+    EXPECT_NEAR(pe[6 * iy + 3], 0, 1e-9);  // mirror-symmetric field: no spatial term
+    EXPECT_NEAR(rs[6 * iy], end / P0, 1e-12);
+    EXPECT_NEAR(fe[6 * iy], iy == 2 ? 0.58 : 0.6, 1e-12);
     // phi filled up to row 12 (centre 0.125), empty from row 13: h = 0.13.
-    EXPECT_NEAR(he[iy], 0.13, 1e-12);
+    EXPECT_NEAR(he[6 * iy], 0.13, 1e-12);
     EXPECT_NEAR(h0[iy], 0.13, 1e-12);
   }
 
@@ -489,9 +550,14 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
   ASSERT_EQ(sh(plot + " " + dir_.string() + " -o " + file("fig")), 0) << err();
   const char* names[] = {"pressure_field_yz", "sampling_layout", "pressure_vs_z", "pressure_vs_y",
                          "pressure_vs_time", "stress_vs_time_A", "packing_vs_time", "alignment_vs_time",
-                         "pressure_ratio_vs_y_AR5", "pressure_ratio_vs_y_AR1", "packing_vs_y_AR5"};
+                         "pressure_ratio_vs_y_AR5", "packing_vs_y_AR5", "velocity_profile"};
+  // No placeholder figure for an aspect ratio without cases; a caption for every figure.
+  EXPECT_FALSE(fs::exists(file("fig/pressure_ratio_vs_y_AR1.png")));
+  std::ifstream cj(file("fig/captions.json"));
+  const std::string captions((std::istreambuf_iterator<char>(cj)), {});
   for (const char* n : names) {
     EXPECT_GT(fs::file_size(file(std::string("fig/") + n + ".pdf")), 1000u) << n;
+    EXPECT_NE(captions.find(std::string("\"") + n + "\": \""), std::string::npos) << n;
     // Pixel statistics: distinct colours and the non-white share of the PNG.
     const std::string py = "/usr/bin/python3 -c \"import matplotlib.image as m, numpy as np; "
                            "a = m.imread('" + file(std::string("fig/") + n + ".png") +

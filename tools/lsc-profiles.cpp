@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -15,10 +16,11 @@
 #include "libcommon/config.hpp"
 #include "libcommon/profiles.hpp"
 #include "libcommon/schema.hpp"
+#include "libcommon/text_file.hpp"
 #ifndef LSC_NO_CGAL
 #include "libcommon/voronoi.hpp"
-#include "parse_flags.hpp"
 #endif
+#include "parse_flags.hpp"
 
 namespace {
 
@@ -29,13 +31,15 @@ int run(int argc, char** argv) {
       "Profiles of SPEC §4 from coarse-grained fields (kind \"fields\") and the snapshot series "
       "they came from (kind \"snapshots\"), written as kind \"profiles\"."};
   app.set_version_flag("--version", LSC_VERSION);
-  std::string fields_path, snaps_path, output;
+  std::string fields_path, snaps_path, output, summary;
   std::vector<double> window;
   int threads = 0, voronoi_snapshots = 5;
   app.add_option("--fields", fields_path, "coarse-grained fields, e.g. fields.h5")->required();
   app.add_option("--snapshots", snaps_path, "the snapshot series coarse-grained, e.g. sheared.h5")
       ->required();
   app.add_option("-o,--output", output, "profiles file to write, e.g. profiles.h5")->required();
+  app.add_option("--summary", summary,
+                 "summary of the window averages (JSON) to write (default: summary.json beside --output)");
   app.add_option("--window", window,
                  "averaging window BEGIN END [s] (default: [coarsegrain] window of the config)")
       ->expected(2);
@@ -44,6 +48,7 @@ int run(int argc, char** argv) {
                  "(default 5)");
   app.add_option("--threads", threads, "OpenMP threads (default: [run] threads or all cores)");
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
+  if (summary.empty()) summary = (std::filesystem::path(output).parent_path() / "summary.json").string();
   if (!window.empty()) {
     require(std::isfinite(window[0]), "--window BEGIN", "must be finite", window[0]);
     require(std::isfinite(window[1]) && window[1] > window[0], "--window END",
@@ -77,12 +82,14 @@ int run(int argc, char** argv) {
   write_provenance(f, "profiles", {"lsc-profiles", command_line(argc, argv), cfg.to_toml()});
   write_profiles(f, p);
   out.commit();
+  write_text_atomic(summary, summary_json(p));
 
   std::printf(
-      "lsc-profiles: %zu snapshots (%zu in [%g, %g] s), H = %.4g m, A = column %d, B = column %d, "
-      "P_A = %.4g Pa, P_B = %.4g Pa (window), W = %.4g m, Voronoi: %s, %.2f s\n",
-      p.time.size(), p.window.size(), cfg.window_begin, cfg.window_end, p.layers.H, p.column_A,
-      p.column_B, p.w_pressure_A.mean, p.w_pressure_B.mean, p.band_mean_width.mean,
+      "lsc-profiles: %zu snapshots (%zu in [%g, %g] s), H = %.4g m, "
+      "P_A = %.4g +- %.2g Pa, P_B = %.4g +- %.2g Pa (window), W = %.4g m, steady from %.4g s, "
+      "Voronoi: %s, %.2f s\n",
+      p.time.size(), p.window.size(), cfg.window_begin, cfg.window_end, p.layers.H, p.wA.pressure.mean,
+      p.wA.pressure.se, p.wB.pressure.mean, p.wB.pressure.se, p.band_width_w.mean, p.steady.steady_from,
       p.have_voronoi ? "yes" : "absent", omp_get_wtime() - t_start);
   return 0;
 }
