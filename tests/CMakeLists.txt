@@ -31,3 +31,5 @@ add_dependencies(test_profiles lsc-profiles)
 # The tiny study through Makefile.runs (needs every tool built).
 add_test(NAME study_makefile COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_study.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(study_makefile PROPERTIES TIMEOUT 600)
+# The report's verdict rules and the seed combination (Python, Debian's python3).
+add_test(NAME report_claims COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py)
