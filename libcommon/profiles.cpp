@@ -435,36 +435,15 @@ void window_statistics(Profiles& p) {
 
 namespace {
 
-// The shear force of the walls on the bed: the mean of the lower wall's
-// +x force and the upper wall's -x force [N].
-std::vector<Scalar> wall_shear_force(const Series& se) {
-  std::vector<Scalar> drag(se.size());
-  for (std::size_t k = 0; k < se.size(); ++k)
-    drag[k] = 0.5 * (se.wall_force_lower[k].x() - se.wall_force_upper[k].x());
-  return drag;
-}
-
-// MSER on each monitored series (docs/statistics.md): batches of 5 samples
-// for the per-step series, single snapshots for the A/B series.
+// The per-step series, then the A/B series of the snapshots.
 SteadyState detect_steady(const Series& se, const Profiles& p, bool rods) {
-  SteadyState s;
-  auto add = [&](const std::string& name, const std::vector<Scalar>& t, const std::vector<Scalar>& x) {
-    const int batch = x.size() >= 100 ? 5 : 1;
-    const int64_t d = mser_truncation(x, batch);
-    s.names.push_back(name);
-    s.from.push_back(d < 0 ? kProfilesNaN : t[std::size_t(d)]);
-  };
-  add("kinetic_energy", se.time, se.kinetic_energy);
-  add("contacts", se.time, as_scalar(se.contacts));
-  add("wall_shear_force", se.time, wall_shear_force(se));
-  add("pressure_A", p.time, p.A.pressure);
-  add("pressure_B", p.time, p.B.pressure);
+  SteadyState s = steady_state_of(se);
+  s.add("pressure_A", p.time, p.A.pressure);
+  s.add("pressure_B", p.time, p.B.pressure);
   if (rods) {
-    add("theta_x_A", p.time, p.A.theta_x);
-    add("theta_x_B", p.time, p.B.theta_x);
+    s.add("theta_x_A", p.time, p.A.theta_x);
+    s.add("theta_x_B", p.time, p.B.theta_x);
   }
-  s.steady_from = 0;
-  for (Scalar t : s.from) s.steady_from = std::isfinite(t) ? std::max(s.steady_from, t) : kProfilesNaN;
   return s;
 }
 

@@ -17,6 +17,7 @@
 #include "libcommon/schema.hpp"
 #include "libcommon/state.hpp"
 #include "libcommon/statistics.hpp"
+#include "libcommon/steady.hpp"
 #include "libcommon/types.hpp"
 
 namespace lsc {
@@ -171,15 +172,6 @@ struct PositionSeries {
 struct PositionWindow {
   Estimate pressure, phi, theta_x, rods;
   std::array<Estimate, 3> stress, slice_pressure;
-};
-
-// When each monitored series became stationary (mser_truncation): the time
-// of its first steady sample, NaN when it is not steady (yet). steady_from
-// is the latest of them, NaN if any is not steady.
-struct SteadyState {
-  std::vector<std::string> names;
-  std::vector<Scalar> from;
-  Scalar steady_from = kProfilesNaN;
 };
 
 // The inputs of compute_profiles: coarse-grained fields (kind "fields") and

@@ -10,6 +10,7 @@
 #include "libcommon/progress.hpp"
 #include "libcommon/schema.hpp"
 #include "libcommon/shear_cell.hpp"
+#include "libcommon/steady.hpp"
 
 namespace fs = std::filesystem;
 
@@ -120,6 +121,31 @@ void copy_series(SnapshotWriter& out, const SnapshotReader& in) {
                        se.wall_force_lower[k], se.wall_force_upper[k]});
 }
 
+// The per-step series of segments 0 .. n-1.
+Series series_of_segments(const std::string& partial, int n) {
+  Series all;
+  for (int k = 0; k < n; ++k) {
+    const h5::File f = open_checked(segment_path(partial, k), "snapshots");
+    const Series s = SnapshotReader(f).series();
+    all.time.insert(all.time.end(), s.time.begin(), s.time.end());
+    all.kinetic_energy.insert(all.kinetic_energy.end(), s.kinetic_energy.begin(), s.kinetic_energy.end());
+    all.mean_overlap.insert(all.mean_overlap.end(), s.mean_overlap.begin(), s.mean_overlap.end());
+    all.contacts.insert(all.contacts.end(), s.contacts.begin(), s.contacts.end());
+    all.wall_force_lower.insert(all.wall_force_lower.end(), s.wall_force_lower.begin(), s.wall_force_lower.end());
+    all.wall_force_upper.insert(all.wall_force_upper.end(), s.wall_force_upper.begin(), s.wall_force_upper.end());
+  }
+  return all;
+}
+
+// With shear.stop_steady_strain > 0: the time the monitored series became
+// steady, when they have been steady for that strain by time t; else NaN.
+Scalar steady_long_enough(const SceneConfig& c, const std::string& partial, int segments, Scalar t) {
+  if (c.stop_steady_strain <= 0 || segments == 0) return kNaN;
+  const Scalar from = steady_state_of(series_of_segments(partial, segments)).steady_from;
+  const Scalar strain = (t - from) * c.shear_speed / c.wall_diameter;
+  return std::isfinite(from) && strain >= c.stop_steady_strain ? from : kNaN;
+}
+
 }  // namespace
 
 void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& o) {
@@ -174,7 +200,8 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
 
   Progress bar("lsc-shear", c.end_time);
   const Scalar skin = scene_skin(c, state);
-  while (state.step < last_step) {
+  Scalar steady_from = steady_long_enough(c, partial, seg, state.time);
+  while (state.step < last_step && !std::isfinite(steady_from)) {
     const int64_t seg_end = std::min(last_step, (state.step / n_ck + 1) * n_ck);
     h5::AtomicFile file(segment_path(partial, seg));
     write_provenance(file.file(), "snapshots", prov);
@@ -200,12 +227,24 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
     write_state(file.file().create_group("checkpoint"), state);
     file.commit();
     ++seg;
+    steady_from = steady_long_enough(c, partial, seg, state.time);
   }
   if (o.progress) bar.finish(state.time, state.step - first_step);
+  // Stopped once steady: the output records the time reached and, as the
+  // averaging window, the last stop_steady_strain of the run.
+  SceneConfig used = c;
+  if (std::isfinite(steady_from)) {
+    used.end_time = state.time;
+    used.window_end = state.time;
+    used.window_begin = state.time - c.stop_steady_strain * c.wall_diameter / c.shear_speed;
+    std::fprintf(stderr, "lsc-shear: steady since t = %.4g s; stopped at t = %.4g s, window %.4g-%.4g s\n",
+                 steady_from, state.time, used.window_begin, used.window_end);
+  }
+  const Provenance prov_out{"lsc-shear", o.command_line, used.to_toml()};
 
   // Merge: previous run (when extending), then every segment, then /final.
   h5::AtomicFile out(o.output);
-  write_provenance(out.file(), "snapshots", prov);
+  write_provenance(out.file(), "snapshots", prov_out);
   {
     std::unique_ptr<SnapshotWriter> w;
     if (!o.extend.empty()) {
@@ -223,6 +262,7 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
     w->flush();
   }
   write_state(out.file().create_group("final"), state);
+  if (std::isfinite(steady_from)) out.file().open_group("final").set_attr("steady_from", steady_from, "s");
   out.commit();
   fs::remove_all(partial);
 }

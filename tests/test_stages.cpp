@@ -20,6 +20,7 @@
 #include "libcommon/rigid_body.hpp"
 #include "libcommon/schema.hpp"
 #include "libcommon/shear_cell.hpp"
+#include "libcommon/steady.hpp"
 
 using namespace lsc;
 namespace fs = std::filesystem;
@@ -219,6 +220,32 @@ TEST(Shear, DensityOverrideScalesMassesAndInertia) {
     EXPECT_DOUBLE_EQ(s.bodies.mass[b], 2 * filled.bodies.mass[b]);
     EXPECT_TRUE(s.bodies.inertia[b].isApprox(2 * filled.bodies.inertia[b], 1e-15));
   }
+}
+
+// shear.stop_steady_strain ends the run at the first checkpoint at which the
+// monitored series have been steady for that strain, and the output records
+// the time reached and the window (the last stop_steady_strain of the run).
+TEST(Shear, StopsOnceSteadyForTheGivenStrain) {
+  make_filled();
+  const std::string out = at("stop.h5");
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + out +
+               " --end-time 3 --set shear.checkpoint_interval=0.1 --set shear.output_interval=0.05"
+               " --set shear.stop_steady_strain=0.5"),
+            0)
+      << last_stderr();
+  const h5::File f = open_checked(out, "snapshots");
+  const State fin = read_state(f.open_group("final"));
+  const SceneConfig c = parse_config(read_provenance(f).config_toml, out);
+  const double steady = f.open_group("final").attr_double("steady_from");
+  const double strain = 0.5 * c.wall_diameter / c.shear_speed;  // 0.5 d_p of wall travel [s]
+  EXPECT_LT(fin.time, 3.0);
+  EXPECT_GE(fin.time - steady, strain - 1e-9);
+  EXPECT_LT(fin.time - steady, strain + 0.1 + 1e-9);  // the first checkpoint after
+  EXPECT_DOUBLE_EQ(c.end_time, fin.time);
+  EXPECT_DOUBLE_EQ(c.window_end, fin.time);
+  EXPECT_NEAR(c.window_begin, fin.time - strain, 1e-12);
+  // Steady by the same rule on the recorded series.
+  EXPECT_EQ(steady_state_of(SnapshotReader(f).series()).steady_from, steady);
 }
 
 TEST(Shear, ExtendContinuesAPreviousRun) {
