@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <exception>
 
+#include "libcommon/output_claim.hpp"
+
 namespace lsc {
 
 std::string command_line(int argc, char** argv) {
@@ -22,6 +24,7 @@ int guarded_main(const char* program, int (*body)(int, char**), int argc, char**
     return kExitUsage;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", program, e.what());
+    if (const int sig = stop_requested()) return 128 + sig;  // stopped by a signal, cleanly
     return kExitFailure;
   }
 }

@@ -1,8 +1,11 @@
 #include "libcommon/config.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <fmt/core.h>
 #include <toml++/toml.h>
 #include <variant>
 #include <vector>
@@ -69,9 +72,18 @@ int64_t integer(const toml::node& n, const std::string& where) {
   throw UsageError(where + " must be an integer");
 }
 
+// An integer that fits an int (a count, an aspect ratio), not wrapped around.
+int small_integer(const toml::node& n, const std::string& where) {
+  const int64_t v = integer(n, where);
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    throw UsageError(where + " = " + std::to_string(v) + " is out of range");
+  return static_cast<int>(v);
+}
+
 }  // namespace
 
-SceneConfig parse_config(const std::string& text, const std::string& origin) {
+namespace {
+SceneConfig parse_unchecked(const std::string& text, const std::string& origin) {
   toml::table root;
   try {
     root = toml::parse(text, origin);
@@ -95,7 +107,7 @@ SceneConfig parse_config(const std::string& text, const std::string& origin) {
           [&](auto&& p) {
             using T = std::decay_t<decltype(p)>;
             if constexpr (std::is_same_v<T, Scalar*>) *p = number(value, where);
-            else if constexpr (std::is_same_v<T, int*>) *p = static_cast<int>(integer(value, where));
+            else if constexpr (std::is_same_v<T, int*>) *p = small_integer(value, where);
             else if constexpr (std::is_same_v<T, int64_t*>) *p = integer(value, where);
             else {
               const toml::array* a = value.as_array();
@@ -107,11 +119,20 @@ SceneConfig parse_config(const std::string& text, const std::string& origin) {
           f->target);
     }
   }
+  return c;
+}
+}  // namespace
+
+SceneConfig parse_config(const std::string& text, const std::string& origin) {
+  const SceneConfig c = parse_unchecked(text, origin);
   c.validate();
   return c;
 }
 
 SceneConfig load_config(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path))
+    throw UsageError(path + ": not a scene file (" +
+                     (std::filesystem::exists(path) ? "a folder or special file" : "no such file") + ")");
   std::ifstream in(path);
   if (!in) throw UsageError(path + ": cannot open the scene file");
   std::stringstream ss;
@@ -130,7 +151,8 @@ void set_value(SceneConfig& c, const std::string& dotted, const std::string& val
   if (at == std::string::npos) throw UsageError("--set " + dotted + ": not a known setting");
   const auto eol = text.find('\n', at + 1);
   text.replace(at + 1, eol - at - 1, key + value);
-  c = parse_config(text, "--set " + dotted);
+  c = parse_unchecked(text, "--set " + dotted);
+  c.validate(false);  // the time-step bound once all overrides are in (SceneFlags::resolve)
 }
 
 namespace {
@@ -142,7 +164,10 @@ std::vector<std::pair<std::string, std::string>> settings(const SceneConfig& c) 
   while (std::getline(in, line)) {
     if (line.size() > 2 && line.front() == '[') section = line.substr(1, line.size() - 2);
     const auto eq = line.find(" = ");
-    if (eq != std::string::npos) out.emplace_back(section + "." + line.substr(0, eq), line.substr(eq + 3));
+    if (eq == std::string::npos) continue;
+    std::string key = section;
+    key.append(1, '.').append(line, 0, eq);
+    out.emplace_back(std::move(key), line.substr(eq + 3));
   }
   return out;
 }
@@ -197,7 +222,32 @@ std::string SceneConfig::to_toml() const {
   return out.str();
 }
 
-void SceneConfig::validate() const {
+Scalar min_sphere_radius(const SceneConfig& c) {
+  return 0.5 * c.mean_diameter * (1 - c.spread) / std::cbrt(Scalar(c.aspect_ratio));  // rod_shape's spheres
+}
+
+SceneStepBound scene_step_bound(const SceneConfig& c) {
+  const PairMaterial pm = mix(c.material, c.material);
+  const Scalar r_min = min_sphere_radius(c), r_max = r_min * (1 + c.spread) / (1 - c.spread);
+  const Scalar r_wall = c.wall_diameter / 2;
+  auto mass = [&](Scalar r) { return c.material.density * 4.0 / 3.0 * kPi * r * r * r; };
+  SceneStepBound worst{{std::numeric_limits<Scalar>::infinity(), 0, 0, false}, ""};
+  auto check = [&](const std::string& name, Scalar ri, Scalar rj, Scalar m_star) {
+    const StepBound b = pair_step_bound(pm, m_star, ri * rj / (ri + rj), kMaxOverlapFraction * std::min(ri, rj));
+    if (b.dt < worst.bound.dt) worst = {b, name};
+  };
+  check("smallest particle pair", r_min, r_min, mass(r_min) / 2);
+  check("largest particle pair", r_max, r_max, mass(r_max) / 2);
+  check("smallest particle on a wall sphere", r_min, r_wall, mass(r_min));  // walls: infinite mass
+  return worst;
+}
+
+std::string SceneStepBound::describe() const {
+  return fmt::format("{:.4g} s ({} at {:g} % overlap: {})", bound.dt, pair, kMaxOverlapFraction * 100,
+                     bound.damping_limited ? "the damping rate, 1/(A_n omega^2)" : "the contact frequency, 1/omega");
+}
+
+void SceneConfig::validate(bool step_bound) const {
   require_positive("cell.wall_diameter", wall_diameter);
   for (int a = 0; a < 3; ++a) require_positive("cell.size", size[a]);
   require_nonnegative("cell.shear_speed", shear_speed);
@@ -232,6 +282,16 @@ void SceneConfig::validate() const {
   require(std::isfinite(position_a) && std::isfinite(position_b), "profiles.position_a/b", "must be finite",
           position_a);
   require_positive("profiles.column_width", column_width);
+  if (!step_bound) return;
+  // The step, or the default rule's, within the bound of the damped contact.
+  const SceneStepBound b = scene_step_bound(*this);
+  const Scalar rule = default_time_step(min_sphere_radius(*this), material, step_rule);
+  if (dt > b.bound.dt)
+    throw UsageError(fmt::format("run.dt = {:.4g} s exceeds the stability bound {}; lower run.dt", dt, b.describe()));
+  if (dt == 0 && rule > b.bound.dt)
+    throw UsageError(fmt::format("the default time step {:.4g} s exceeds the stability bound {}; raise "
+                                 "run.steps_per_contact, or check material.damping and material.youngs",
+                                 rule, b.describe()));
   require_nonnegative("shear.stop_steady_strain", stop_steady_strain);
 }
 

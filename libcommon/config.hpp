@@ -45,17 +45,33 @@ struct SceneConfig {
   Scalar column_width = 0.01;               // width of the A and B columns [m] (docs/statistics.md)
 
   Vec3 cell_length() const { return size * wall_diameter; }
-  // Checks every value; throws UsageError naming the key.
-  void validate() const;
+  // Checks every value and (step_bound) that the time step, or the default
+  // rule's, lies within scene_step_bound; throws UsageError naming the key.
+  void validate(bool step_bound = true) const;
   std::string to_toml() const;
 };
+
+// The time-step bound of a scene: pair_step_bound (material.hpp) at
+// kMaxOverlapFraction of the smaller radius, over its smallest and largest
+// particle spheres, with each other and with a wall sphere; the masses are
+// those of one constituent sphere (a rod's effective mass at a contact is
+// larger, so the bound is conservative). `pair` names the limiting pair.
+struct SceneStepBound {
+  StepBound bound;
+  std::string pair;
+  std::string describe() const;  // "<dt> s (<pair>, limited by ...)"
+};
+SceneStepBound scene_step_bound(const SceneConfig& c);
+// The smallest constituent-sphere radius of the scene's particles.
+Scalar min_sphere_radius(const SceneConfig& c);
 
 // Parses TOML text (missing keys keep their defaults; unknown keys are
 // errors). `origin` names the source in error messages.
 SceneConfig parse_config(const std::string& toml_text, const std::string& origin);
 SceneConfig load_config(const std::string& path);
 // Sets one value by its dotted key ("material.friction") from TOML value
-// text ("0.4", "[25, 25, 20]"), then validates.
+// text ("0.4", "[25, 25, 20]"), then validates the values (not yet the
+// time-step bound, which depends on several of them: call validate()).
 void set_value(SceneConfig& c, const std::string& dotted_key, const std::string& value);
 // The settings ("section.key") whose values differ between a and b, each
 // as "section.key = <a> -> <b>", in the order of the scene table.

@@ -32,8 +32,11 @@ std::string hdf5_reason() {
 }
 
 [[noreturn]] void fail(const std::string& where, const std::string& what, bool hdf5 = true) {
+  const int err = errno;  // the system's reason, when a write failed
   std::string m = where + ": " + what;
-  if (hdf5) {
+  if (err == ENOSPC || err == EDQUOT || err == EFBIG)
+    m += ": " + std::error_code(err, std::generic_category()).message() + " (free space, then rerun; a shear resumes with --resume)";
+  else if (hdf5) {
     const std::string r = hdf5_reason();
     if (!r.empty()) m += " (HDF5: " + r + ")";
   }
@@ -293,17 +296,21 @@ std::vector<double> from_quat(const std::vector<Quat>& q) {
 
 // Closes every identifier into the file of `fid` (all references, all copies),
 // so that the file is closed on disk now; stale Handles then skip their close.
-void close_everything(hid_t fid) {
+void close_everything(hid_t fid, bool files = true) {
   const ssize_t n = H5Fget_obj_count(fid, H5F_OBJ_ALL);
   std::vector<hid_t> ids(n > 0 ? std::size_t(n) : 0);
   if (n > 0) H5Fget_obj_ids(fid, H5F_OBJ_ALL, std::size_t(n), ids.data());
   // Objects first, file identifiers last.
   std::stable_partition(ids.begin(), ids.end(), [](hid_t id) { return H5Iget_type(id) != H5I_FILE; });
   for (hid_t id : ids)
-    while (H5Iis_valid(id) > 0 && H5Idec_ref(id) > 0) {
+    while ((files || H5Iget_type(id) != H5I_FILE) && H5Iis_valid(id) > 0 && H5Idec_ref(id) > 0) {
     }
   H5Eclear2(H5E_DEFAULT);
 }
+
+// Files left open on purpose (~AtomicFile after a failure) must not be
+// flushed when the process ends: the library's own exit handler is off.
+const int kNoExitHandler = (H5dont_atexit(), 0);
 
 const void* vdata(const std::vector<Vec3>& a) {
   return a.empty() ? nullptr : static_cast<const void*>(a[0].data());
@@ -655,8 +662,12 @@ AtomicFile::AtomicFile(const std::string& path)
 
 AtomicFile::~AtomicFile() {
   if (committed_) return;
-  if (file_.is_open()) close_everything(file_.id());
-  file_.close();
+  // Something failed. The temporary goes; its objects are closed, but not
+  // the file itself: HDF5 1.10 can crash closing a file whose writes failed
+  // (a full disk), and nothing of it is wanted. The file id is abandoned
+  // to the end of the process, which does not flush it (H5dont_atexit).
+  if (file_.is_open()) close_everything(file_.id(), false);
+  file_.abandon();
   std::error_code ec;
   std::filesystem::remove(tmp_, ec);
 }

@@ -23,7 +23,8 @@ class Handle {
   ~Handle() { reset(); }
   hid_t id() const { return id_; }
   bool valid() const { return id_ >= 0; }
-  void reset();  // closes (drops this reference)
+  void reset();    // closes (drops this reference)
+  void abandon() { id_ = -1; }  // forgets the id without closing it
 
  private:
   hid_t id_ = -1;
@@ -131,6 +132,7 @@ class File : public Group {
   static File open(const std::string& path, Mode mode = Mode::ReadOnly);
   void flush() const;
   void close();  // drops this handle (the file closes once no Group into it is left)
+  void abandon() { h_.abandon(); }  // forgets the file without closing (see ~AtomicFile)
   bool is_open() const { return h_.valid(); }
 };
 

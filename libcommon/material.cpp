@@ -16,9 +16,15 @@ Scalar hertz_contact_time(Scalar m_star, Scalar r_star, Scalar e_star, Scalar v)
   return 2 * integral * xi_max / v;
 }
 
-Scalar rayleigh_time(Scalar radius, const Material& m) {
-  const Scalar g = m.youngs / (2 * (1 + m.poisson));
-  return kPi * radius * std::sqrt(m.density / g) / (0.1631 * m.poisson + 0.8766);
+StepBound pair_step_bound(const PairMaterial& m, Scalar m_star, Scalar r_star, Scalar xi) {
+  const Scalar k = 4.0 / 3.0 * m.e_star * std::sqrt(r_star);  // Hertz, SPEC §2
+  const Scalar stiffness = 1.5 * k * std::sqrt(xi);          // d/dxi of k xi^(3/2)
+  StepBound b;
+  b.omega = std::sqrt(stiffness / m_star);
+  b.gamma = m.a_n * b.omega * b.omega;  // (3/2) A_n k sqrt(xi) / m*, Brilliantov 1996
+  b.damping_limited = b.gamma > b.omega;
+  b.dt = 1 / std::fmax(b.omega, b.gamma);
+  return b;
 }
 
 Scalar default_time_step(Scalar min_radius, const Material& m, TimeStepRule rule) {

@@ -32,9 +32,6 @@ inline PairMaterial mix(const Material& a, const Material& b) {
 // normal speed v: t_c = 2.87 (m*^2 / (R* E*^2 v))^(1/5) (Hertz 1882).
 Scalar hertz_contact_time(Scalar m_star, Scalar r_star, Scalar e_star, Scalar v);
 
-// Rayleigh time of a sphere: pi R sqrt(rho/G) / (0.1631 nu + 0.8766).
-Scalar rayleigh_time(Scalar radius, const Material& m);
-
 // Default time step: the Hertz contact time of two of the smallest spheres
 // colliding head-on at the reference speed, divided by steps_per_contact.
 struct TimeStepRule {
@@ -42,5 +39,25 @@ struct TimeStepRule {
   Scalar steps_per_contact = 20.0;
 };
 Scalar default_time_step(Scalar min_radius, const Material& m, TimeStepRule rule = {});
+
+// The largest overlap the engine accepts, as a fraction of the smaller
+// radius of a pair: the run guards stop beyond it, and the time-step bound
+// holds up to it.
+inline constexpr Scalar kMaxOverlapFraction = 0.1;
+
+// Stability bound of the time step for one pair of the damped Hertz law
+// (SPEC §2, Brilliantov et al. 1996) at overlap xi. Linearised there, the
+// contact has stiffness K = dF/dxi = 3/2 k sqrt(xi) (k = 4/3 E* sqrt(R*)) and
+// damping constant dF/dxi' = A_n K, so omega^2 = K / m* and the damping rate
+// gamma = A_n omega^2. Velocity Verlet is stable for omega dt < 2 and its
+// explicit damping for gamma dt < 2; the bound keeps half of each:
+// dt <= min(1 / omega, 1 / gamma). (For an elastic impact, 1/omega at its
+// largest overlap is t_c / 4.03.)
+struct StepBound {
+  Scalar dt;          // the bound [s]
+  Scalar omega, gamma;  // [1/s]
+  bool damping_limited;  // 1/gamma < 1/omega
+};
+StepBound pair_step_bound(const PairMaterial& m, Scalar m_star, Scalar r_star, Scalar xi);
 
 }  // namespace lsc

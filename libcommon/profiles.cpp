@@ -458,11 +458,9 @@ void scan_snapshots(const ProfilesInput& in, const SnapshotReader& reader, Profi
   const int ny = int(p.y_centres.size()), nz = int(p.z_centres.size());
   const std::size_t nc = std::size_t(ny) * std::size_t(nz);
   const State st = reader.initial();
-  const h5::Group snaps = in.snapshots.open_group("snapshots");
   for (std::size_t k = 0; k < p.time.size(); ++k) {
     Frame f{read_row(in.fields, "snapshots/pressure", k), read_row(in.fields, "snapshots/phi", k),
-            read_row(in.fields, "snapshots/stress", k), snaps.read_frame_vec3("x", k),
-            snaps.read_frame_quat("q", k)};
+            read_row(in.fields, "snapshots/stress", k), reader.positions(k), reader.orientations(k)};
     if (f.P.size() != nc || f.phi.size() != nc || f.S.size() != 9 * nc)
       throw Error(in.fields_path + ": /snapshots: snapshot " + std::to_string(k) + " has the wrong size");
     const PositionSample a = sample(f, nz, p.col_A, p, st), bm = sample(f, nz, p.col_Bm, p, st),
@@ -541,7 +539,7 @@ namespace {
 
 // Laguerre-cell packing fraction at snapshot 0 and evenly spaced window
 // snapshots, at A and B (both sides).
-void laguerre_packing(const ProfilesInput& in, const SnapshotReader& reader, const ProfilesOptions& opt,
+void laguerre_packing(const SnapshotReader& reader, const ProfilesOptions& opt,
                       Profiles& p) {
   p.z_top = p.layers.H + 2 * p.cfg.mean_diameter;
   p.have_voronoi = opt.cell_volumes != nullptr && opt.voronoi_snapshots > 0;
@@ -556,12 +554,11 @@ void laguerre_packing(const ProfilesInput& in, const SnapshotReader& reader, con
     if (k != picked.back()) picked.push_back(k);
   }
   State st = reader.initial();
-  const h5::Group snaps = in.snapshots.open_group("snapshots");
   const Scalar z0 = p.layers.layer_edges[1], z1 = p.layers.layer_edges[2];
   std::vector<Scalar> a_win, b_win;
   for (int64_t k : picked) {
-    st.bodies.x = snaps.read_frame_vec3("x", k);
-    st.bodies.q = snaps.read_frame_quat("q", k);
+    st.bodies.x = reader.positions(k);
+    st.bodies.q = reader.orientations(k);
     update_sphere_positions(st);
     const VoronoiInput vin = voronoi_input(st, p.z_top);
     const std::vector<Scalar> pf =
@@ -612,7 +609,7 @@ Profiles compute_profiles(const ProfilesInput& in, const SceneConfig& cfg, const
   const State& st0 = reader.initial();
   for (std::size_t b = 0; b < st0.num_bodies(); ++b) p.particles += st0.bodies.kinematic[b] ? 0 : 1;
   p.steady = detect_steady(p.series, p, cfg.aspect_ratio > 1);
-  laguerre_packing(in, reader, opt, p);
+  laguerre_packing(reader, opt, p);
   return p;
 }
 

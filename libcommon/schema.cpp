@@ -51,9 +51,10 @@ void need_size(const h5::Group& g, const std::string& name, std::size_t got, std
         "has " + std::to_string(got) + " rows, expected " + std::to_string(want) + " (" + of + ")");
 }
 
-void need_finite(const h5::Group& g, const std::string& name, const std::vector<Vec3>& a) {
+void need_finite(const h5::Group& g, const std::string& name, const std::vector<Vec3>& a,
+                 const std::string& where = "") {
   for (std::size_t i = 0; i < a.size(); ++i)
-    if (!a[i].allFinite()) bad(g, name, "non-finite value in row " + std::to_string(i));
+    if (!a[i].allFinite()) bad(g, name, "non-finite value in row " + std::to_string(i) + where);
 }
 
 void need_index(const h5::Group& g, const std::string& name, const std::vector<int32_t>& a,
@@ -426,17 +427,42 @@ SnapshotReader::SnapshotReader(const h5::Group& root)
 }
 
 Snapshot SnapshotReader::read(std::size_t k) const {
+  Snapshot s = read_bodies(k);
+  s.contacts = read_contacts(k);
+  return s;
+}
+
+Snapshot SnapshotReader::read_bodies(std::size_t k) const {
   if (k >= size())
     bad(snap_, "time", "snapshot " + std::to_string(k) + " out of range (" + std::to_string(size()) + " snapshots)");
   Snapshot s;
   s.time = time_[k];
   s.step = step_[k];
-  s.x = snap_.read_frame_vec3("x", k);
+  s.x = positions(k);
   s.v = snap_.read_frame_vec3("v", k);
   s.w = snap_.read_frame_vec3("w", k);
-  s.q = snap_.read_frame_quat("q", k);
-  s.contacts = read_contacts(k);
+  const std::string at = " (snapshot " + std::to_string(k) + ")";
+  need_finite(snap_, "v", s.v, at);
+  need_finite(snap_, "w", s.w, at);
+  s.q = orientations(k);
   return s;
+}
+
+std::vector<Vec3> SnapshotReader::positions(std::size_t k) const {
+  if (k >= size()) bad(snap_, "x", "snapshot " + std::to_string(k) + " out of range");
+  std::vector<Vec3> x = snap_.read_frame_vec3("x", k);
+  need_finite(snap_, "x", x, " (snapshot " + std::to_string(k) + ")");
+  return x;
+}
+
+std::vector<Quat> SnapshotReader::orientations(std::size_t k) const {
+  if (k >= size()) bad(snap_, "q", "snapshot " + std::to_string(k) + " out of range");
+  std::vector<Quat> q = snap_.read_frame_quat("q", k);
+  for (std::size_t i = 0; i < q.size(); ++i)
+    if (!q[i].coeffs().allFinite() || std::abs(q[i].norm() - 1) > 1e-6)
+      bad(snap_, "q", "not a finite unit quaternion in row " + std::to_string(i) + " (snapshot " +
+                          std::to_string(k) + ")");
+  return q;
 }
 
 std::vector<Contact> SnapshotReader::read_contacts(std::size_t k) const {
@@ -456,6 +482,10 @@ std::vector<Contact> SnapshotReader::read_contacts(std::size_t k) const {
   }
   need_index(snap_, "contacts/bi", bi, n_bodies_, "bodies");
   need_index(snap_, "contacts/bj", bj, n_bodies_, "bodies");
+  const std::string at = " (snapshot " + std::to_string(k) + ")";
+  need_finite(snap_, "contacts/point", point, at);
+  need_finite(snap_, "contacts/force", force, at);
+  need_finite(snap_, "contacts/shift", shift, at);
   std::vector<Contact> c(count);
   for (std::size_t i = 0; i < count; ++i)
     c[i] = Contact{si[i], sj[i], bi[i], bj[i], point[i], force[i], shift[i]};

@@ -95,7 +95,14 @@ class SnapshotReader {
   std::size_t num_bodies() const { return n_bodies_; }
   const std::vector<Scalar>& times() const { return time_; }
   const std::vector<int64_t>& steps() const { return step_; }
+  // Snapshot k; NaN/Inf in any dataset read, or a quaternion that is not
+  // a unit one, is an error naming the dataset and the snapshot.
   Snapshot read(std::size_t k) const;
+  // The bodies of snapshot k without its contacts (faster).
+  Snapshot read_bodies(std::size_t k) const;
+  // Only the centres and orientations of snapshot k (checked the same way).
+  std::vector<Vec3> positions(std::size_t k) const;
+  std::vector<Quat> orientations(std::size_t k) const;
   std::vector<Contact> read_contacts(std::size_t k) const;
   State initial() const;  // /initial
   Series series() const;  // /series (empty when absent)

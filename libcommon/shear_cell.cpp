@@ -180,11 +180,18 @@ Scalar min_particle_radius(const State& s) {
 Scalar scene_time_step(const SceneConfig& c, const State& s) {
   const Scalar rmin = min_particle_radius(s);
   if (!std::isfinite(rmin)) throw Error("the state holds no particles");
-  const Scalar rule = default_time_step(rmin, c.material, c.step_rule);
-  if (c.dt == 0) return rule;
-  const Scalar bound = rule * c.step_rule.steps_per_contact / 5;
-  require(c.dt <= bound, "dt", "exceeds the stability bound t_c/5 = " + std::to_string(bound) + " s", c.dt);
-  return c.dt;
+  // The bound itself is checked by SceneConfig::validate (scene_step_bound).
+  return c.dt > 0 ? c.dt : default_time_step(rmin, c.material, c.step_rule);
+}
+
+Guards scene_guards(const SceneConfig& c) {
+  const Vec3 L = c.cell_length();
+  Guards g;
+  g.interval = 100;
+  g.max_speed = kSpeedLimitFactor * std::max(c.shear_speed, std::sqrt(2 * c.gravity * L[2]));
+  g.lo = Vec3(-std::numeric_limits<Scalar>::infinity(), -L[1] / 2, -c.wall_diameter / 2);
+  g.hi = Vec3(std::numeric_limits<Scalar>::infinity(), L[1] / 2, std::numeric_limits<Scalar>::infinity());
+  return g;
 }
 
 Scalar max_relative_overlap(const State& s) {

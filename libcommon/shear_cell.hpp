@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "libcommon/config.hpp"
+#include "libcommon/simulation.hpp"
 #include "libcommon/state.hpp"
 
 namespace lsc {
@@ -41,9 +42,19 @@ int wall_side(const State& s, int32_t body);
 // The smallest constituent-sphere radius of the particles.
 Scalar min_particle_radius(const State& s);
 
-// The time step of the scene: the configured dt, or the default rule.
-// Throws when a configured dt exceeds the stability bound (t_c / 5).
+// The time step of the scene: the configured dt, or the default rule (both
+// within scene_step_bound, which SceneConfig::validate checks).
 Scalar scene_time_step(const SceneConfig& c, const State& s);
+
+// The run guards of the LSC (simulation.hpp), checked every 100 steps:
+// overlaps up to kMaxOverlapFraction; speeds up to kSpeedLimitFactor times
+// the largest physical speed, max(V0, free fall over the cell height
+// sqrt(2 g Lz)); centres inside the side walls' centre planes |y| <= Ly/2
+// and above z = -d_p/2 (below the bottom wall spheres' centre plane by half
+// a wall sphere): a particle beyond has passed through a wall (the holes
+// of the wall lattice are narrower than the smallest particle sphere).
+inline constexpr Scalar kSpeedLimitFactor = 10;
+Guards scene_guards(const SceneConfig& c);
 
 // The largest overlap between two spheres relative to the smaller radius.
 Scalar max_relative_overlap(const State& s);

@@ -3,6 +3,8 @@
 #include <omp.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "libcommon/contact_law.hpp"
 #include "libcommon/rigid_body.hpp"
@@ -257,6 +259,10 @@ void Simulation::run_kernel(int64_t steps) {
     ++s_.step;
     s_.time = t0_ + static_cast<Scalar>(s_.step - step0_) * dt;  // no drift from summing dt
     timers.integrate += omp_get_wtime() - t0;
+    if (guards_.interval > 0 && s_.step % guards_.interval == 0) {
+      if constexpr (!Rigid) s_.spheres.x = s_.bodies.x;
+      check_guards();
+    }
   }
   if constexpr (!Rigid) s_.spheres.x = s_.bodies.x;
 }
@@ -325,5 +331,50 @@ Scalar Simulation::potential_energy() const {
 }
 
 void Simulation::store_history() { s_.history = nl_.export_history(); }
+
+namespace {
+std::string fmt_g(Scalar v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+}  // namespace
+
+void Simulation::check_guards() const {
+  const Bodies& b = s_.bodies;
+  auto fault = [&](int32_t body, const std::string& what, const std::string& cause) {
+    throw GuardError("guard: body " + std::to_string(body) + " at t = " + fmt_g(s_.time) + " s: " + what +
+                     "; likely cause: " + cause);
+  };
+  const std::string step_cause = "the time step is too large for the contact (run.dt), or material.damping "
+                                 "or material.youngs is too large for it";
+  for (int32_t k : dynamic_) {
+    if (!b.x[k].allFinite() || !b.v[k].allFinite() || !b.w[k].allFinite())
+      fault(k, "NaN or Inf in its position or velocity", step_cause);
+    const Scalar speed = b.v[k].norm();
+    if (speed > guards_.max_speed)
+      fault(k, "speed " + fmt_g(speed) + " m/s above the limit " + fmt_g(guards_.max_speed) + " m/s", step_cause);
+    for (int a = 0; a < 3; ++a)
+      if (!s_.domain.periodic[a] && (b.x[k][a] < guards_.lo[a] || b.x[k][a] > guards_.hi[a]))
+        fault(k, std::string("centre ") + "xyz"[a] + " = " + fmt_g(b.x[k][a]) + " m outside the cell [" +
+                     fmt_g(guards_.lo[a]) + ", " + fmt_g(guards_.hi[a]) + "] m",
+              "it passed through a wall: " + step_cause);
+  }
+  for (std::size_t i = 0; i < sf_.size(); ++i)
+    if (!sf_[i].allFinite()) fault(s_.spheres.body[i], "NaN or Inf in a contact force", step_cause);
+  const auto& x = s_.spheres.x;
+  const auto& r = s_.spheres.r;
+  for (std::size_t i = 0; i + 1 < nl_.row.size(); ++i)
+    for (int32_t p = nl_.row[i]; p < nl_.row[i + 1]; ++p) {
+      const int32_t j = nl_.col[p];
+      const Scalar xi = r[i] + r[j] - (x[i] - x[j] - nl_.shift[p]).norm();
+      const Scalar rel = xi / std::min(r[i], r[j]);
+      if (rel > guards_.max_overlap)
+        fault(s_.spheres.body[i], "overlap " + fmt_g(rel) + " of the smaller radius with body " +
+                                     std::to_string(s_.spheres.body[j]) + " (limit " + fmt_g(guards_.max_overlap) +
+                                     ")",
+              "the contact is too soft for the load (material.youngs) or the step too large (run.dt)");
+    }
+}
 
 }  // namespace lsc

@@ -4,6 +4,7 @@
 // damping or rigid bodies runs a kernel without that code.
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "libcommon/material.hpp"
@@ -24,6 +25,26 @@ struct Effects {
   bool gravity = true;
 };
 Effects effects_of(const State& s);
+
+// Checks of a run that stop it, with a GuardError, before a broken state is
+// integrated further: every `interval` steps (0 = never), NaN/Inf in the
+// positions, velocities, angular velocities and forces of the dynamic
+// bodies, an overlap above `max_overlap` of the smaller radius, a speed
+// above `max_speed`, and a centre outside [lo, hi] on the axes that are not
+// periodic.
+struct Guards {
+  int interval = 0;
+  Scalar max_overlap = kMaxOverlapFraction;
+  Scalar max_speed = std::numeric_limits<Scalar>::infinity();  // [m/s]
+  Vec3 lo = Vec3::Constant(-std::numeric_limits<Scalar>::infinity());
+  Vec3 hi = Vec3::Constant(std::numeric_limits<Scalar>::infinity());
+};
+
+// A guard stopped the run; the message names the body, the time, the
+// quantity and the likely cause.
+struct GuardError : Error {
+  using Error::Error;
+};
 
 struct StepTimers {
   double neighbor = 0, force = 0, integrate = 0;  // wall seconds
@@ -66,6 +87,11 @@ class Simulation {
   // Copies the live Mindlin springs into state().history (for output).
   void store_history();
 
+  // Run guards (checked inside run()); off by default.
+  void set_guards(const Guards& g) { guards_ = g; }
+  // Runs the guards now; throws GuardError on the first fault.
+  void check_guards() const;
+
   StepTimers timers;
 
  private:
@@ -93,6 +119,7 @@ class Simulation {
   std::vector<Vec3> sv_, sf_, st_;
   // Per body: force and torque (rigid scenes; else the sphere arrays).
   std::vector<Vec3> bf_, bt_;
+  Guards guards_;
   bool forces_valid_ = false;
   Scalar t0_ = 0;  // time and step at construction
   int64_t step0_ = 0;

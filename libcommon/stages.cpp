@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "libcommon/cli.hpp"
+#include "libcommon/output_claim.hpp"
 #include "libcommon/progress.hpp"
 #include "libcommon/schema.hpp"
 #include "libcommon/shear_cell.hpp"
@@ -50,9 +51,11 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
   FillResult r;
   for (;;) {
     Simulation sim(s, dt, scene_skin(c, s));
+    sim.set_guards(scene_guards(c));
     const Scalar pour_end = s.time + pour_time;
     for (;;) {
       sim.run(chunk);
+      check_stop("fill");
       steps += chunk;
       r.kinetic_ratio = sim.kinetic_energy() / scale;
       if (progress) bar.update(s.time, steps);
@@ -148,8 +151,11 @@ Scalar steady_long_enough(const SceneConfig& c, const std::string& partial, int 
 
 }  // namespace
 
-void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& o) {
-  const std::string partial = o.output + ".partial";
+namespace {
+
+// The start of a shear: the filled state at t = 0, or a previous run's final
+// state (extension), with the scene's physics applied.
+State shear_start(const State& initial, const SceneConfig& c, const ShearOptions& o) {
   State start = initial;
   if (!o.extend.empty()) {
     const h5::File prev = open_checked(o.extend, "snapshots");
@@ -164,23 +170,40 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   }
   apply_physics(start, c);
   set_wall_velocities(start, c.shear_speed);
-  // A whole number of steps per output interval.
-  const Scalar dt0 = scene_time_step(c, start);
-  const Scalar dt = c.output_interval / std::ceil(c.output_interval / dt0 - 1e-9);
-  const int64_t n_out = steps_for(c.output_interval, dt);
-  const int64_t n_ser = steps_for(c.series_interval, dt);
-  const int64_t n_ck = n_out * std::max<int64_t>(1, std::llround(c.checkpoint_interval / c.output_interval));
-  const int64_t first_step = start.step;
-  const int64_t last_step = std::llround(c.end_time / dt);
-  if (last_step <= first_step) throw Error("shear: end time " + std::to_string(c.end_time) +
-                                           " s is not after the start time " + std::to_string(start.time) + " s");
-  const Provenance prov{"lsc-shear", o.command_line, c.to_toml()};  // the settings used
+  return start;
+}
 
-  // Resume from the last complete segment, or start afresh.
+// Steps of a shear: a whole number per output interval.
+struct ShearPlan {
+  Scalar dt, skin;
+  int64_t n_out, n_ser, n_ck, first_step, last_step;
+  Provenance prov;
+};
+
+ShearPlan plan_shear(const State& start, const SceneConfig& c, const ShearOptions& o) {
+  ShearPlan p;
+  const Scalar dt0 = scene_time_step(c, start);
+  p.dt = c.output_interval / std::ceil(c.output_interval / dt0 - 1e-9);
+  p.skin = scene_skin(c, start);
+  p.n_out = steps_for(c.output_interval, p.dt);
+  p.n_ser = steps_for(c.series_interval, p.dt);
+  p.n_ck = p.n_out * std::max<int64_t>(1, std::llround(c.checkpoint_interval / c.output_interval));
+  p.first_step = start.step;
+  p.last_step = std::llround(c.end_time / p.dt);
+  if (p.last_step <= p.first_step)
+    throw Error("shear: end time " + std::to_string(c.end_time) + " s is not after the start time " +
+                std::to_string(start.time) + " s");
+  p.prov = {"lsc-shear", o.command_line, c.to_toml()};  // the settings used
+  return p;
+}
+
+// Segments already on disk (resume) and the state to continue from; without
+// --resume the partial folder starts empty.
+int resume_segments(const std::string& partial, const SceneConfig& c, const ShearOptions& o, State& state) {
   int seg = 0;
-  State state = start;
   if (o.resume && fs::exists(partial)) {
     while (fs::exists(segment_path(partial, seg))) ++seg;
+    remove_stale_temporaries(segment_path(partial, seg));  // left by a killed run
     if (seg > 0) {
       const h5::File first = open_checked(segment_path(partial, 0), "snapshots");
       refuse_changes(parse_config(read_provenance(first).config_toml, partial + ":/config"), c, {""},
@@ -197,54 +220,55 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
     fs::remove_all(partial);
   }
   fs::create_directories(partial);
+  return seg;
+}
 
-  Progress bar("lsc-shear", c.end_time);
-  const Scalar skin = scene_skin(c, state);
-  Scalar steady_from = steady_long_enough(c, partial, seg, state.time);
-  while (state.step < last_step && !std::isfinite(steady_from)) {
-    const int64_t seg_end = std::min(last_step, (state.step / n_ck + 1) * n_ck);
-    h5::AtomicFile file(segment_path(partial, seg));
-    write_provenance(file.file(), "snapshots", prov);
-    {
-      // A fresh engine per segment: resumed and straight runs do the same.
-      Simulation sim(state, dt, skin);
-      SnapshotWriter w(file.file(), state);
-      if (state.step == first_step && o.extend.empty()) {
-        sim.run(0);  // forces of the initial state
-        w.append(state, sim.contacts());
-        append_series(w, sim);
-      }
-      while (state.step < seg_end) {
-        const int64_t next = std::min({seg_end, (state.step / n_ser + 1) * n_ser, (state.step / n_out + 1) * n_out});
-        sim.run(next - state.step);
-        if (state.step % n_ser == 0) append_series(w, sim);
-        if (state.step % n_out == 0) w.append(state, sim.contacts());
-        if (o.progress) bar.update(state.time, state.step - first_step);
-      }
-      sim.store_history();
-      w.flush();
+// One checkpoint segment: from `state` to the next checkpoint (or the end),
+// snapshots and series into segment file `seg`, the state at its end as
+// /checkpoint. A fresh engine per segment: resumed and straight runs do the
+// same. A guard fault leaves no file of this segment (the previous
+// checkpoint stays the one to resume from).
+void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, const ShearPlan& p,
+                 const std::string& partial, int seg, Progress& bar) {
+  const int64_t seg_end = std::min(p.last_step, (state.step / p.n_ck + 1) * p.n_ck);
+  const Scalar t_start = state.time;
+  h5::AtomicFile file(segment_path(partial, seg));
+  write_provenance(file.file(), "snapshots", p.prov);
+  try {
+    Simulation sim(state, p.dt, p.skin);
+    sim.set_guards(scene_guards(c));
+    SnapshotWriter w(file.file(), state);
+    if (state.step == p.first_step && o.extend.empty()) {
+      sim.run(0);  // forces of the initial state
+      w.append(state, sim.contacts());
+      append_series(w, sim);
     }
-    write_state(file.file().create_group("checkpoint"), state);
-    file.commit();
-    ++seg;
-    steady_from = steady_long_enough(c, partial, seg, state.time);
+    while (state.step < seg_end) {
+      const int64_t next = std::min({seg_end, (state.step / p.n_ser + 1) * p.n_ser, (state.step / p.n_out + 1) * p.n_out});
+      sim.run(next - state.step);
+      if (stop_requested())
+        check_stop("shear at t = " + std::to_string(state.time) + " s (checkpoints kept in " + partial +
+                   "; --resume continues)");
+      if (state.step % p.n_ser == 0) append_series(w, sim);
+      if (state.step % p.n_out == 0) w.append(state, sim.contacts());
+      if (o.progress) bar.update(state.time, state.step - p.first_step);
+    }
+    sim.store_history();
+    w.flush();
+  } catch (const GuardError& e) {
+    throw GuardError(std::string(e.what()) + "; run stopped, last checkpoint at t = " + std::to_string(t_start) +
+                     " s" + (seg > 0 ? " in " + partial : " (the start)"));
   }
-  if (o.progress) bar.finish(state.time, state.step - first_step);
-  // Stopped once steady: the output records the time reached and, as the
-  // averaging window, the last stop_steady_strain of the run.
-  SceneConfig used = c;
-  if (std::isfinite(steady_from)) {
-    used.end_time = state.time;
-    used.window_end = state.time;
-    used.window_begin = state.time - c.stop_steady_strain * c.wall_diameter / c.shear_speed;
-    std::fprintf(stderr, "lsc-shear: steady since t = %.4g s; stopped at t = %.4g s, window %.4g-%.4g s\n",
-                 steady_from, state.time, used.window_begin, used.window_end);
-  }
-  const Provenance prov_out{"lsc-shear", o.command_line, used.to_toml()};
+  write_state(file.file().create_group("checkpoint"), state);
+  file.commit();
+}
 
-  // Merge: previous run (when extending), then every segment, then /final.
+// Merges the previous run (when extending) and every segment into
+// <output>, with the final state.
+void merge_segments(const ShearOptions& o, const std::string& partial, int segments, const Provenance& prov,
+                    const State& state, Scalar steady_from) {
   h5::AtomicFile out(o.output);
-  write_provenance(out.file(), "snapshots", prov_out);
+  write_provenance(out.file(), "snapshots", prov);
   {
     std::unique_ptr<SnapshotWriter> w;
     if (!o.extend.empty()) {
@@ -253,7 +277,7 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
       w = std::make_unique<SnapshotWriter>(out.file(), r.initial());
       copy_series(*w, r);
     }
-    for (int k = 0; k < seg; ++k) {
+    for (int k = 0; k < segments; ++k) {
       const h5::File f = open_checked(segment_path(partial, k), "snapshots");
       const SnapshotReader r(f);
       if (!w) w = std::make_unique<SnapshotWriter>(out.file(), r.initial());
@@ -264,6 +288,34 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   write_state(out.file().create_group("final"), state);
   if (std::isfinite(steady_from)) out.file().open_group("final").set_attr("steady_from", steady_from, "s");
   out.commit();
+}
+
+}  // namespace
+
+void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& o) {
+  const std::string partial = o.output + ".partial";
+  State state = shear_start(initial, c, o);
+  const ShearPlan plan = plan_shear(state, c, o);
+  int seg = resume_segments(partial, c, o, state);
+  Progress bar("lsc-shear", c.end_time);
+  Scalar steady_from = steady_long_enough(c, partial, seg, state.time);
+  while (state.step < plan.last_step && !std::isfinite(steady_from)) {
+    run_segment(state, c, o, plan, partial, seg, bar);
+    ++seg;
+    steady_from = steady_long_enough(c, partial, seg, state.time);
+  }
+  if (o.progress) bar.finish(state.time, state.step - plan.first_step);
+  // Stopped once steady: the output records the time reached and, as the
+  // averaging window, the last stop_steady_strain of the run.
+  SceneConfig used = c;
+  if (std::isfinite(steady_from)) {
+    used.end_time = state.time;
+    used.window_end = state.time;
+    used.window_begin = state.time - c.stop_steady_strain * c.wall_diameter / c.shear_speed;
+    std::fprintf(stderr, "lsc-shear: steady since t = %.4g s; stopped at t = %.4g s, window %.4g-%.4g s\n",
+                 steady_from, state.time, used.window_begin, used.window_end);
+  }
+  merge_segments(o, partial, seg, {"lsc-shear", o.command_line, used.to_toml()}, state, steady_from);
   fs::remove_all(partial);
 }
 

@@ -2,7 +2,46 @@
 
 #include <cmath>
 
+#include <fmt/core.h>
+
+#include "libcommon/cli.hpp"
+
 namespace lsc {
+
+namespace {
+
+// Refuses what the engine cannot integrate: an impact whose elastic Hertz
+// overlap exceeds half a radius (the law does not hold there; faster still,
+// the spheres pass through each other), a step above the damped contact's
+// bound at that overlap, and a collision that needs more than kMaxSteps
+// steps. Returns the step limit of the run.
+int64_t check_collision(const CollisionSetup& c, Scalar dt, Scalar gap) {
+  constexpr int64_t kMaxSteps = 20000000;
+  const Scalar R = c.radius;
+  const PairMaterial pm = mix(c.material, c.material);
+  const Scalar m_star = c.material.density * 4.0 / 3.0 * kPi * R * R * R / 2, r_star = R / 2;
+  const Scalar vn = c.speed * std::cos(c.angle_deg * kPi / 180);
+  const Scalar k = 4.0 / 3.0 * pm.e_star * std::sqrt(r_star);  // Hertz, SPEC §2
+  const Scalar xi_impact = std::pow(5 * m_star * vn * vn / (4 * k), 0.4);  // (1/2) m* v^2 = (2/5) k xi^(5/2)
+  if (xi_impact > 0.5 * R)
+    throw UsageError(fmt::format("--speed {:.4g} m/s: the Hertz overlap would reach {:.3g} R (limit 0.5 R); "
+                                 "the contact law does not hold there",
+                                 c.speed, xi_impact / R));
+  const StepBound b = pair_step_bound(pm, m_star, r_star, std::fmax(xi_impact, kMaxOverlapFraction * R));
+  if (dt > b.dt)
+    throw UsageError(fmt::format("{} {:.4g} s exceeds the stability bound {:.4g} s of this impact ({}); {}",
+                                 c.dt > 0 ? "--dt" : "the default step", dt, b.dt,
+                                 b.damping_limited ? "the damping rate, 1/(A_n omega^2)" : "1/omega",
+                                 c.dt > 0 ? "lower --dt" : "the default rule ignores damping: give --dt"));
+  const Scalar tc = hertz_contact_time(m_star, r_star, pm.e_star, vn);
+  const Scalar steps = (tc + 2 * gap / vn) / dt;
+  if (steps > kMaxSteps)
+    throw UsageError(fmt::format("the collision would take {:.3g} steps (limit {:.3g}); raise --dt", steps,
+                                 double(kMaxSteps)));
+  return std::max<int64_t>(1000, int64_t(4 * steps));
+}
+
+}  // namespace
 
 CollisionResult simulate_collision(const CollisionSetup& c) {
   State s;
@@ -22,6 +61,7 @@ CollisionResult simulate_collision(const CollisionSetup& c) {
   s.bodies.v[0] = 0.5 * vrel;
   s.bodies.v[1] = -0.5 * vrel;
   const Scalar dt = c.dt > 0 ? c.dt : default_time_step(R, s.material);
+  const int64_t limit = check_collision(c, dt, gap);
   s.gravity = Vec3::Zero();
   Simulation sim(s, dt, 0.5 * R);
 
@@ -32,7 +72,6 @@ CollisionResult simulate_collision(const CollisionSetup& c) {
   bool touched = false;
   Scalar xi_prev = 2 * R - (s.bodies.x[1] - s.bodies.x[0]).norm();
   Scalar t_in = 0, t_out = 0;
-  const int64_t limit = 100000000;
   for (int64_t k = 0; k < limit; ++k) {
     sim.run(1);
     const Scalar xi = 2 * R - (s.bodies.x[1] - s.bodies.x[0]).norm();

@@ -162,19 +162,6 @@ std::string open_particle_file(const std::string& input, h5::File& f) {
   return kind;
 }
 
-// Snapshot k's bodies (no contacts: reading those would dominate the time).
-Snapshot read_bodies(const h5::File& f, const SnapshotReader& r, std::size_t k) {
-  const h5::Group g = f.open_group("snapshots");
-  Snapshot s;
-  s.time = r.times()[k];
-  s.step = r.steps()[k];
-  s.x = g.read_frame_vec3("x", k);
-  s.v = g.read_frame_vec3("v", k);
-  s.w = g.read_frame_vec3("w", k);
-  s.q = g.read_frame_quat("q", k);
-  return s;
-}
-
 }  // namespace
 
 State read_frame(const std::string& input, long snapshot) {
@@ -193,7 +180,7 @@ State read_frame(const std::string& input, long snapshot) {
   if (snapshot < -1 || snapshot >= n)
     throw Error(input + ": snapshot " + std::to_string(snapshot) + " out of range (the file has " +
                 std::to_string(n) + ", 0.." + std::to_string(n - 1) + ")");
-  return snapshot_state(r.initial(), read_bodies(f, r, std::size_t(snapshot < 0 ? n - 1 : snapshot)));
+  return snapshot_state(r.initial(), r.read_bodies(std::size_t(snapshot < 0 ? n - 1 : snapshot)));
 }
 
 ExportResult export_particles(const std::string& input, const std::string& out_dir, int every) {
@@ -220,7 +207,7 @@ ExportResult export_particles(const std::string& input, const std::string& out_d
     if (r.size() == 0) throw Error(input + ": no snapshots in /snapshots");
     const State initial = r.initial();
     for (std::size_t k = 0; k < r.size(); k += static_cast<std::size_t>(every))
-      write_frame(k, snapshot_state(initial, read_bodies(f, r, k)));
+      write_frame(k, snapshot_state(initial, r.read_bodies(k)));
   } else {
     State s = read_state(f.open_group("state"));
     update_sphere_positions(s);

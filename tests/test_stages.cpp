@@ -2,7 +2,9 @@
 // sizes, a settled bed, walls dragging their neighbours, bitwise resume after
 // a kill, and the one-line errors that leave existing outputs untouched.
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -335,6 +337,11 @@ TEST(Stages, BadInputGivesOneLineErrorAndLeavesOutputsUntouched) {
       {shear + " --dt -1", "dt"},
       {bin + "/lsc-generate --set particles.spread=2 -o " + out, "spread"},
       {bin + "/lsc-fill -q --set cell.size=[3,3,2] -i " + at("particles.h5") + " -o " + out, "cannot place"},
+      // A_n = 0.01 s sheared to 17 km/s before the bound knew the damping.
+      {shear + " --set material.damping=0.01", "stability bound"},
+      {bin + "/lsc-generate --count 4294967356 -o " + out, "out of range"},
+      {bin + "/lsc-generate --aspect-ratio 4294967297 -o " + out, "out of range"},
+      {bin + "/lsc-generate --config " + workdir().string() + " -o " + out, "not a scene file"},
   };
   for (const auto& [cmd, word] : cases) {
     const int rc = sh(cmd);
@@ -369,4 +376,111 @@ TEST(Stages, BadInputGivesOneLineErrorAndLeavesOutputsUntouched) {
   EXPECT_NE(sh(bin + "/lsc-shear -q -i " + at("overlap.h5") + " -o " + out), 0);
   EXPECT_NE(last_stderr().find("overlapping"), std::string::npos) << last_stderr();
   EXPECT_EQ(file_bytes(out), before);
+}
+
+// A particle thrown at 50 m/s (above 10 x the largest physical speed) stops
+// the shear with one line naming it; nothing is written; a NaN in a
+// snapshot is refused by the readers downstream.
+TEST(Stages, GuardsStopABrokenRunAndReadersRefuseNaN) {
+  make_filled();
+  {
+    h5::File f = h5::File::open(at("filled.h5"));
+    State s = read_state(f.open_group("state"));
+    const SceneConfig c = parse_config(read_provenance(f).config_toml, "filled");
+    std::size_t b = 0;
+    while (s.bodies.kinematic[b]) ++b;
+    s.bodies.v[b] = Vec3(0, 0, 50);
+    h5::AtomicFile bad(at("thrown.h5"));
+    write_provenance(bad.file(), "state", {"test", "test", c.to_toml()});
+    write_state(bad.file().create_group("state"), s);
+    bad.commit();
+  }
+  const std::string out = at("guarded.h5");
+  EXPECT_EQ(sh(bin + "/lsc-shear -q -i " + at("thrown.h5") + " -o " + out + " --end-time 0.2"), 1);
+  const std::string err = last_stderr();
+  EXPECT_NE(err.find("guard: body"), std::string::npos) << err;
+  EXPECT_NE(err.find("speed"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(out));
+  // NaN in one velocity of a snapshot: lsc-coarsegrain refuses the file.
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + at("nan.h5") +
+               " --end-time 0.1 --set shear.output_interval=0.05"),
+            0);
+  if (sh("/usr/bin/python3 -c 'import h5py'") != 0) GTEST_SKIP() << "no h5py to write the NaN";
+  ASSERT_EQ(sh("/usr/bin/python3 -c \"import h5py; f = h5py.File('" + at("nan.h5") +
+               "', 'r+'); f['snapshots/v'][1, 200, 0] = float('nan')\""),
+            0);
+  EXPECT_EQ(sh(bin + "/lsc-coarsegrain --window 0 0.1 --input " + at("nan.h5") + " --output " + at("nan_fields.h5")), 1);
+  EXPECT_NE(last_stderr().find("snapshots/v"), std::string::npos) << last_stderr();
+  EXPECT_NE(last_stderr().find("non-finite"), std::string::npos) << last_stderr();
+  EXPECT_FALSE(fs::exists(at("nan_fields.h5")));
+}
+
+// Faults that must lose nothing: a full disk (a file-size limit here), a
+// stop signal, a second writer, an output that is an input or lies in a
+// missing folder, and temporaries left by a killed run.
+TEST(Stages, FaultsAreCleanStopsThatKeepTheRun) {
+  make_filled();
+  const std::string dir = at("faults");
+  fs::create_directories(dir);
+  const std::string out = dir + "/s.h5", common = " -q -i " + at("filled.h5") + " -o " + out +
+                                               " --end-time 0.6 --set shear.output_interval=0.05"
+                                               " --set shear.checkpoint_interval=0.15";
+  auto leftovers = [&] {
+    std::vector<std::string> found;
+    for (const auto& e : fs::recursive_directory_iterator(dir)) {
+      const std::string n = e.path().filename().string();
+      if (n.find(".tmp.") != std::string::npos || n.find(".lock") != std::string::npos) found.push_back(n);
+    }
+    return found;
+  };
+  // Full disk: writes fail with EFBIG under a file-size limit.
+  EXPECT_EQ(sh("bash -c \"ulimit -f 100; trap '' XFSZ; exec " + bin + "/lsc-shear" + common + "\""), 1);
+  const std::string full = last_stderr();
+  EXPECT_NE(full.find("File too large"), std::string::npos) << full;
+  EXPECT_EQ(std::count(full.begin(), full.end(), '\n'), 1) << full;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(leftovers().empty()) << leftovers()[0];
+  // A stop signal once a checkpoint is on disk: exit 128 + 15, checkpoints kept.
+  const std::string err_file = at("signal.txt");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (!std::freopen(err_file.c_str(), "w", stderr)) _exit(126);
+    execl((bin + "/lsc-shear").c_str(), "lsc-shear", "-q", "-i", at("filled.h5").c_str(), "-o", out.c_str(),
+          "--end-time", "0.6", "--set", "shear.output_interval=0.05", "--set", "shear.checkpoint_interval=0.15",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(out + ".partial/seg_00000.h5") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM);
+  std::ifstream sig(err_file);
+  const std::string msg((std::istreambuf_iterator<char>(sig)), {});
+  EXPECT_NE(msg.find("stopped by signal 15"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("--resume"), std::string::npos) << msg;
+  EXPECT_TRUE(fs::exists(out + ".partial/seg_00000.h5"));
+  EXPECT_TRUE(leftovers().empty()) << leftovers()[0];
+  // A temporary of a killed run (its process gone) is removed by the next run.
+  { std::ofstream(out + ".tmp.4194303") << "left by a SIGKILL"; }
+  ASSERT_EQ(sh(bin + "/lsc-shear" + common + " --resume"), 0) << last_stderr();
+  EXPECT_NE(last_stderr().find("resuming"), std::string::npos) << last_stderr();
+  EXPECT_TRUE(leftovers().empty()) << leftovers()[0];
+  // A second writer of the same output is refused at once.
+  const int fd = ::open((out + ".lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+  EXPECT_EQ(sh(bin + "/lsc-generate -o " + out), 1);
+  EXPECT_NE(last_stderr().find("another process"), std::string::npos) << last_stderr();
+  ::close(fd);
+  // An output that is an input, or in a folder that does not exist.
+  const std::string before = file_bytes(out);
+  EXPECT_EQ(sh(bin + "/lsc-coarsegrain --input " + out + " --output " + out), kExitUsage);
+  EXPECT_NE(last_stderr().find("also an input"), std::string::npos) << last_stderr();
+  EXPECT_EQ(file_bytes(out), before);
+  EXPECT_EQ(sh(bin + "/lsc-fill -q -i " + at("particles.h5") + " -o " + at("no/such/dir/f.h5")), kExitUsage);
+  EXPECT_NE(last_stderr().find("does not exist"), std::string::npos) << last_stderr();
 }

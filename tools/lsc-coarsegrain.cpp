@@ -13,6 +13,7 @@
 #include "libcommon/cli.hpp"
 #include "libcommon/coarsegrain.hpp"
 #include "libcommon/config.hpp"
+#include "libcommon/output_claim.hpp"
 #include "libcommon/schema.hpp"
 #include "parse_flags.hpp"
 
@@ -46,6 +47,7 @@ int run(int argc, char** argv) {
   }
   if (app.count("--threads")) require(threads >= 1, "--threads", "must be >= 1", threads);
 
+  const OutputClaim claim(output, {input});
   const double t_start = omp_get_wtime();
   h5::File in = open_checked(input, "snapshots");
   const Provenance prov = read_provenance(in);

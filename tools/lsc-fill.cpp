@@ -4,6 +4,7 @@
 #include "libcommon/cli.hpp"
 #include "libcommon/shear_cell.hpp"
 #include "libcommon/h5.hpp"
+#include "libcommon/output_claim.hpp"
 #include "libcommon/schema.hpp"
 #include "libcommon/stages.hpp"
 #include "scene_flags.hpp"
@@ -24,6 +25,8 @@ int run(int argc, char** argv) {
   flags.add_to(app);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
 
+  const OutputClaim claim(output, {input});
+  install_stop_signals();
   const h5::File in = open_checked(input, "particles");
   const SceneConfig stored = parse_config(read_provenance(in).config_toml, input + ":/config");
   const SceneConfig c = flags.resolve(stored.to_toml(), input + ":/config");

@@ -1,6 +1,7 @@
 // lsc-generate: particle sizes and shape of a scene -> particles.h5.
 #include "libcommon/cli.hpp"
 #include "libcommon/h5.hpp"
+#include "libcommon/output_claim.hpp"
 #include "libcommon/schema.hpp"
 #include "libcommon/shear_cell.hpp"
 #include "scene_flags.hpp"
@@ -16,6 +17,7 @@ int run(int argc, char** argv) {
   SceneFlags flags;
   flags.add_to(app);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
+  const OutputClaim claim(output, {});
   const SceneConfig c = flags.resolve();
   const std::vector<Scalar> d = generate_diameters(c);
   h5::AtomicFile out(output);

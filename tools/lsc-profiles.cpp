@@ -14,6 +14,7 @@
 
 #include "libcommon/cli.hpp"
 #include "libcommon/config.hpp"
+#include "libcommon/output_claim.hpp"
 #include "libcommon/profiles.hpp"
 #include "libcommon/schema.hpp"
 #include "libcommon/text_file.hpp"
@@ -56,6 +57,7 @@ int run(int argc, char** argv) {
   }
   require(voronoi_snapshots >= 0, "--voronoi-snapshots", "must be >= 0", voronoi_snapshots);
   if (app.count("--threads")) require(threads >= 1, "--threads", "must be >= 1", threads);
+  const OutputClaim claim(output, {fields_path, snaps_path}), claim_summary(summary, {fields_path, snaps_path, output});
   const double t_start = omp_get_wtime();
 
   // ---- inputs ----

@@ -1,6 +1,7 @@
 // lsc-shear: move the walls at +-V0/2 and run to the end time -> sheared.h5.
 #include "libcommon/cli.hpp"
 #include "libcommon/h5.hpp"
+#include "libcommon/output_claim.hpp"
 #include "libcommon/schema.hpp"
 #include "libcommon/shear_cell.hpp"
 #include "libcommon/stages.hpp"
@@ -24,6 +25,8 @@ int run(int argc, char** argv) {
   flags.add_to(app);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
 
+  const OutputClaim claim(output, {input, extend});
+  install_stop_signals();
   const std::string source = extend.empty() ? input : extend;
   const h5::File in = open_checked(source, extend.empty() ? "state" : "snapshots");
   const std::string stored_toml = read_provenance(in).config_toml;

@@ -19,7 +19,7 @@ struct SceneFlags {
   std::string config_path;
   std::vector<std::string> sets;
   std::optional<double> mu, end_time, dt;
-  std::optional<int> aspect_ratio, count, threads;
+  std::optional<int64_t> aspect_ratio, count, threads;  // range-checked by the scene table
   std::optional<int64_t> seed;
 
   void add_to(CLI::App& app) {

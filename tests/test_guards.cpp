@@ -1,0 +1,180 @@
+// What the engine refuses or stops: the time-step bound of the damped Hertz
+// contact (checked against an independent linearisation and against the
+// elastic contact time), the run guards (NaN, overlap, speed, leaving the
+// cell), and impacts up to 10 m/s at the default and at the largest accepted
+// step that stay bounded and close to the converged restitution.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "libcommon/cli.hpp"
+#include "libcommon/config.hpp"
+#include "libcommon/material.hpp"
+#include "libcommon/simulation.hpp"
+#include "libcommon/validation.hpp"
+#include "scenes.hpp"
+
+using namespace lsc;
+
+namespace {
+
+Material material(Scalar damping = 6e-5) {
+  Material m;
+  m.damping = damping;
+  return m;
+}
+
+// Two spheres of radius R touching with overlap xi, at rest.
+State pair_state(Scalar R, Scalar xi) {
+  State s;
+  s.domain.lo = Vec3::Constant(-10 * R);
+  s.domain.hi = Vec3::Constant(10 * R);
+  s.domain.periodic = {false, false, false};
+  s.gravity.setZero();
+  add_body(s, Vec3(-R + xi / 2, 0, 0), Quat::Identity(), {Vec3::Zero()}, {R}, s.material.density);
+  add_body(s, Vec3(R - xi / 2, 0, 0), Quat::Identity(), {Vec3::Zero()}, {R}, s.material.density);
+  return s;
+}
+
+// Runs with guards checked every step; returns the GuardError message ("" if none).
+std::string guard_message(State s, Guards g, int steps = 10) {
+  g.interval = 1;
+  Simulation sim(s, 1e-7, 1e-4);
+  sim.set_guards(g);
+  try {
+    sim.run(steps);
+  } catch (const GuardError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(StepBound, MatchesTheLinearisedDampedContact) {
+  const PairMaterial pm = mix(material(), material());
+  const Scalar R = 2e-3, m = 850 * 4.0 / 3.0 * kPi * R * R * R, xi = 1e-4;
+  const StepBound b = pair_step_bound(pm, m / 2, R / 2, xi);
+  // Independently: the slope of F(xi) = k xi^1.5 by a central difference.
+  const Scalar k = 4.0 / 3.0 * pm.e_star * std::sqrt(R / 2), h = 1e-9;
+  const Scalar K = k * (std::pow(xi + h, 1.5) - std::pow(xi - h, 1.5)) / (2 * h);
+  EXPECT_NEAR(b.omega, std::sqrt(K / (m / 2)), 1e-6 * b.omega);
+  EXPECT_NEAR(b.gamma, 6e-5 * K / (m / 2), 1e-6 * b.gamma);
+  EXPECT_DOUBLE_EQ(b.dt, 1 / std::max(b.omega, b.gamma));
+  EXPECT_FALSE(b.damping_limited);
+  // At an elastic impact's largest overlap, 1/omega = t_c / 4.03.
+  const Scalar v = 1.0, xi_max = std::pow(5 * (m / 2) * v * v / (4 * k), 0.4);
+  const Scalar tc = hertz_contact_time(m / 2, R / 2, pm.e_star, v);
+  EXPECT_NEAR(tc * pair_step_bound(pm, m / 2, R / 2, xi_max).omega, 4.03, 0.01);
+  // Strong damping makes the damping rate the limit.
+  EXPECT_TRUE(pair_step_bound(mix(material(0.01), material(0.01)), m / 2, R / 2, xi).damping_limited);
+}
+
+TEST(StepBound, SceneRefusesStepsAndMaterialsAboveIt) {
+  SceneConfig c;
+  EXPECT_NO_THROW(c.validate());
+  const Scalar bound = scene_step_bound(c).bound.dt;
+  c.dt = 0.99 * bound;
+  EXPECT_NO_THROW(c.validate());
+  c.dt = 1.01 * bound;
+  EXPECT_THROW(c.validate(), UsageError);
+  c.dt = 0;
+  c.material.damping = 0.01;  // the blow-up of an A_n = 0.01 s shear: refused up front
+  try {
+    c.validate();
+    FAIL() << "A_n = 0.01 s accepted";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("damping"), std::string::npos) << e.what();
+  }
+  // The rods' smaller spheres make the bound smaller.
+  SceneConfig rods;
+  rods.aspect_ratio = 5;
+  EXPECT_LT(scene_step_bound(rods).bound.dt, bound);
+}
+
+TEST(Guards, StopOnOverlapNaNSpeedAndLeavingTheCell) {
+  const Scalar R = 1e-3;
+  Guards g;
+  EXPECT_EQ(guard_message(pair_state(R, 0.01 * R), g), "");
+  const std::string overlap = guard_message(pair_state(R, 0.3 * R), g, 1);
+  EXPECT_NE(overlap.find("overlap"), std::string::npos) << overlap;
+  EXPECT_NE(overlap.find("t = "), std::string::npos) << overlap;
+  EXPECT_NE(overlap.find("likely cause"), std::string::npos) << overlap;
+  State nan = pair_state(R, 0.01 * R);
+  nan.bodies.v[1].x() = std::nan("");
+  EXPECT_NE(guard_message(nan, g).find("NaN"), std::string::npos);
+  State fast = pair_state(R, -0.5 * R);
+  fast.bodies.v[1] = Vec3(0, 0, 50);
+  Guards slow = g;
+  slow.max_speed = 10;
+  const std::string speed = guard_message(fast, slow);
+  EXPECT_NE(speed.find("speed 50"), std::string::npos) << speed;
+  EXPECT_NE(speed.find("body 1"), std::string::npos) << speed;
+  Guards box = g;
+  box.lo = Vec3(-1, -1, -0.5 * R);
+  box.hi = Vec3(1, 1, 1);
+  State below = pair_state(R, -0.5 * R);
+  below.bodies.x[0].z() = -0.6 * R;  // below the floor plane
+  EXPECT_NE(guard_message(below, box).find("outside the cell"), std::string::npos);
+}
+
+// Head-on and oblique impacts up to 10 m/s, at the default step and at the
+// largest step the bound accepts: finite, restitution <= 1, overlap bounded,
+// and close to the converged value (dt / 8). Tolerances measured and stated:
+// 2 % at the default step, 15 % at the bound.
+TEST(HardCases, ImpactsUpTo10MetresPerSecondStayBounded) {
+  for (Scalar v : {0.1, 1.0, 10.0})
+    for (Scalar angle : {0.0, 45.0}) {
+      CollisionSetup c;
+      c.speed = v;
+      c.angle_deg = angle;
+      c.friction = angle > 0;
+      c.material.friction = 0.4;
+      const CollisionResult def = simulate_collision(c);
+      c.dt = def.dt / 8;
+      const CollisionResult fine = simulate_collision(c);
+      // The largest accepted step: the bound at this impact (found by refusal).
+      Scalar lo = def.dt, hi = 100 * def.dt;
+      for (int it = 0; it < 40; ++it) {
+        c.dt = std::sqrt(lo * hi);
+        try {
+          simulate_collision(c);
+          lo = c.dt;
+        } catch (const UsageError&) {
+          hi = c.dt;
+        }
+      }
+      c.dt = lo;
+      const CollisionResult big = simulate_collision(c);
+      for (const CollisionResult& r : {def, fine, big}) {
+        ASSERT_TRUE(std::isfinite(r.restitution)) << v << " " << angle;
+        EXPECT_GT(r.restitution, 0) << v << " " << angle << " dt " << r.dt;
+        EXPECT_LE(r.restitution, 1) << v << " " << angle << " dt " << r.dt;
+        EXPECT_LT(r.max_overlap, 0.5 * c.radius) << v;
+      }
+      EXPECT_NEAR(def.restitution, fine.restitution, 0.02 * fine.restitution) << v << " " << angle;
+      EXPECT_NEAR(big.restitution, fine.restitution, 0.15 * fine.restitution) << v << " " << angle << " dt " << big.dt;
+    }
+}
+
+TEST(HardCases, GrazingContactsNeverPullOrMakeNaN) {
+  // A sphere brushing another: overlap -> 0 with a large separating speed,
+  // contacts that open and close within one step.
+  const Scalar R = 1e-3;
+  for (Scalar vy : {0.1, 1.0, 10.0}) {
+    State s = pair_state(R, 1e-9 * R);
+    s.bodies.v[0] = Vec3(1e-3, vy, 0);  // almost tangential
+    s.bodies.v[1] = Vec3(-1e-3, -vy, 0);
+    s.material.friction = 0.5;
+    Simulation sim(s, 1e-6, 1e-4);
+    for (int k = 0; k < 200; ++k) {
+      sim.run(1);
+      for (const Contact& c : sim.contacts()) {
+        ASSERT_TRUE(c.force.allFinite());
+        const Vec3 n = (s.spheres.x[c.si] - s.spheres.x[c.sj] - c.shift).normalized();
+        EXPECT_GE(c.force.dot(n), 0) << "attractive normal force at vy " << vy;
+      }
+      ASSERT_TRUE(s.bodies.v[0].allFinite());
+    }
+  }
+}
