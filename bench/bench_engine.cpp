@@ -1,6 +1,6 @@
 // Engine throughput on settled LSC beds: sphere-steps per second on 1 and 2
-// threads with the time split, and the cost of each effect (full law,
-// frictionless, frictionless and undamped). The beds are filled.h5 files
+// threads with the time split, the cost of each effect (full law,
+// frictionless, frictionless and undamped) and of the run guards. The beds are filled.h5 files
 // named by LSC_BENCH_SPHERES and LSC_BENCH_RODS (bench/run_engine_bench.sh
 // makes them with lsc-generate and lsc-fill).
 #include <benchmark/benchmark.h>
@@ -38,8 +38,9 @@ const Bed& bed(const char* env) {
 }
 
 // fx picks the kernel through the material (effects_of): an effect left out
-// is switched off by zeroing its coefficient.
-void run_bed(benchmark::State& st, const char* env, Effects fx) {
+// is switched off by zeroing its coefficient. `guarded`: the production run
+// guards (scene_guards, every 100 steps), to measure their cost.
+void run_bed(benchmark::State& st, const char* env, Effects fx, bool guarded = false) {
   const Bed& b = bed(env);
   omp_set_num_threads(static_cast<int>(st.range(0)));
   State s = b.state;
@@ -49,6 +50,7 @@ void run_bed(benchmark::State& st, const char* env, Effects fx) {
   // default rule of their smaller spheres.
   const Scalar dt = b.config.aspect_ratio == 1 ? 2e-5 : scene_time_step(b.config, s);
   Simulation sim(s, dt, scene_skin(b.config, s));  // run.skin = 0.2 <d>
+  if (guarded) sim.set_guards(scene_guards(b.config));
   sim.run(200);  // warm up
   sim.timers = {};
   const int64_t steps = 500;
@@ -71,9 +73,11 @@ const Effects kElastic{false, false, true};
 }  // namespace
 
 BENCHMARK_CAPTURE(run_bed, spheres_full, "LSC_BENCH_SPHERES", kFull)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, spheres_full_guarded, "LSC_BENCH_SPHERES", kFull, true)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(run_bed, spheres_frictionless, "LSC_BENCH_SPHERES", kFrictionless)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(run_bed, spheres_frictionless_undamped, "LSC_BENCH_SPHERES", kElastic)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(run_bed, rods_full, "LSC_BENCH_RODS", kFull)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, rods_full_guarded, "LSC_BENCH_RODS", kFull, true)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(run_bed, rods_frictionless, "LSC_BENCH_RODS", kFrictionless)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -1,6 +1,8 @@
 // Shared command-line conventions: one-line errors, exit codes, checks of
 // numeric parameters, and the provenance string stored in output files.
 #pragma once
+#include <fmt/core.h>
+
 #include <cmath>
 #include <string>
 
@@ -19,7 +21,7 @@ struct UsageError : Error {
 
 // Throws lsc::UsageError("<name> <what> (got <value>)") unless ok.
 inline void require(bool ok, const std::string& name, const std::string& what, double value) {
-  if (!ok) throw UsageError(name + " " + what + " (got " + std::to_string(value) + ")");
+  if (!ok) throw UsageError(fmt::format("{} {} (got {:.6g})", name, what, value));
 }
 inline void require_positive(const std::string& name, double v) {
   require(std::isfinite(v) && v > 0, name, "must be a positive finite number", v);

@@ -42,8 +42,11 @@ Scalar default_time_step(Scalar min_radius, const Material& m, TimeStepRule rule
 
 // The largest overlap the engine accepts, as a fraction of the smaller
 // radius of a pair: the run guards stop beyond it, and the time-step bound
-// holds up to it.
-inline constexpr Scalar kMaxOverlapFraction = 0.1;
+// holds up to it. Pouring a soft bed (E = 2.5 MPa, impacts at the free-fall
+// speed of the cell height) reaches about 12 %; a quarter of the radius is
+// far outside the small-strain range of the Hertz law, a broken state rather
+// than a heavy contact.
+inline constexpr Scalar kMaxOverlapFraction = 0.25;
 
 // Stability bound of the time step for one pair of the damped Hertz law
 // (SPEC §2, Brilliantov et al. 1996) at overlap xi. Linearised there, the
