@@ -125,7 +125,7 @@ SceneConfig parse_unchecked(const std::string& text, const std::string& origin) 
 
 SceneConfig parse_config(const std::string& text, const std::string& origin) {
   const SceneConfig c = parse_unchecked(text, origin);
-  c.validate();
+  c.validate(false);  // the step bound: where a stage integrates (SceneFlags::resolve, scene_time_step)
   return c;
 }
 
@@ -282,17 +282,19 @@ void SceneConfig::validate(bool step_bound) const {
   require(std::isfinite(position_a) && std::isfinite(position_b), "profiles.position_a/b", "must be finite",
           position_a);
   require_positive("profiles.column_width", column_width);
-  if (!step_bound) return;
-  // The step, or the default rule's, within the bound of the damped contact.
-  const SceneStepBound b = scene_step_bound(*this);
-  const Scalar rule = default_time_step(min_sphere_radius(*this), material, step_rule);
+  require_nonnegative("shear.stop_steady_strain", stop_steady_strain);
+  if (step_bound) check_step_bound(*this);
+}
+
+void check_step_bound(const SceneConfig& c) {
+  const SceneStepBound b = scene_step_bound(c);
+  const Scalar dt = c.dt, rule = default_time_step(min_sphere_radius(c), c.material, c.step_rule);
   if (dt > b.bound.dt)
     throw UsageError(fmt::format("run.dt = {:.4g} s exceeds the stability bound {}; lower run.dt", dt, b.describe()));
   if (dt == 0 && rule > b.bound.dt)
     throw UsageError(fmt::format("the default time step {:.4g} s exceeds the stability bound {}; raise "
                                  "run.steps_per_contact, or check material.damping and material.youngs",
                                  rule, b.describe()));
-  require_nonnegative("shear.stop_steady_strain", stop_steady_strain);
 }
 
 }  // namespace lsc

@@ -62,11 +62,14 @@ struct SceneStepBound {
   std::string describe() const;  // "<dt> s (<pair>, limited by ...)"
 };
 SceneStepBound scene_step_bound(const SceneConfig& c);
+// Throws UsageError when run.dt, or the default rule's step, exceeds it.
+void check_step_bound(const SceneConfig& c);
 // The smallest constituent-sphere radius of the scene's particles.
 Scalar min_sphere_radius(const SceneConfig& c);
 
 // Parses TOML text (missing keys keep their defaults; unknown keys are
-// errors). `origin` names the source in error messages.
+// errors) and checks the values, but not the time-step bound, which only
+// the stages that integrate check. `origin` names the source in messages.
 SceneConfig parse_config(const std::string& toml_text, const std::string& origin);
 SceneConfig load_config(const std::string& path);
 // Sets one value by its dotted key ("material.friction") from TOML value

@@ -180,7 +180,7 @@ Scalar min_particle_radius(const State& s) {
 Scalar scene_time_step(const SceneConfig& c, const State& s) {
   const Scalar rmin = min_particle_radius(s);
   if (!std::isfinite(rmin)) throw Error("the state holds no particles");
-  // The bound itself is checked by SceneConfig::validate (scene_step_bound).
+  check_step_bound(c);
   return c.dt > 0 ? c.dt : default_time_step(rmin, c.material, c.step_rule);
 }
 

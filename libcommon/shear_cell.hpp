@@ -42,8 +42,8 @@ int wall_side(const State& s, int32_t body);
 // The smallest constituent-sphere radius of the particles.
 Scalar min_particle_radius(const State& s);
 
-// The time step of the scene: the configured dt, or the default rule (both
-// within scene_step_bound, which SceneConfig::validate checks).
+// The time step of the scene: the configured dt, or the default rule;
+// throws UsageError when it exceeds scene_step_bound (check_step_bound).
 Scalar scene_time_step(const SceneConfig& c, const State& s);
 
 // The run guards of the LSC (simulation.hpp), checked every 100 steps:
