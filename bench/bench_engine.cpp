@@ -72,12 +72,35 @@ const Effects kElastic{false, false, true};
 
 }  // namespace
 
-BENCHMARK_CAPTURE(run_bed, spheres_full, "LSC_BENCH_SPHERES", kFull)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(run_bed, spheres_full_guarded, "LSC_BENCH_SPHERES", kFull, true)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(run_bed, spheres_frictionless, "LSC_BENCH_SPHERES", kFrictionless)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(run_bed, spheres_frictionless_undamped, "LSC_BENCH_SPHERES", kElastic)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(run_bed, rods_full, "LSC_BENCH_RODS", kFull)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(run_bed, rods_full_guarded, "LSC_BENCH_RODS", kFull, true)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(run_bed, rods_frictionless, "LSC_BENCH_RODS", kFrictionless)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, spheres_full, "LSC_BENCH_SPHERES", kFull)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, spheres_full_guarded, "LSC_BENCH_SPHERES", kFull, true)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, spheres_frictionless, "LSC_BENCH_SPHERES", kFrictionless)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, spheres_frictionless_undamped, "LSC_BENCH_SPHERES", kElastic)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, rods_full, "LSC_BENCH_RODS", kFull)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, rods_full_guarded, "LSC_BENCH_RODS", kFull, true)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, rods_frictionless, "LSC_BENCH_RODS", kFrictionless)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

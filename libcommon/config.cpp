@@ -1,12 +1,13 @@
 #include "libcommon/config.hpp"
 
+#include <fmt/core.h>
+#include <toml++/toml.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
-#include <fmt/core.h>
-#include <toml++/toml.h>
 #include <variant>
 #include <vector>
 
@@ -106,9 +107,12 @@ SceneConfig parse_unchecked(const std::string& text, const std::string& origin) 
       std::visit(
           [&](auto&& p) {
             using T = std::decay_t<decltype(p)>;
-            if constexpr (std::is_same_v<T, Scalar*>) *p = number(value, where);
-            else if constexpr (std::is_same_v<T, int*>) *p = small_integer(value, where);
-            else if constexpr (std::is_same_v<T, int64_t*>) *p = integer(value, where);
+            if constexpr (std::is_same_v<T, Scalar*>)
+              *p = number(value, where);
+            else if constexpr (std::is_same_v<T, int*>)
+              *p = small_integer(value, where);
+            else if constexpr (std::is_same_v<T, int64_t*>)
+              *p = integer(value, where);
             else {
               const toml::array* a = value.as_array();
               if (!a || a->size() != p.size())
@@ -147,7 +151,9 @@ void set_value(SceneConfig& c, const std::string& dotted, const std::string& val
   std::string text = c.to_toml();
   const std::string section = "[" + dotted.substr(0, dot) + "]\n", key = dotted.substr(dot + 1) + " = ";
   const auto sec = text.find(section);
-  const auto at = sec == std::string::npos ? sec : text.find("\n" + key, sec);
+  const auto next = sec == std::string::npos ? sec : text.find("\n[", sec + 1);  // the section's end
+  auto at = sec == std::string::npos ? sec : text.find("\n" + key, sec);
+  if (at != std::string::npos && next != std::string::npos && at > next) at = std::string::npos;
   if (at == std::string::npos) throw UsageError("--set " + dotted + ": not a known setting");
   const auto eol = text.find('\n', at + 1);
   text.replace(at + 1, eol - at - 1, key + value);
@@ -177,7 +183,8 @@ std::vector<std::string> config_differences(const SceneConfig& a, const SceneCon
   const auto sa = settings(a), sb = settings(b);
   std::vector<std::string> out;
   for (std::size_t k = 0; k < sa.size() && k < sb.size(); ++k)
-    if (sa[k].second != sb[k].second) out.push_back(sa[k].first + " = " + sa[k].second + " -> " + sb[k].second);
+    if (sa[k].second != sb[k].second)
+      out.push_back(sa[k].first + " = " + sa[k].second + " -> " + sb[k].second);
   return out;
 }
 
@@ -209,12 +216,14 @@ std::string SceneConfig::to_toml() const {
     std::visit(
         [&](auto&& p) {
           using T = std::decay_t<decltype(p)>;
-          if constexpr (std::is_same_v<T, Scalar*>) out << toml::value<double>(*p);
+          if constexpr (std::is_same_v<T, Scalar*>)
+            out << toml::value<double>(*p);
           else if constexpr (std::is_same_v<T, std::vector<Scalar*>>) {
             out << "[";
             for (std::size_t k = 0; k < p.size(); ++k) out << (k ? ", " : "") << toml::value<double>(*p[k]);
             out << "]";
-          } else out << *p;
+          } else
+            out << *p;
         },
         f.target);
     out << "\n";
@@ -233,7 +242,8 @@ SceneStepBound scene_step_bound(const SceneConfig& c) {
   auto mass = [&](Scalar r) { return c.material.density * 4.0 / 3.0 * kPi * r * r * r; };
   SceneStepBound worst{{std::numeric_limits<Scalar>::infinity(), 0, 0, false}, ""};
   auto check = [&](const std::string& name, Scalar ri, Scalar rj, Scalar m_star) {
-    const StepBound b = pair_step_bound(pm, m_star, ri * rj / (ri + rj), kMaxOverlapFraction * std::min(ri, rj));
+    const StepBound b =
+        pair_step_bound(pm, m_star, ri * rj / (ri + rj), kMaxOverlapFraction * std::min(ri, rj));
     if (b.dt < worst.bound.dt) worst = {b, name};
   };
   check("smallest particle pair", r_min, r_min, mass(r_min) / 2);
@@ -243,8 +253,9 @@ SceneStepBound scene_step_bound(const SceneConfig& c) {
 }
 
 std::string SceneStepBound::describe() const {
-  return fmt::format("{:.4g} s ({} at {:g} % overlap: {})", bound.dt, pair, kMaxOverlapFraction * 100,
-                     bound.damping_limited ? "the damping rate, 1/(A_n omega^2)" : "the contact frequency, 1/omega");
+  return fmt::format(
+      "{:.4g} s ({} at {:g} % overlap: {})", bound.dt, pair, kMaxOverlapFraction * 100,
+      bound.damping_limited ? "the damping rate, 1/(A_n omega^2)" : "the contact frequency, 1/omega");
 }
 
 void SceneConfig::validate(bool step_bound) const {
@@ -253,9 +264,10 @@ void SceneConfig::validate(bool step_bound) const {
   require_nonnegative("cell.shear_speed", shear_speed);
   require(count > 0, "particles.count", "must be > 0", count);
   require_positive("particles.mean_diameter", mean_diameter);
-  require(std::isfinite(spread) && spread >= 0 && spread < 1, "particles.spread", "must lie in [0, 1)", spread);
-  require(aspect_ratio >= 1 && aspect_ratio <= 50, "particles.aspect_ratio (AR)", "must be an integer in [1, 50]",
-          aspect_ratio);
+  require(std::isfinite(spread) && spread >= 0 && spread < 1, "particles.spread", "must lie in [0, 1)",
+          spread);
+  require(aspect_ratio >= 1 && aspect_ratio <= 50, "particles.aspect_ratio (AR)",
+          "must be an integer in [1, 50]", aspect_ratio);
   require_positive("material.youngs", material.youngs);
   require_poisson("material.poisson", material.poisson);
   require_positive("material.density", material.density);
@@ -265,7 +277,8 @@ void SceneConfig::validate(bool step_bound) const {
   require_nonnegative("run.dt", dt);
   require_positive("run.reference_speed", step_rule.reference_speed);
   require(std::isfinite(step_rule.steps_per_contact) && step_rule.steps_per_contact >= 5,
-          "run.steps_per_contact", "must be >= 5 (the step must resolve a contact)", step_rule.steps_per_contact);
+          "run.steps_per_contact", "must be >= 5 (the step must resolve a contact)",
+          step_rule.steps_per_contact);
   require_positive("run.skin", skin);
   require(threads >= 0, "run.threads", "must be >= 0", threads);
   require_positive("fill.max_time", fill_max_time);
@@ -283,6 +296,12 @@ void SceneConfig::validate(bool step_bound) const {
           position_a);
   require_positive("profiles.column_width", column_width);
   require_nonnegative("shear.stop_steady_strain", stop_steady_strain);
+  // A run stopped once steady averages over its last stop_steady_strain:
+  // that window must hold a few snapshots to give an error bar.
+  require(stop_steady_strain == 0 || (shear_speed > 0 && stop_steady_strain * wall_diameter / shear_speed >=
+                                                               4 * output_interval),
+          "shear.stop_steady_strain", "must span at least 4 output intervals of wall travel (V0 dt / d_p)",
+          stop_steady_strain);
   if (step_bound) check_step_bound(*this);
 }
 
@@ -290,11 +309,13 @@ void check_step_bound(const SceneConfig& c) {
   const SceneStepBound b = scene_step_bound(c);
   const Scalar dt = c.dt, rule = default_time_step(min_sphere_radius(c), c.material, c.step_rule);
   if (dt > b.bound.dt)
-    throw UsageError(fmt::format("run.dt = {:.4g} s exceeds the stability bound {}; lower run.dt", dt, b.describe()));
+    throw UsageError(
+        fmt::format("run.dt = {:.4g} s exceeds the stability bound {}; lower run.dt", dt, b.describe()));
   if (dt == 0 && rule > b.bound.dt)
-    throw UsageError(fmt::format("the default time step {:.4g} s exceeds the stability bound {}; raise "
-                                 "run.steps_per_contact, or check material.damping and material.youngs",
-                                 rule, b.describe()));
+    throw UsageError(
+        fmt::format("the default time step {:.4g} s exceeds the stability bound {}; raise "
+                    "run.steps_per_contact, or check material.damping and material.youngs",
+                    rule, b.describe()));
 }
 
 }  // namespace lsc

@@ -29,11 +29,9 @@ struct SceneConfig {
   Scalar skin = 0.2;
   int threads = 0;
   // [fill]
-  Scalar fill_max_time = 5.0, fill_min_time = 0.2, fill_kinetic_tolerance = 1e-5,
-         fill_check_interval = 0.01;
+  Scalar fill_max_time = 5.0, fill_min_time = 0.2, fill_kinetic_tolerance = 1e-5, fill_check_interval = 0.01;
   // [shear]
-  Scalar end_time = 500, output_interval = 1.0, series_interval = 0.01,
-         checkpoint_interval = 10;
+  Scalar end_time = 500, output_interval = 1.0, series_interval = 0.01, checkpoint_interval = 10;
   // Stop before end_time once the monitored series have been stationary for
   // this strain V0 (t - t_steady) / d_p [d_p]; 0 = run to end_time.
   Scalar stop_steady_strain = 0;
@@ -42,7 +40,7 @@ struct SceneConfig {
   Scalar window_begin = 400, window_end = 500;
   // [profiles]
   Scalar position_a = 0, position_b = 0.08;  // A at y_a, B at -+y_b [m]
-  Scalar column_width = 0.01;               // width of the A and B columns [m] (docs/statistics.md)
+  Scalar column_width = 0.01;                // width of the A and B columns [m] (docs/statistics.md)
 
   Vec3 cell_length() const { return size * wall_diameter; }
   // Checks every value and (step_bound) that the time step, or the default

@@ -13,8 +13,8 @@ namespace lsc::h5 {
 
 namespace {
 
-constexpr hsize_t kChunkBytes = 128 * 1024;      // target chunk size
-constexpr hsize_t kCompressFrom = 64 * 1024;     // Compress::Auto threshold
+constexpr hsize_t kChunkBytes = 128 * 1024;   // target chunk size
+constexpr hsize_t kCompressFrom = 64 * 1024;  // Compress::Auto threshold
 constexpr unsigned kGzipLevel = 4;
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be 3 packed doubles");
@@ -34,8 +34,9 @@ std::string hdf5_reason() {
 [[noreturn]] void fail(const std::string& where, const std::string& what, bool hdf5 = true) {
   const int err = errno;  // the system's reason, when a write failed
   std::string m = where + ": " + what;
-  if (err == ENOSPC || err == EDQUOT || err == EFBIG)
-    m += ": " + std::error_code(err, std::generic_category()).message() + " (free space, then rerun; a shear resumes with --resume)";
+  if (hdf5 && (err == ENOSPC || err == EDQUOT || err == EFBIG))
+    m += ": " + std::error_code(err, std::generic_category()).message() +
+         " (free space, then rerun; a shear resumes with --resume)";
   else if (hdf5) {
     const std::string r = hdf5_reason();
     if (!r.empty()) m += " (HDF5: " + r + ")";
@@ -93,8 +94,7 @@ std::string read_string_obj(hid_t obj, bool attr, const std::string& where) {
   if (H5Tis_variable_str(ft.id()) > 0) {
     Handle mt = vstring_type();
     char* p = nullptr;
-    herr_t st = attr ? H5Aread(obj, mt.id(), &p)
-                     : H5Dread(obj, mt.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p);
+    herr_t st = attr ? H5Aread(obj, mt.id(), &p) : H5Dread(obj, mt.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p);
     check_status(st, where, "cannot read string");
     std::string s = p ? p : "";
     if (p) H5free_memory(p);
@@ -122,8 +122,7 @@ void write_attr(hid_t obj, const std::string& name, hid_t ftype, hid_t mtype, co
   check_status(H5Awrite(a.id(), mtype, v), where, "cannot write attribute");
 }
 
-void write_string_attr(hid_t obj, const std::string& name, const std::string& v,
-                       const std::string& where) {
+void write_string_attr(hid_t obj, const std::string& name, const std::string& v, const std::string& where) {
   Handle t = vstring_type();
   const char* p = v.c_str();
   write_attr(obj, name, t.id(), t.id(), &p, where);
@@ -146,13 +145,11 @@ std::vector<hsize_t> chunk_shape(const std::vector<hsize_t>& row, hsize_t elem_s
 }
 
 // Writes a whole dataset of shape `dims`.
-void write_block(const Group& g, const std::string& name, hid_t ftype, hid_t mtype,
-                 const void* data, const std::vector<hsize_t>& dims, const std::string& units,
-                 Compress c) {
+void write_block(const Group& g, const std::string& name, hid_t ftype, hid_t mtype, const void* data,
+                 const std::vector<hsize_t>& dims, const std::string& units, Compress c) {
   const std::string w = g.where(name);
   if (g.exists(name)) g.remove(name);
-  Handle sp(check(H5Screate_simple(int(dims.size()), dims.data(), nullptr), w,
-                  "cannot create dataspace"));
+  Handle sp(check(H5Screate_simple(int(dims.size()), dims.data(), nullptr), w, "cannot create dataspace"));
   Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
   const hsize_t n = product(dims);
   const hsize_t bytes = n * H5Tget_size(ftype);
@@ -165,19 +162,16 @@ void write_block(const Group& g, const std::string& name, hid_t ftype, hid_t mty
     H5Pset_deflate(dcpl.id(), kGzipLevel);
   }
   Handle lcpl = lcpl_intermediate();
-  Handle d(check(H5Dcreate2(g.id(), name.c_str(), ftype, sp.id(), lcpl.id(), dcpl.id(),
-                            H5P_DEFAULT),
-                 w, "cannot create dataset"));
+  Handle d(check(H5Dcreate2(g.id(), name.c_str(), ftype, sp.id(), lcpl.id(), dcpl.id(), H5P_DEFAULT), w,
+                 "cannot create dataset"));
   if (n > 0)
-    check_status(H5Dwrite(d.id(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), w,
-                 "cannot write dataset");
+    check_status(H5Dwrite(d.id(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), w, "cannot write dataset");
   if (!units.empty()) write_string_attr(d.id(), "units", units, w);
 }
 
 // Appends `rows` rows of shape `row` to an extendible dataset (made on first use).
-void append_block(const Group& g, const std::string& name, hid_t ftype, hid_t mtype,
-                  const void* data, hsize_t rows, const std::vector<hsize_t>& row,
-                  const std::string& units) {
+void append_block(const Group& g, const std::string& name, hid_t ftype, hid_t mtype, const void* data,
+                  hsize_t rows, const std::vector<hsize_t>& row, const std::string& units) {
   const std::string w = g.where(name);
   const std::size_t rank = row.size() + 1;
   Handle d;
@@ -189,17 +183,15 @@ void append_block(const Group& g, const std::string& name, hid_t ftype, hid_t mt
     dims[0] = 0;
     max[0] = H5S_UNLIMITED;
     for (std::size_t i = 0; i < row.size(); ++i) dims[i + 1] = max[i + 1] = row[i];
-    Handle sp(check(H5Screate_simple(int(rank), dims.data(), max.data()), w,
-                    "cannot create dataspace"));
+    Handle sp(check(H5Screate_simple(int(rank), dims.data(), max.data()), w, "cannot create dataspace"));
     Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
     const std::vector<hsize_t> ch = chunk_shape(row, H5Tget_size(ftype));
     check_status(H5Pset_chunk(dcpl.id(), int(rank), ch.data()), w, "cannot set chunks");
     H5Pset_shuffle(dcpl.id());
     H5Pset_deflate(dcpl.id(), kGzipLevel);
     Handle lcpl = lcpl_intermediate();
-    d = Handle(check(H5Dcreate2(g.id(), name.c_str(), ftype, sp.id(), lcpl.id(), dcpl.id(),
-                                H5P_DEFAULT),
-                     w, "cannot create dataset"));
+    d = Handle(check(H5Dcreate2(g.id(), name.c_str(), ftype, sp.id(), lcpl.id(), dcpl.id(), H5P_DEFAULT), w,
+                     "cannot create dataset"));
     if (!units.empty()) write_string_attr(d.id(), "units", units, w);
   } else {
     d = Handle(check(H5Dopen2(g.id(), name.c_str(), H5P_DEFAULT), w, "cannot open dataset"));
@@ -208,8 +200,7 @@ void append_block(const Group& g, const std::string& name, hid_t ftype, hid_t mt
     H5Sget_simple_extent_dims(sp.id(), dims.data(), nullptr);
     for (std::size_t i = 0; i < row.size(); ++i)
       if (dims[i + 1] != row[i])
-        fail(w, "cannot append rows of shape " + shape_str(row) + " to shape " + shape_str(dims),
-             false);
+        fail(w, "cannot append rows of shape " + shape_str(row) + " to shape " + shape_str(dims), false);
   }
   if (rows == 0) return;
   std::vector<hsize_t> off(rank, 0), cnt(rank), grown(dims);
@@ -219,20 +210,17 @@ void append_block(const Group& g, const std::string& name, hid_t ftype, hid_t mt
   grown[0] = dims[0] + rows;
   check_status(H5Dset_extent(d.id(), grown.data()), w, "cannot extend dataset");
   Handle fs(check(H5Dget_space(d.id()), w, "cannot get dataspace"));
-  check_status(H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, off.data(), nullptr, cnt.data(),
-                                   nullptr),
-               w, "cannot select rows");
+  check_status(H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, off.data(), nullptr, cnt.data(), nullptr), w,
+               "cannot select rows");
   Handle ms(H5Screate_simple(int(rank), cnt.data(), nullptr));
-  check_status(H5Dwrite(d.id(), mtype, ms.id(), fs.id(), H5P_DEFAULT, data), w,
-               "cannot write rows");
+  check_status(H5Dwrite(d.id(), mtype, ms.id(), fs.id(), H5P_DEFAULT, data), w, "cannot write rows");
 }
 
 // Reads rows [start, start+count) (all when `all`) of a dataset whose trailing
 // dimensions must equal `row`; returns the elements flat, row-major.
 template <class T>
 std::vector<T> read_block(const Group& g, const std::string& name, hid_t mtype,
-                          const std::vector<hsize_t>& row, hsize_t start, hsize_t count,
-                          bool all) {
+                          const std::vector<hsize_t>& row, hsize_t start, hsize_t count, bool all) {
   const std::string w = g.where(name);
   Handle d(check(H5Dopen2(g.id(), name.c_str(), H5P_DEFAULT), w, "cannot open dataset"));
   Handle fs(check(H5Dget_space(d.id()), w, "cannot get dataspace"));
@@ -253,20 +241,19 @@ std::vector<T> read_block(const Group& g, const std::string& name, hid_t mtype,
     count = dims[0];
   }
   if (start + count > dims[0])
-    fail(w, "rows " + std::to_string(start) + ".." + std::to_string(start + count) +
-                " out of range (" + std::to_string(dims[0]) + " rows)",
+    fail(w,
+         "rows " + std::to_string(start) + ".." + std::to_string(start + count) + " out of range (" +
+             std::to_string(dims[0]) + " rows)",
          false);
   std::vector<T> out(count * product(dims, 1));
   if (out.empty()) return out;
   std::vector<hsize_t> off(rank, 0), cnt(dims);
   off[0] = start;
   cnt[0] = count;
-  check_status(H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, off.data(), nullptr, cnt.data(),
-                                   nullptr),
-               w, "cannot select rows");
+  check_status(H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, off.data(), nullptr, cnt.data(), nullptr), w,
+               "cannot select rows");
   Handle ms(H5Screate_simple(rank, cnt.data(), nullptr));
-  check_status(H5Dread(d.id(), mtype, ms.id(), fs.id(), H5P_DEFAULT, out.data()), w,
-               "cannot read dataset");
+  check_status(H5Dread(d.id(), mtype, ms.id(), fs.id(), H5P_DEFAULT, out.data()), w, "cannot read dataset");
   return out;
 }
 
@@ -339,14 +326,30 @@ void Handle::reset() {
     return;
   }
   switch (H5Iget_type(id_)) {
-    case H5I_FILE: H5Fclose(id_); break;
-    case H5I_GROUP: H5Gclose(id_); break;
-    case H5I_DATASET: H5Dclose(id_); break;
-    case H5I_DATATYPE: H5Tclose(id_); break;
-    case H5I_DATASPACE: H5Sclose(id_); break;
-    case H5I_ATTR: H5Aclose(id_); break;
-    case H5I_GENPROP_LST: H5Pclose(id_); break;
-    default: H5Idec_ref(id_); break;
+    case H5I_FILE:
+      H5Fclose(id_);
+      break;
+    case H5I_GROUP:
+      H5Gclose(id_);
+      break;
+    case H5I_DATASET:
+      H5Dclose(id_);
+      break;
+    case H5I_DATATYPE:
+      H5Tclose(id_);
+      break;
+    case H5I_DATASPACE:
+      H5Sclose(id_);
+      break;
+    case H5I_ATTR:
+      H5Aclose(id_);
+      break;
+    case H5I_GENPROP_LST:
+      H5Pclose(id_);
+      break;
+    default:
+      H5Idec_ref(id_);
+      break;
   }
   id_ = -1;
 }
@@ -406,8 +409,8 @@ Group Group::open_group(const std::string& name) const {
 
 Group Group::create_group(const std::string& name) const {
   Handle lcpl = lcpl_intermediate();
-  Handle g(check(H5Gcreate2(h_.id(), name.c_str(), lcpl.id(), H5P_DEFAULT, H5P_DEFAULT),
-                 where(name), "cannot create group"));
+  Handle g(check(H5Gcreate2(h_.id(), name.c_str(), lcpl.id(), H5P_DEFAULT, H5P_DEFAULT), where(name),
+                 "cannot create group"));
   return Group(std::move(g), file_, full(name));
 }
 
@@ -460,12 +463,10 @@ void Group::write_string(const std::string& name, const std::string& text) const
   Handle t = vstring_type();
   Handle sp(H5Screate(H5S_SCALAR));
   Handle lcpl = lcpl_intermediate();
-  Handle d(check(H5Dcreate2(h_.id(), name.c_str(), t.id(), sp.id(), lcpl.id(), H5P_DEFAULT,
-                            H5P_DEFAULT),
-                 w, "cannot create dataset"));
+  Handle d(check(H5Dcreate2(h_.id(), name.c_str(), t.id(), sp.id(), lcpl.id(), H5P_DEFAULT, H5P_DEFAULT), w,
+                 "cannot create dataset"));
   const char* p = text.c_str();
-  check_status(H5Dwrite(d.id(), t.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p), w,
-               "cannot write string");
+  check_status(H5Dwrite(d.id(), t.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p), w, "cannot write string");
 }
 
 std::vector<double> Group::read_f64(const std::string& name) const {
@@ -490,12 +491,10 @@ std::vector<Quat> Group::read_quat(const std::string& name) const {
 std::vector<double> Group::read_f64(const std::string& name, hsize_t start, hsize_t count) const {
   return read_block<double>(*this, name, H5T_NATIVE_DOUBLE, {}, start, count, false);
 }
-std::vector<int32_t> Group::read_i32(const std::string& name, hsize_t start,
-                                     hsize_t count) const {
+std::vector<int32_t> Group::read_i32(const std::string& name, hsize_t start, hsize_t count) const {
   return read_block<int32_t>(*this, name, H5T_NATIVE_INT32, {}, start, count, false);
 }
-std::vector<int64_t> Group::read_i64(const std::string& name, hsize_t start,
-                                     hsize_t count) const {
+std::vector<int64_t> Group::read_i64(const std::string& name, hsize_t start, hsize_t count) const {
   return read_block<int64_t>(*this, name, H5T_NATIVE_INT64, {}, start, count, false);
 }
 std::vector<Vec3> Group::read_vec3(const std::string& name, hsize_t start, hsize_t count) const {
@@ -520,14 +519,12 @@ void Group::append_rows(const std::string& name, const std::vector<int32_t>& a) 
 void Group::append_rows(const std::string& name, const std::vector<int64_t>& a) const {
   append_block(*this, name, H5T_STD_I64LE, H5T_NATIVE_INT64, a.data(), a.size(), {}, "");
 }
-void Group::append_rows(const std::string& name, const std::vector<Vec3>& a,
-                        const std::string& units) const {
+void Group::append_rows(const std::string& name, const std::vector<Vec3>& a, const std::string& units) const {
   append_block(*this, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, vdata(a), a.size(), {3}, units);
 }
 void Group::append_frame(const std::string& name, const std::vector<Vec3>& a,
                          const std::string& units) const {
-  append_block(*this, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, vdata(a), 1, {a.size(), 3},
-               units);
+  append_block(*this, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, vdata(a), 1, {a.size(), 3}, units);
 }
 void Group::append_frame(const std::string& name, const std::vector<Quat>& a) const {
   const std::vector<double> f = from_quat(a);
@@ -647,9 +644,7 @@ File File::open(const std::string& path, Mode mode) {
   return file;
 }
 
-void File::flush() const {
-  check_status(H5Fflush(h_.id(), H5F_SCOPE_GLOBAL), file_, "cannot flush");
-}
+void File::flush() const { check_status(H5Fflush(h_.id(), H5F_SCOPE_GLOBAL), file_, "cannot flush"); }
 
 void File::close() { h_.reset(); }
 

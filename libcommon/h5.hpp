@@ -23,7 +23,7 @@ class Handle {
   ~Handle() { reset(); }
   hid_t id() const { return id_; }
   bool valid() const { return id_ >= 0; }
-  void reset();    // closes (drops this reference)
+  void reset();                 // closes (drops this reference)
   void abandon() { id_ = -1; }  // forgets the id without closing it
 
  private:
@@ -42,33 +42,30 @@ class Group {
 
   hid_t id() const { return h_.id(); }
   const std::string& file_name() const { return file_; }
-  const std::string& path() const { return path_; }  // "/" or "/a/b"
-  std::string full(const std::string& name) const;   // absolute path of a member
-  std::string where(const std::string& name) const;  // "<file>: <full path>"
+  const std::string& path() const { return path_; }       // "/" or "/a/b"
+  std::string full(const std::string& name) const;        // absolute path of a member
+  std::string where(const std::string& name) const;       // "<file>: <full path>"
   std::string attr_where(const std::string& name) const;  // "<file>: <path>: attribute '<name>'"
 
-  bool exists(const std::string& name) const;          // link exists
+  bool exists(const std::string& name) const;  // link exists
   bool is_group(const std::string& name) const;
   Group open_group(const std::string& name) const;
-  Group create_group(const std::string& name) const;   // fails if it exists
-  Group require_group(const std::string& name) const;  // open or create
-  void remove(const std::string& name) const;          // unlinks a member
+  Group create_group(const std::string& name) const;          // fails if it exists
+  Group require_group(const std::string& name) const;         // open or create
+  void remove(const std::string& name) const;                 // unlinks a member
   std::vector<hsize_t> shape(const std::string& name) const;  // dataset dims
 
   // Whole datasets; an existing dataset of the same name is replaced.
   // Physical data requires SI units ("m", "m/s", "1" for dimensionless).
   void write(const std::string& name, const std::vector<double>& a, const std::string& units,
              Compress c = Compress::Auto) const;
-  void write(const std::string& name, const std::vector<int32_t>& a,
-             Compress c = Compress::Auto) const;
-  void write(const std::string& name, const std::vector<int64_t>& a,
-             Compress c = Compress::Auto) const;
-  void write(const std::string& name, const std::vector<uint8_t>& a,
-             Compress c = Compress::Auto) const;
+  void write(const std::string& name, const std::vector<int32_t>& a, Compress c = Compress::Auto) const;
+  void write(const std::string& name, const std::vector<int64_t>& a, Compress c = Compress::Auto) const;
+  void write(const std::string& name, const std::vector<uint8_t>& a, Compress c = Compress::Auto) const;
   void write(const std::string& name, const std::vector<Vec3>& a, const std::string& units,
              Compress c = Compress::Auto) const;  // (N,3)
   void write(const std::string& name, const std::vector<Quat>& a,
-             Compress c = Compress::Auto) const;  // (N,4) as w,x,y,z, units "1"
+             Compress c = Compress::Auto) const;                              // (N,4) as w,x,y,z, units "1"
   void write_string(const std::string& name, const std::string& text) const;  // scalar UTF-8
 
   // Whole datasets (any stored numeric type is converted) ...
@@ -87,15 +84,12 @@ class Group {
 
   // Extendible datasets (unlimited first dimension, chunked, gzip(4) + shuffle),
   // created on first append. append_rows adds a.size() rows of (), (3).
-  void append_rows(const std::string& name, const std::vector<double>& a,
-                   const std::string& units) const;
+  void append_rows(const std::string& name, const std::vector<double>& a, const std::string& units) const;
   void append_rows(const std::string& name, const std::vector<int32_t>& a) const;
   void append_rows(const std::string& name, const std::vector<int64_t>& a) const;
-  void append_rows(const std::string& name, const std::vector<Vec3>& a,
-                   const std::string& units) const;
+  void append_rows(const std::string& name, const std::vector<Vec3>& a, const std::string& units) const;
   // append_frame adds one row of shape (N,3) / (N,4) to a (k,N,3) / (k,N,4) dataset.
-  void append_frame(const std::string& name, const std::vector<Vec3>& a,
-                    const std::string& units) const;
+  void append_frame(const std::string& name, const std::vector<Vec3>& a, const std::string& units) const;
   void append_frame(const std::string& name, const std::vector<Quat>& a) const;
   std::vector<Vec3> read_frame_vec3(const std::string& name, hsize_t k) const;
   std::vector<Quat> read_frame_quat(const std::string& name, hsize_t k) const;
@@ -131,7 +125,7 @@ class File : public Group {
   static File create(const std::string& path);  // truncates an existing file
   static File open(const std::string& path, Mode mode = Mode::ReadOnly);
   void flush() const;
-  void close();  // drops this handle (the file closes once no Group into it is left)
+  void close();                     // drops this handle (the file closes once no Group into it is left)
   void abandon() { h_.abandon(); }  // forgets the file without closing (see ~AtomicFile)
   bool is_open() const { return h_.valid(); }
 };

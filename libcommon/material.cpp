@@ -18,7 +18,7 @@ Scalar hertz_contact_time(Scalar m_star, Scalar r_star, Scalar e_star, Scalar v)
 
 StepBound pair_step_bound(const PairMaterial& m, Scalar m_star, Scalar r_star, Scalar xi) {
   const Scalar k = 4.0 / 3.0 * m.e_star * std::sqrt(r_star);  // Hertz, SPEC §2
-  const Scalar stiffness = 1.5 * k * std::sqrt(xi);          // d/dxi of k xi^(3/2)
+  const Scalar stiffness = 1.5 * k * std::sqrt(xi);           // d/dxi of k xi^(3/2)
   StepBound b;
   b.omega = std::sqrt(stiffness / m_star);
   b.gamma = m.a_n * b.omega * b.omega;  // (3/2) A_n k sqrt(xi) / m*, Brilliantov 1996

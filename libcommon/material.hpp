@@ -9,11 +9,11 @@ namespace lsc {
 
 // Effective constants of a pair of materials.
 struct PairMaterial {
-  Scalar e_star;    // E* = ((1-nu_i^2)/E_i + (1-nu_j^2)/E_j)^-1
-  Scalar g_star;    // G* = ((2-nu_i)/G_i + (2-nu_j)/G_j)^-1, G = E/(2(1+nu))
-  Scalar a_n;       // normal dissipative constant A_n [s]
-  Scalar a_t;       // tangential dissipative constant A_t = 2 A_n E* (Parteli & Poeschel 2016)
-  Scalar mu;        // Coulomb friction coefficient
+  Scalar e_star;  // E* = ((1-nu_i^2)/E_i + (1-nu_j^2)/E_j)^-1
+  Scalar g_star;  // G* = ((2-nu_i)/G_i + (2-nu_j)/G_j)^-1, G = E/(2(1+nu))
+  Scalar a_n;     // normal dissipative constant A_n [s]
+  Scalar a_t;     // tangential dissipative constant A_t = 2 A_n E* (Parteli & Poeschel 2016)
+  Scalar mu;      // Coulomb friction coefficient
 };
 
 inline PairMaterial mix(const Material& a, const Material& b) {
@@ -35,7 +35,7 @@ Scalar hertz_contact_time(Scalar m_star, Scalar r_star, Scalar e_star, Scalar v)
 // Default time step: the Hertz contact time of two of the smallest spheres
 // colliding head-on at the reference speed, divided by steps_per_contact.
 struct TimeStepRule {
-  Scalar reference_speed = 1.0;      // [m/s]
+  Scalar reference_speed = 1.0;  // [m/s]
   Scalar steps_per_contact = 20.0;
 };
 Scalar default_time_step(Scalar min_radius, const Material& m, TimeStepRule rule = {});
@@ -57,8 +57,8 @@ inline constexpr Scalar kMaxOverlapFraction = 0.25;
 // dt <= min(1 / omega, 1 / gamma). (For an elastic impact, 1/omega at its
 // largest overlap is t_c / 4.03.)
 struct StepBound {
-  Scalar dt;          // the bound [s]
-  Scalar omega, gamma;  // [1/s]
+  Scalar dt;             // the bound [s]
+  Scalar omega, gamma;   // [1/s]
   bool damping_limited;  // 1/gamma < 1/omega
 };
 StepBound pair_step_bound(const PairMaterial& m, Scalar m_star, Scalar r_star, Scalar xi);

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -24,7 +25,11 @@ bool same_file(const std::string& a, const std::string& b) {
 }
 
 std::atomic<int> g_stop{0};
-extern "C" void on_stop_signal(int sig) { g_stop.store(sig); }
+// The first signal asks for a clean stop; a second one kills as usual.
+extern "C" void on_stop_signal(int sig) {
+  g_stop.store(sig);
+  ::signal(sig, SIG_DFL);
+}
 
 }  // namespace
 
@@ -46,16 +51,28 @@ OutputClaim::OutputClaim(const std::string& output, const std::vector<std::strin
   for (const std::string& in : inputs)
     if (!in.empty() && same_file(in, output))
       throw UsageError(output + ": the output is also an input (" + in + "); write it elsewhere");
-  const fs::path dir = fs::path(output).parent_path().empty() ? fs::path(".") : fs::path(output).parent_path();
+  const fs::path dir =
+      fs::path(output).parent_path().empty() ? fs::path(".") : fs::path(output).parent_path();
   if (!fs::is_directory(dir)) throw UsageError(output + ": the folder " + dir.string() + " does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) throw UsageError(output + ": the folder " + dir.string() + " is not writable");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw UsageError(output + ": the folder " + dir.string() + " is not writable");
   lock_path_ = output + ".lock";
-  fd_ = ::open(lock_path_.c_str(), O_RDWR | O_CREAT, 0644);
-  if (fd_ < 0) throw Error(lock_path_ + ": cannot create the lock file");
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+  // Lock, then check that the file locked is still the one at the path (its
+  // holder removes it when done); otherwise try again on the new one.
+  for (;;) {
+    fd_ = ::open(lock_path_.c_str(), O_RDWR | O_CREAT, 0644);
+    if (fd_ < 0) throw Error(lock_path_ + ": cannot create the lock file");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      fd_ = -1;
+      throw Error(output + ": another process is writing it (lock " + lock_path_ +
+                  " held); wait for it or stop it");
+    }
+    struct stat held {}, named {};
+    if (::fstat(fd_, &held) == 0 && ::stat(lock_path_.c_str(), &named) == 0 && held.st_ino == named.st_ino &&
+        held.st_dev == named.st_dev)
+      break;
     ::close(fd_);
-    fd_ = -1;
-    throw Error(output + ": another process is writing it (lock " + lock_path_ + " held); wait for it or stop it");
   }
   remove_stale_temporaries(output);
 }
@@ -69,6 +86,7 @@ OutputClaim::~OutputClaim() {
 void install_stop_signals() {
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
+  sa.sa_flags = SA_RESTART;  // interrupted system calls resume
   sigemptyset(&sa.sa_mask);
   for (int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &sa, nullptr);
 }

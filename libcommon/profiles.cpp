@@ -23,7 +23,7 @@ MeanSpread mean_spread(const std::vector<Scalar>& v) {
   Scalar ss = 0;
   for (Scalar x : v)
     if (std::isfinite(x)) ss += (x - m.mean) * (x - m.mean);
-  m.std = std::sqrt(ss / Scalar(m.n));  // population (1/n), as fields.h5
+  m.std = std::sqrt(ss / Scalar(m.n));                                  // population (1/n), as fields.h5
   if (m.n >= 2) m.sem = std::sqrt(ss / Scalar(m.n - 1) / Scalar(m.n));  // s / sqrt(n)
   return m;
 }
@@ -66,8 +66,7 @@ RowRange rows_between(const std::vector<Scalar>& z_edges, Scalar lo, Scalar hi) 
   return {0, 0};
 }
 
-Scalar column_mean(const std::vector<Scalar>& f, int nz, int iy, RowRange rows, int stride,
-                   int comp) {
+Scalar column_mean(const std::vector<Scalar>& f, int nz, int iy, RowRange rows, int stride, int comp) {
   Scalar sum = 0;
   int n = 0;
   for (int iz = rows.first; iz < rows.first + rows.count; ++iz) {
@@ -80,8 +79,8 @@ Scalar column_mean(const std::vector<Scalar>& f, int nz, int iy, RowRange rows, 
   return n > 0 ? sum / n : kProfilesNaN;
 }
 
-std::vector<Scalar> layer_profile(const std::vector<Scalar>& f, int ny, int nz, RowRange rows,
-                                  int stride, int comp) {
+std::vector<Scalar> layer_profile(const std::vector<Scalar>& f, int ny, int nz, RowRange rows, int stride,
+                                  int comp) {
   std::vector<Scalar> p(ny);
   for (int iy = 0; iy < ny; ++iy) p[iy] = column_mean(f, nz, iy, rows, stride, comp);
   return p;
@@ -151,8 +150,7 @@ std::vector<Scalar> body_packing_fractions(const State& s, const VoronoiInput& i
   }
   std::vector<Scalar> phi(nb, kProfilesNaN);
   for (std::size_t b = 0; b < nb; ++b)
-    if (!s.bodies.kinematic[b] && seen[b] == s.bodies.count[b] && vcell[b] > 0)
-      phi[b] = vbody[b] / vcell[b];
+    if (!s.bodies.kinematic[b] && seen[b] == s.bodies.count[b] && vcell[b] > 0) phi[b] = vbody[b] / vcell[b];
   return phi;
 }
 
@@ -166,8 +164,7 @@ MeanSpread mean_over_bodies(const std::vector<Scalar>& value, const std::vector<
 
 std::vector<Scalar> read_row(const h5::Group& g, const std::string& name, hsize_t k) {
   const std::vector<hsize_t> dims = g.shape(name);
-  if (dims.empty() || k >= dims[0])
-    throw Error(g.where(name) + ": no row " + std::to_string(k));
+  if (dims.empty() || k >= dims[0]) throw Error(g.where(name) + ": no row " + std::to_string(k));
   std::vector<hsize_t> start(dims.size(), 0), count = dims;
   start[0] = k;
   count[0] = 1;
@@ -203,8 +200,8 @@ Column make_column(const std::vector<Scalar>& y_edges, Scalar centre, Scalar wid
   return c;
 }
 
-Scalar column_mean(const std::vector<Scalar>& f, int nz, const Column& col, RowRange rows,
-                   int stride, int comp) {
+Scalar column_mean(const std::vector<Scalar>& f, int nz, const Column& col, RowRange rows, int stride,
+                   int comp) {
   Scalar sum = 0, weight = 0;
   for (std::size_t c = 0; c < col.iy.size(); ++c)
     for (int iz = rows.first; iz < rows.first + rows.count; ++iz) {
@@ -243,8 +240,7 @@ struct Frame {
   std::vector<Quat> q;
 };
 
-PositionSample sample(const Frame& f, int nz, const Column& col, const Profiles& p,
-                      const State& st) {
+PositionSample sample(const Frame& f, int nz, const Column& col, const Profiles& p, const State& st) {
   PositionSample s;
   s.pressure = column_mean(f.P, nz, col, p.middle);
   s.phi = column_mean(f.phi, nz, col, p.middle);
@@ -299,8 +295,8 @@ Estimate window_of(const std::vector<Scalar>& v, const std::vector<Scalar>& minu
   return with_space(time_average(pick(v, w)), mirror_spread(pick(minus_side, w), pick(plus_side, w)));
 }
 
-PositionWindow position_window(const PositionSeries& s, const PositionSeries* m,
-                               const PositionSeries* pl, const std::vector<int64_t>& w) {
+PositionWindow position_window(const PositionSeries& s, const PositionSeries* m, const PositionSeries* pl,
+                               const std::vector<int64_t>& w) {
   auto est = [&](const std::vector<Scalar>& v, auto get) {
     return m ? window_of(v, get(*m), get(*pl), w) : window_of(v, w);
   };
@@ -312,7 +308,8 @@ PositionWindow position_window(const PositionSeries& s, const PositionSeries* m,
   for (int a = 0; a < 3; ++a)
     r.stress[a] = est(s.stress_component(a), [a](const PositionSeries& x) { return x.stress_component(a); });
   for (int j = 0; j < 3; ++j)
-    r.slice_pressure[j] = est(s.slice_pressure[j], [j](const PositionSeries& x) { return x.slice_pressure[j]; });
+    r.slice_pressure[j] =
+        est(s.slice_pressure[j], [j](const PositionSeries& x) { return x.slice_pressure[j]; });
   return r;
 }
 
@@ -344,7 +341,8 @@ void read_grid(const ProfilesInput& in, Profiles& p) {
   }
   p.band_width.assign(n, kProfilesNaN);
   if (ff.exists("snapshots/band/mean_width")) p.band_width = ff.read_f64("snapshots/band/mean_width");
-  if (p.band_width.size() != n) throw Error(ff.where("snapshots/band/mean_width") + ": length differs from time");
+  if (p.band_width.size() != n)
+    throw Error(ff.where("snapshots/band/mean_width") + ": length differs from time");
 }
 
 void check_series(const SnapshotReader& reader, const ProfilesInput& in, const Profiles& p) {
@@ -453,8 +451,7 @@ struct WindowRows {
 
 // Every snapshot: the positions' samples, the y profiles and the fields of
 // the window.
-void scan_snapshots(const ProfilesInput& in, const SnapshotReader& reader, Profiles& p,
-                    WindowRows& rows) {
+void scan_snapshots(const ProfilesInput& in, const SnapshotReader& reader, Profiles& p, WindowRows& rows) {
   const int ny = int(p.y_centres.size()), nz = int(p.z_centres.size());
   const std::size_t nc = std::size_t(ny) * std::size_t(nz);
   const State st = reader.initial();
@@ -514,7 +511,8 @@ void read_velocity(const h5::Group& ff, Profiles& p) {
   for (int j = 0; j < 3; ++j) {
     const RowRange r = rows_between(p.z_edges, p.layers.slice_centre(j), p.layers.slice_centre(j) + 1e-12);
     p.velocity_rows[j] = r.first;
-    for (std::size_t iy = 0; iy < ny; ++iy) p.velocity_x.push_back(v[iy][std::size_t(r.first) * 3] / p.cfg.shear_speed);
+    for (std::size_t iy = 0; iy < ny; ++iy)
+      p.velocity_x.push_back(v[iy][std::size_t(r.first) * 3] / p.cfg.shear_speed);
   }
 }
 
@@ -539,12 +537,13 @@ namespace {
 
 // Laguerre-cell packing fraction at snapshot 0 and evenly spaced window
 // snapshots, at A and B (both sides).
-void laguerre_packing(const SnapshotReader& reader, const ProfilesOptions& opt,
-                      Profiles& p) {
+void laguerre_packing(const SnapshotReader& reader, const ProfilesOptions& opt, Profiles& p) {
   p.z_top = p.layers.H + 2 * p.cfg.mean_diameter;
   p.have_voronoi = opt.cell_volumes != nullptr && opt.voronoi_snapshots > 0;
-  if (!opt.cell_volumes) p.voronoi_reason = "built without CGAL";
-  else if (!p.have_voronoi) p.voronoi_reason = "--voronoi-snapshots 0";
+  if (!opt.cell_volumes)
+    p.voronoi_reason = "built without CGAL";
+  else if (!p.have_voronoi)
+    p.voronoi_reason = "--voronoi-snapshots 0";
   if (!p.have_voronoi) return;
   const std::vector<int64_t>& win = p.window;
   std::vector<int64_t> picked{0};
@@ -561,12 +560,15 @@ void laguerre_packing(const SnapshotReader& reader, const ProfilesOptions& opt,
     st.bodies.q = reader.orientations(k);
     update_sphere_positions(st);
     const VoronoiInput vin = voronoi_input(st, p.z_top);
-    const std::vector<Scalar> pf =
-        body_packing_fractions(st, vin, opt.cell_volumes(vin.centres, vin.radii, vin.lo, vin.hi, vin.periodic));
-    auto at = [&](const Column& c) { return mean_over_bodies(pf, st.bodies.x, st.bodies.kinematic, {c.lo, c.hi, z0, z1}); };
+    const std::vector<Scalar> pf = body_packing_fractions(
+        st, vin, opt.cell_volumes(vin.centres, vin.radii, vin.lo, vin.hi, vin.periodic));
+    auto at = [&](const Column& c) {
+      return mean_over_bodies(pf, st.bodies.x, st.bodies.kinematic, {c.lo, c.hi, z0, z1});
+    };
     const MeanSpread a = at(p.col_A), bm = at(p.col_Bm), bp = at(p.col_Bp);
     const int64_t nb = bm.n + bp.n;
-    const Scalar b = nb ? ((bm.n ? bm.n * bm.mean : 0) + (bp.n ? bp.n * bp.mean : 0)) / Scalar(nb) : kProfilesNaN;
+    const Scalar b =
+        nb ? ((bm.n ? bm.n * bm.mean : 0) + (bp.n ? bp.n * bp.mean : 0)) / Scalar(nb) : kProfilesNaN;
     p.voronoi_snapshots.push_back(k);
     p.voronoi_phi_A.push_back(a.mean);
     p.voronoi_phi_B.push_back(b);
@@ -621,12 +623,16 @@ constexpr const char* kEstimateColumns = "mean, se, se_time, se_space, tau_int, 
 void write_estimates(const h5::Group& g, const std::string& name, const std::vector<Estimate>& es,
                      const std::string& units, bool single = false) {
   std::vector<Scalar> v;
-  for (const Estimate& e : es) v.insert(v.end(), {e.mean, e.se, e.se_time, e.se_space, e.tau_int, Scalar(e.n)});
-  if (single) write_array(g, name, v, {6}, units);
-  else write_array(g, name, v, {hsize_t(es.size()), 6}, units);
+  for (const Estimate& e : es)
+    v.insert(v.end(), {e.mean, e.se, e.se_time, e.se_space, e.tau_int, Scalar(e.n)});
+  if (single)
+    write_array(g, name, v, {6}, units);
+  else
+    write_array(g, name, v, {hsize_t(es.size()), 6}, units);
   g.set_attr("estimate_columns", kEstimateColumns);  // of every (.., 6) dataset in g
 }
-void write_estimate(const h5::Group& g, const std::string& name, const Estimate& e, const std::string& units) {
+void write_estimate(const h5::Group& g, const std::string& name, const Estimate& e,
+                    const std::string& units) {
   write_estimates(g, name, {e}, units, true);
 }
 std::vector<Estimate> list(const std::array<Estimate, 3>& a) { return {a.begin(), a.end()}; }
@@ -700,9 +706,9 @@ void write_window(const h5::Group& f, const Profiles& p) {
   const h5::Group st = f.create_group("steady");
   st.set_attr("steady_from", p.steady.steady_from, "s");
   st.set_attr("steady_from_strain", p.steady.steady_from * p.cfg.shear_speed / p.cfg.wall_diameter, "d_p");
-  st.set_attr("window_before_steady",
-              int64_t(!(p.steady.steady_from <= p.cfg.window_begin) ? 1 : 0));
-  for (std::size_t k = 0; k < p.steady.names.size(); ++k) st.set_attr(p.steady.names[k], p.steady.from[k], "s");
+  st.set_attr("window_before_steady", int64_t(!(p.steady.steady_from <= p.cfg.window_begin) ? 1 : 0));
+  for (std::size_t k = 0; k < p.steady.names.size(); ++k)
+    st.set_attr(p.steady.names[k], p.steady.from[k], "s");
 }
 
 void write_y_profiles(const h5::Group& f, const Profiles& p) {
@@ -711,11 +717,11 @@ void write_y_profiles(const h5::Group& f, const Profiles& p) {
   yp.set_attr("P0", p.P0, "Pa");
   std::vector<Scalar> ratio_start = p.pressure_start;
   for (Scalar& v : ratio_start) v /= p.P0;
-  const std::tuple<const char*, const std::vector<Scalar>*, const std::vector<Estimate>*, const char*> rows[] = {
-      {"pressure", &p.pressure_start, &p.pressure_end, "Pa"},
-      {"pressure_ratio", &ratio_start, &p.pressure_ratio_end, "1"},
-      {"phi", &p.phi_start, &p.phi_end, "1"},
-      {"surface", &p.surface_start, &p.surface_end, "m"}};
+  const std::tuple<const char*, const std::vector<Scalar>*, const std::vector<Estimate>*, const char*>
+      rows[] = {{"pressure", &p.pressure_start, &p.pressure_end, "Pa"},
+                {"pressure_ratio", &ratio_start, &p.pressure_ratio_end, "1"},
+                {"phi", &p.phi_start, &p.phi_end, "1"},
+                {"surface", &p.surface_start, &p.surface_end, "m"}};
   for (const auto& [name, start, end, units] : rows) {
     yp.write(std::string(name) + "_start", *start, units);
     write_estimates(yp, std::string(name) + "_end", *end, units);
@@ -774,8 +780,9 @@ void write_band_field_voronoi(const h5::Group& f, const Profiles& p) {
   vg.write("phi_B", p.voronoi_phi_B, "1");
   vg.write("bodies_A", p.voronoi_bodies_A);
   vg.write("bodies_B", p.voronoi_bodies_B);
-  for (const auto& [name, m] : {std::pair<const char*, const MeanSpread*>{"window_phi_A", &p.voronoi_window_phi_A},
-                                {"window_phi_B", &p.voronoi_window_phi_B}})
+  for (const auto& [name, m] :
+       {std::pair<const char*, const MeanSpread*>{"window_phi_A", &p.voronoi_window_phi_A},
+        {"window_phi_B", &p.voronoi_window_phi_B}})
     vg.write(name, std::vector<Scalar>{m->mean, m->std, m->sem}, "1");
 }
 
@@ -804,7 +811,7 @@ namespace {
 std::string json_number(Scalar v) {
   if (!std::isfinite(v)) return "null";
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
+  std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
 

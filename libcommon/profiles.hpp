@@ -62,11 +62,10 @@ RowRange rows_between(const std::vector<Scalar>& z_edges, Scalar lo, Scalar hi);
 // Mean of component `comp` of a flat field f[(iy * nz + iz) * stride + comp]
 // over the rows of column iy (equal weights: the cells have one volume);
 // NaN entries are left out; NaN when none is left.
-Scalar column_mean(const std::vector<Scalar>& f, int nz, int iy, RowRange rows, int stride = 1,
-                   int comp = 0);
+Scalar column_mean(const std::vector<Scalar>& f, int nz, int iy, RowRange rows, int stride = 1, int comp = 0);
 // column_mean of every column iy = 0 .. ny - 1: the profile <f>_z(y).
-std::vector<Scalar> layer_profile(const std::vector<Scalar>& f, int ny, int nz, RowRange rows,
-                                  int stride = 1, int comp = 0);
+std::vector<Scalar> layer_profile(const std::vector<Scalar>& f, int ny, int nz, RowRange rows, int stride = 1,
+                                  int comp = 0);
 
 // Free-surface height of each column: the bed-height definition of
 // coarsegrain.hpp (bed_height(z, phi)) applied to the column's phi(z) - the
@@ -143,8 +142,8 @@ Column make_column(const std::vector<Scalar>& y_edges, Scalar centre, Scalar wid
 // Overlap-weighted mean of component `comp` of a flat field
 // f[(iy * nz + iz) * stride + comp] over the cells of the column and rows
 // (NaN cells left out; NaN when none is left).
-Scalar column_mean(const std::vector<Scalar>& f, int nz, const Column& col, RowRange rows,
-                   int stride = 1, int comp = 0);
+Scalar column_mean(const std::vector<Scalar>& f, int nz, const Column& col, RowRange rows, int stride = 1,
+                   int comp = 0);
 
 // One position's values in one snapshot, over the middle layer: pressure,
 // packing fraction, the normal stresses, theta_x [deg] of the rods whose
@@ -262,8 +261,7 @@ struct Profiles {
 // The profiles of SPEC §4 with the config `cfg` (fields.h5's /config, the
 // window possibly overridden). Checks that the fields and the series agree
 // (grid, snapshot count and times); throws lsc::Error naming the file.
-Profiles compute_profiles(const ProfilesInput& in, const SceneConfig& cfg,
-                          const ProfilesOptions& opt);
+Profiles compute_profiles(const ProfilesInput& in, const SceneConfig& cfg, const ProfilesOptions& opt);
 
 // Writes the groups of profiles.h5 (grid, layers, positions, window,
 // time_series, window_average, slices, profiles_y, steady, band, field,

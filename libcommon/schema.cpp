@@ -31,8 +31,7 @@ std::string iso_now() {
 }
 
 bool valid_kind(const std::string& k) {
-  return k == "particles" || k == "state" || k == "snapshots" || k == "fields" ||
-         k == "profiles";
+  return k == "particles" || k == "state" || k == "snapshots" || k == "fields" || k == "profiles";
 }
 
 std::vector<double> to_vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
@@ -47,8 +46,7 @@ Vec3 read_triple(const h5::Group& g, const std::string& name) {
 void need_size(const h5::Group& g, const std::string& name, std::size_t got, std::size_t want,
                const std::string& of) {
   if (got != want)
-    bad(g, name,
-        "has " + std::to_string(got) + " rows, expected " + std::to_string(want) + " (" + of + ")");
+    bad(g, name, "has " + std::to_string(got) + " rows, expected " + std::to_string(want) + " (" + of + ")");
 }
 
 void need_finite(const h5::Group& g, const std::string& name, const std::vector<Vec3>& a,
@@ -57,13 +55,13 @@ void need_finite(const h5::Group& g, const std::string& name, const std::vector<
     if (!a[i].allFinite()) bad(g, name, "non-finite value in row " + std::to_string(i) + where);
 }
 
-void need_index(const h5::Group& g, const std::string& name, const std::vector<int32_t>& a,
-                std::size_t n, const std::string& of) {
+void need_index(const h5::Group& g, const std::string& name, const std::vector<int32_t>& a, std::size_t n,
+                const std::string& of) {
   for (std::size_t i = 0; i < a.size(); ++i)
     if (a[i] < 0 || std::size_t(a[i]) >= n)
       bad(g, name,
-          "index " + std::to_string(a[i]) + " in row " + std::to_string(i) +
-              " out of range (" + std::to_string(n) + " " + of + ")");
+          "index " + std::to_string(a[i]) + " in row " + std::to_string(i) + " out of range (" +
+              std::to_string(n) + " " + of + ")");
 }
 
 double positive_attr(const h5::Group& g, const std::string& name, bool allow_zero) {
@@ -127,9 +125,8 @@ void write_state(const h5::Group& g, const State& s) {
   const Spheres& sp = s.spheres;
   const ContactHistory& h = s.history;
   const std::size_t n = b.size(), m = sp.size();
-  if (b.v.size() != n || b.w.size() != n || b.q.size() != n || b.mass.size() != n ||
-      b.inertia.size() != n || b.first.size() != n || b.count.size() != n ||
-      b.kinematic.size() != n)
+  if (b.v.size() != n || b.w.size() != n || b.q.size() != n || b.mass.size() != n || b.inertia.size() != n ||
+      b.first.size() != n || b.count.size() != n || b.kinematic.size() != n)
     bad(g, "bodies", "write_state: body arrays differ in length");
   if (sp.r.size() != m || sp.body.size() != m || sp.offset.size() != m)
     bad(g, "spheres", "write_state: sphere arrays differ in length");
@@ -267,8 +264,9 @@ State read_state(const h5::Group& g) {
       bad(bg, "first", "sphere range out of range (" + std::to_string(m) + " spheres)" + row);
     for (int32_t k = b.first[i]; k < b.first[i] + b.count[i]; ++k)
       if (sp.body[k] != int32_t(i))
-        bad(sg, "body", "sphere " + std::to_string(k) + " is in the range of body " +
-                            std::to_string(i) + " but names body " + std::to_string(sp.body[k]));
+        bad(sg, "body",
+            "sphere " + std::to_string(k) + " is in the range of body " + std::to_string(i) +
+                " but names body " + std::to_string(sp.body[k]));
     total += b.count[i];
   }
   if (total != int64_t(m))
@@ -305,8 +303,9 @@ SnapshotWriter::SnapshotWriter(const h5::Group& root, const State& initial)
     need_size(snap_, "contacts/offset", off.size(), n_ + 1, "snapshots + 1");
     n_contacts_ = off.back();
     if (n_ > 0 && snap_.shape("x")[1] != n_bodies_)
-      bad(snap_, "x", "existing series has " + std::to_string(snap_.shape("x")[1]) + " bodies, state has " +
-                          std::to_string(n_bodies_));
+      bad(snap_, "x",
+          "existing series has " + std::to_string(snap_.shape("x")[1]) + " bodies, state has " +
+              std::to_string(n_bodies_));
     return;
   }
   snap_.set_attr("bodies", "all");
@@ -329,8 +328,9 @@ SnapshotWriter::~SnapshotWriter() {
 
 void SnapshotWriter::append(const State& s, const std::vector<Contact>& contacts) {
   if (s.num_bodies() != n_bodies_)
-    bad(snap_, "x", "snapshot has " + std::to_string(s.num_bodies()) + " bodies, the series has " +
-                        std::to_string(n_bodies_));
+    bad(snap_, "x",
+        "snapshot has " + std::to_string(s.num_bodies()) + " bodies, the series has " +
+            std::to_string(n_bodies_));
   flush();
   const std::size_t c = contacts.size();
   std::vector<int32_t> si(c), sj(c), bi(c), bj(c);
@@ -389,8 +389,7 @@ void SnapshotWriter::flush() {
   series_.append_rows("time", s.time, "s");
 }
 
-SnapshotReader::SnapshotReader(const h5::Group& root)
-    : root_(root), snap_(root.open_group("snapshots")) {
+SnapshotReader::SnapshotReader(const h5::Group& root) : root_(root), snap_(root.open_group("snapshots")) {
   time_ = snap_.read_f64("time");
   const std::size_t n = time_.size();
   for (std::size_t k = 0; k < n; ++k)
@@ -401,10 +400,11 @@ SnapshotReader::SnapshotReader(const h5::Group& root)
   need_size(snap_, "contacts/offset", offset_.size(), n + 1, "snapshots + 1");
   if (offset_[0] != 0) bad(snap_, "contacts/offset", "must start at 0");
   for (std::size_t k = 0; k < n; ++k)
-    if (offset_[k + 1] < offset_[k]) bad(snap_, "contacts/offset", "decreases at row " + std::to_string(k + 1));
+    if (offset_[k + 1] < offset_[k])
+      bad(snap_, "contacts/offset", "decreases at row " + std::to_string(k + 1));
   const hsize_t rows = hsize_t(offset_.back());
-  for (const char* c : {"contacts/si", "contacts/sj", "contacts/bi", "contacts/bj",
-                        "contacts/point", "contacts/force", "contacts/shift"})
+  for (const char* c : {"contacts/si", "contacts/sj", "contacts/bi", "contacts/bj", "contacts/point",
+                        "contacts/force", "contacts/shift"})
     need_size(snap_, c, snap_.shape(c).at(0), rows, "contacts/offset[-1]");
   if (n > 0) {
     const std::vector<hsize_t> xs = snap_.shape("x");
@@ -434,7 +434,8 @@ Snapshot SnapshotReader::read(std::size_t k) const {
 
 Snapshot SnapshotReader::read_bodies(std::size_t k) const {
   if (k >= size())
-    bad(snap_, "time", "snapshot " + std::to_string(k) + " out of range (" + std::to_string(size()) + " snapshots)");
+    bad(snap_, "time",
+        "snapshot " + std::to_string(k) + " out of range (" + std::to_string(size()) + " snapshots)");
   Snapshot s;
   s.time = time_[k];
   s.step = step_[k];
@@ -460,14 +461,16 @@ std::vector<Quat> SnapshotReader::orientations(std::size_t k) const {
   std::vector<Quat> q = snap_.read_frame_quat("q", k);
   for (std::size_t i = 0; i < q.size(); ++i)
     if (!q[i].coeffs().allFinite() || std::abs(q[i].norm() - 1) > 1e-6)
-      bad(snap_, "q", "not a finite unit quaternion in row " + std::to_string(i) + " (snapshot " +
-                          std::to_string(k) + ")");
+      bad(snap_, "q",
+          "not a finite unit quaternion in row " + std::to_string(i) + " (snapshot " + std::to_string(k) +
+              ")");
   return q;
 }
 
 std::vector<Contact> SnapshotReader::read_contacts(std::size_t k) const {
   if (k >= size())
-    bad(snap_, "contacts", "snapshot " + std::to_string(k) + " out of range (" + std::to_string(size()) + " snapshots)");
+    bad(snap_, "contacts",
+        "snapshot " + std::to_string(k) + " out of range (" + std::to_string(size()) + " snapshots)");
   const hsize_t start = hsize_t(offset_[k]), count = hsize_t(offset_[k + 1] - offset_[k]);
   const std::vector<int32_t> si = snap_.read_i32("contacts/si", start, count);
   const std::vector<int32_t> sj = snap_.read_i32("contacts/sj", start, count);
@@ -490,6 +493,16 @@ std::vector<Contact> SnapshotReader::read_contacts(std::size_t k) const {
   for (std::size_t i = 0; i < count; ++i)
     c[i] = Contact{si[i], sj[i], bi[i], bj[i], point[i], force[i], shift[i]};
   return c;
+}
+
+void Series::append(const Series& o) {
+  auto cat = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
+  cat(time, o.time);
+  cat(kinetic_energy, o.kinetic_energy);
+  cat(mean_overlap, o.mean_overlap);
+  cat(contacts, o.contacts);
+  cat(wall_force_lower, o.wall_force_lower);
+  cat(wall_force_upper, o.wall_force_upper);
 }
 
 State SnapshotReader::initial() const { return read_state(root_.open_group("initial")); }

@@ -45,7 +45,7 @@ struct SeriesRow {
   Scalar time = 0;            // [s]
   Scalar kinetic_energy = 0;  // [J]
   int64_t contacts = 0;
-  Scalar mean_overlap = 0;    // [m]
+  Scalar mean_overlap = 0;                                                // [m]
   Vec3 wall_force_lower = Vec3::Zero(), wall_force_upper = Vec3::Zero();  // on each wall [N]
 };
 
@@ -54,6 +54,7 @@ struct Series {
   std::vector<int64_t> contacts;
   std::vector<Vec3> wall_force_lower, wall_force_upper;
   std::size_t size() const { return time.size(); }
+  void append(const Series& later);  // concatenates the rows of `later`
 };
 
 // Appends snapshots to /snapshots and series rows to /series under `root`.

@@ -125,7 +125,7 @@ std::size_t place_particles(State& s, const SceneConfig& c, const std::vector<Sc
       const Scalar top = std::min(z_lo + ez + band, max_height - ez);
       if (top < z_lo + ez) {
         if (z_lo + 2 * rad[0] > max_height) return n - first;  // full up to the top
-        if (++failures > 50) {  // too steep for what is left: try higher up
+        if (++failures > 50) {                                 // too steep for what is left: try higher up
           z_lo += 0.25 * c.mean_diameter;
           failures = 0;
         }

@@ -218,7 +218,7 @@ void Simulation::run_kernel(int64_t steps) {
 #pragma omp parallel for schedule(static) if (nd > kParallelMin)
     for (Index q = 0; q < nd; ++q) {
       const int32_t k = dynamic_[q];
-        const Vec3 a = BF[k] / b.mass[k] + g;
+      const Vec3 a = BF[k] / b.mass[k] + g;
       b.v[k] += h * a;
       b.x[k] += dt * b.v[k];
       // Velocities at the end of the step, predicted with the old forces
@@ -271,15 +271,23 @@ void Simulation::run(int64_t steps) {
   // One compiled kernel per enabled set of effects.
   const bool f = fx_.friction, d = fx_.damping;
   if (rigid_) {
-    if (f && d) run_kernel<true, true, true>(steps);
-    else if (f) run_kernel<true, false, true>(steps);
-    else if (d) run_kernel<false, true, true>(steps);
-    else run_kernel<false, false, true>(steps);
+    if (f && d)
+      run_kernel<true, true, true>(steps);
+    else if (f)
+      run_kernel<true, false, true>(steps);
+    else if (d)
+      run_kernel<false, true, true>(steps);
+    else
+      run_kernel<false, false, true>(steps);
   } else {
-    if (f && d) run_kernel<true, true, false>(steps);
-    else if (f) run_kernel<true, false, false>(steps);
-    else if (d) run_kernel<false, true, false>(steps);
-    else run_kernel<false, false, false>(steps);
+    if (f && d)
+      run_kernel<true, true, false>(steps);
+    else if (f)
+      run_kernel<true, false, false>(steps);
+    else if (d)
+      run_kernel<false, true, false>(steps);
+    else
+      run_kernel<false, false, false>(steps);
   }
 }
 
@@ -346,18 +354,21 @@ void Simulation::check_guards() const {
     throw GuardError("guard: body " + std::to_string(body) + " at t = " + fmt_g(s_.time) + " s: " + what +
                      "; likely cause: " + cause);
   };
-  const std::string step_cause = "the time step is too large for the contact (run.dt), or material.damping "
-                                 "or material.youngs is too large for it";
+  const std::string step_cause =
+      "the time step is too large for the contact (run.dt), or material.damping "
+      "or material.youngs is too large for it";
   for (int32_t k : dynamic_) {
     if (!b.x[k].allFinite() || !b.v[k].allFinite() || !b.w[k].allFinite())
       fault(k, "NaN or Inf in its position or velocity", step_cause);
     const Scalar speed = b.v[k].norm();
     if (speed > guards_.max_speed)
-      fault(k, "speed " + fmt_g(speed) + " m/s above the limit " + fmt_g(guards_.max_speed) + " m/s", step_cause);
+      fault(k, "speed " + fmt_g(speed) + " m/s above the limit " + fmt_g(guards_.max_speed) + " m/s",
+            step_cause);
     for (int a = 0; a < 3; ++a)
       if (!s_.domain.periodic[a] && (b.x[k][a] < guards_.lo[a] || b.x[k][a] > guards_.hi[a]))
-        fault(k, std::string("centre ") + "xyz"[a] + " = " + fmt_g(b.x[k][a]) + " m outside the cell [" +
-                     fmt_g(guards_.lo[a]) + ", " + fmt_g(guards_.hi[a]) + "] m",
+        fault(k,
+              std::string("centre ") + "xyz"[a] + " = " + fmt_g(b.x[k][a]) + " m outside the cell [" +
+                  fmt_g(guards_.lo[a]) + ", " + fmt_g(guards_.hi[a]) + "] m",
               "it passed through a wall: " + step_cause);
   }
   for (std::size_t i = 0; i < sf_.size(); ++i)
@@ -370,9 +381,9 @@ void Simulation::check_guards() const {
       const Scalar xi = r[i] + r[j] - (x[i] - x[j] - nl_.shift[p]).norm();
       const Scalar rel = xi / std::min(r[i], r[j]);
       if (rel > guards_.max_overlap)
-        fault(s_.spheres.body[i], "overlap " + fmt_g(rel) + " of the smaller radius with body " +
-                                     std::to_string(s_.spheres.body[j]) + " (limit " + fmt_g(guards_.max_overlap) +
-                                     ")",
+        fault(s_.spheres.body[i],
+              "overlap " + fmt_g(rel) + " of the smaller radius with body " +
+                  std::to_string(s_.spheres.body[j]) + " (limit " + fmt_g(guards_.max_overlap) + ")",
               "the contact is too soft for the load (material.youngs) or the step too large (run.dt)");
     }
 }

@@ -20,8 +20,8 @@ namespace lsc {
 // a body of more than one sphere; sphere rotation (angular velocity only)
 // comes with friction.
 struct Effects {
-  bool friction = true;   // Mindlin tangential force with history, Coulomb cap
-  bool damping = true;    // BSHP normal damping
+  bool friction = true;  // Mindlin tangential force with history, Coulomb cap
+  bool damping = true;   // BSHP normal damping
   bool gravity = true;
 };
 Effects effects_of(const State& s);

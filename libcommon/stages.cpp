@@ -29,9 +29,7 @@ Scalar scene_skin(const SceneConfig& c, const State& s) {
 }
 
 namespace {
-int64_t steps_for(Scalar interval, Scalar dt) {
-  return std::max<int64_t>(1, std::llround(interval / dt));
-}
+int64_t steps_for(Scalar interval, Scalar dt) { return std::max<int64_t>(1, std::llround(interval / dt)); }
 }  // namespace
 
 FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters, bool progress) {
@@ -73,8 +71,9 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
     if (placed == diameters.size()) break;
     const std::size_t more = place_particles(s, c, diameters, placed, c.cell_length()[2]);
     if (more == 0)
-      throw Error("fill: cannot place " + std::to_string(diameters.size()) + " particles without overlap in the cell (" +
-                  std::to_string(placed) + " fit); the cell is too small or N too large");
+      throw Error("fill: cannot place " + std::to_string(diameters.size()) +
+                  " particles without overlap in the cell (" + std::to_string(placed) +
+                  " fit); the cell is too small or N too large");
     placed += more;
   }
   if (progress) bar.finish(s.time, steps);
@@ -94,8 +93,8 @@ void append_series(SnapshotWriter& w, const Simulation& sim) {
   row.contacts = static_cast<int64_t>(cs.size());
   Scalar overlap = 0;
   for (const Contact& k : cs)
-    overlap += s.spheres.r[k.si] + s.spheres.r[k.sj] -
-               (s.spheres.x[k.si] - s.spheres.x[k.sj] - k.shift).norm();
+    overlap +=
+        s.spheres.r[k.si] + s.spheres.r[k.sj] - (s.spheres.x[k.si] - s.spheres.x[k.sj] - k.shift).norm();
   row.mean_overlap = cs.empty() ? 0 : overlap / cs.size();
   const auto& f = sim.sphere_forces();
   for (std::size_t k = 0; k < s.num_spheres(); ++k) {
@@ -124,27 +123,21 @@ void copy_series(SnapshotWriter& out, const SnapshotReader& in) {
                        se.wall_force_lower[k], se.wall_force_upper[k]});
 }
 
-// The per-step series of segments 0 .. n-1.
-Series series_of_segments(const std::string& partial, int n) {
+// The per-step series of the run so far: the extended run's (if any), then
+// segments 0 .. n-1.
+Series series_so_far(const ShearOptions& o, const std::string& partial, int n) {
   Series all;
-  for (int k = 0; k < n; ++k) {
-    const h5::File f = open_checked(segment_path(partial, k), "snapshots");
-    const Series s = SnapshotReader(f).series();
-    all.time.insert(all.time.end(), s.time.begin(), s.time.end());
-    all.kinetic_energy.insert(all.kinetic_energy.end(), s.kinetic_energy.begin(), s.kinetic_energy.end());
-    all.mean_overlap.insert(all.mean_overlap.end(), s.mean_overlap.begin(), s.mean_overlap.end());
-    all.contacts.insert(all.contacts.end(), s.contacts.begin(), s.contacts.end());
-    all.wall_force_lower.insert(all.wall_force_lower.end(), s.wall_force_lower.begin(), s.wall_force_lower.end());
-    all.wall_force_upper.insert(all.wall_force_upper.end(), s.wall_force_upper.begin(), s.wall_force_upper.end());
-  }
+  if (!o.extend.empty()) all = SnapshotReader(open_checked(o.extend, "snapshots")).series();
+  for (int k = 0; k < n; ++k) all.append(SnapshotReader(open_checked(segment_path(partial, k), "snapshots")).series());
   return all;
 }
 
 // With shear.stop_steady_strain > 0: the time the monitored series became
 // steady, when they have been steady for that strain by time t; else NaN.
-Scalar steady_long_enough(const SceneConfig& c, const std::string& partial, int segments, Scalar t) {
+Scalar steady_long_enough(const SceneConfig& c, const ShearOptions& o, const std::string& partial, int segments,
+                          Scalar t) {
   if (c.stop_steady_strain <= 0 || segments == 0) return kNaN;
-  const Scalar from = steady_state_of(series_of_segments(partial, segments)).steady_from;
+  const Scalar from = steady_state_of(series_so_far(o, partial, segments)).steady_from;
   const Scalar strain = (t - from) * c.shear_speed / c.wall_diameter;
   return std::isfinite(from) && strain >= c.stop_steady_strain ? from : kNaN;
 }
@@ -160,9 +153,9 @@ State shear_start(const State& initial, const SceneConfig& c, const ShearOptions
   if (!o.extend.empty()) {
     const h5::File prev = open_checked(o.extend, "snapshots");
     if (!prev.exists("final")) throw Error(o.extend + ": no /final state to extend from");
-    refuse_changes(parse_config(read_provenance(prev).config_toml, o.extend + ":/config"), c, {""},
-                   o.extend, "an extension continues the same run to a later shear.end_time",
-                   {"shear.end_time", "run.threads"});
+    refuse_changes(parse_config(read_provenance(prev).config_toml, o.extend + ":/config"), c, {""}, o.extend,
+                   "an extension continues the same run to a later shear.end_time",
+                   {"shear.end_time", "shear.stop_steady_strain", "run.threads", "coarsegrain.", "profiles."});
     start = read_state(prev.open_group("final"));
   } else {
     start.time = 0;
@@ -210,7 +203,7 @@ int resume_segments(const std::string& partial, const SceneConfig& c, const Shea
                      "the checkpoints in " + partial,
                      "resume with the same settings (a longer run: --extend the finished "
                      "sheared.h5; other settings: start afresh without --resume)",
-                     {"run.threads"});
+                     {"run.threads", "coarsegrain.", "profiles."});
       const h5::File f = open_checked(segment_path(partial, seg - 1), "snapshots");
       state = read_state(f.open_group("checkpoint"));
       std::fprintf(stderr, "lsc-shear: resuming at t = %.6g s from %s\n", state.time,
@@ -244,7 +237,8 @@ void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, cons
       append_series(w, sim);
     }
     while (state.step < seg_end) {
-      const int64_t next = std::min({seg_end, (state.step / p.n_ser + 1) * p.n_ser, (state.step / p.n_out + 1) * p.n_out});
+      const int64_t next =
+          std::min({seg_end, (state.step / p.n_ser + 1) * p.n_ser, (state.step / p.n_out + 1) * p.n_out});
       sim.run(next - state.step);
       if (stop_requested())
         check_stop("shear at t = " + std::to_string(state.time) + " s (checkpoints kept in " + partial +
@@ -256,8 +250,8 @@ void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, cons
     sim.store_history();
     w.flush();
   } catch (const GuardError& e) {
-    throw GuardError(std::string(e.what()) + "; run stopped, last checkpoint at t = " + std::to_string(t_start) +
-                     " s" + (seg > 0 ? " in " + partial : " (the start)"));
+    throw GuardError(std::string(e.what()) + "; run stopped, last checkpoint at t = " +
+                     std::to_string(t_start) + " s" + (seg > 0 ? " in " + partial : " (the start)"));
   }
   write_state(file.file().create_group("checkpoint"), state);
   file.commit();
@@ -278,6 +272,7 @@ void merge_segments(const ShearOptions& o, const std::string& partial, int segme
       copy_series(*w, r);
     }
     for (int k = 0; k < segments; ++k) {
+      check_stop("shear: merging " + partial + " (checkpoints kept; --resume merges them)");
       const h5::File f = open_checked(segment_path(partial, k), "snapshots");
       const SnapshotReader r(f);
       if (!w) w = std::make_unique<SnapshotWriter>(out.file(), r.initial());
@@ -298,11 +293,11 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   const ShearPlan plan = plan_shear(state, c, o);
   int seg = resume_segments(partial, c, o, state);
   Progress bar("lsc-shear", c.end_time);
-  Scalar steady_from = steady_long_enough(c, partial, seg, state.time);
+  Scalar steady_from = steady_long_enough(c, o, partial, seg, state.time);
   while (state.step < plan.last_step && !std::isfinite(steady_from)) {
     run_segment(state, c, o, plan, partial, seg, bar);
     ++seg;
-    steady_from = steady_long_enough(c, partial, seg, state.time);
+    steady_from = steady_long_enough(c, o, partial, seg, state.time);
   }
   if (o.progress) bar.finish(state.time, state.step - plan.first_step);
   // Stopped once steady: the output records the time reached and, as the

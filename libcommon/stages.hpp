@@ -15,7 +15,7 @@ Scalar scene_skin(const SceneConfig& c, const State& s);
 
 struct FillResult {
   State state;
-  Scalar settle_time = 0;  // simulated time until the criterion held [s]
+  Scalar settle_time = 0;    // simulated time until the criterion held [s]
   Scalar kinetic_ratio = 0;  // E_kin / (N m g <d>) at the end
 };
 
@@ -25,9 +25,9 @@ struct FillResult {
 FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters, bool progress);
 
 struct ShearOptions {
-  std::string output;           // sheared.h5
-  bool resume = false;          // continue from the last complete checkpoint
-  std::string extend;           // a previous sheared.h5 to continue (optional)
+  std::string output;   // sheared.h5
+  bool resume = false;  // continue from the last complete checkpoint
+  std::string extend;   // a previous sheared.h5 to continue (optional)
   std::string command_line;
   bool progress = true;
 };

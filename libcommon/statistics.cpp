@@ -39,14 +39,17 @@ Scalar integrated_autocorrelation_time(const std::vector<Scalar>& x) {
   };
   const Scalar c0 = autocov(0);
   if (!(c0 > 0)) return 0.5;  // a constant series: no fluctuation to correlate
-  // Sokal's window: sum rho(t) up to the first M with M >= 5 tau(M).
+  // Sokal's window: sum rho(t) up to the first M with M >= 5 tau(M),
+  // searched up to n/4 (beyond, the estimated rho(t) are dominated by the
+  // subtracted mean and sum to -1/2). No such M: the window is shorter than
+  // a few correlation times; count it as one independent sample (n/2).
   constexpr Scalar kWindow = 5;
   Scalar tau = 0.5;
-  for (std::size_t t = 1; t < n; ++t) {
+  for (std::size_t t = 1; t <= n / 4; ++t) {
     tau += autocov(t) / c0;
-    if (Scalar(t) >= kWindow * tau) break;
+    if (Scalar(t) >= kWindow * tau) return std::clamp(tau, Scalar(0.5), Scalar(n) / 2);
   }
-  return std::clamp(tau, Scalar(0.5), Scalar(n) / 2);
+  return Scalar(n) / 2;
 }
 
 Estimate time_average(const std::vector<Scalar>& series) {
@@ -75,7 +78,16 @@ Estimate with_space(Estimate e, Scalar se_space) {
   return e;
 }
 
-int64_t mser_truncation(const std::vector<Scalar>& x, int batch) {
+int64_t mser_truncation(const std::vector<Scalar>& series, int batch) {
+  // Non-finite samples (a column without rods) are left out; the result is
+  // an index into `series`.
+  std::vector<Scalar> x;
+  std::vector<std::size_t> at;
+  for (std::size_t i = 0; i < series.size(); ++i)
+    if (std::isfinite(series[i])) {
+      x.push_back(series[i]);
+      at.push_back(i);
+    }
   if (batch < 1) batch = 1;
   const std::size_t m = x.size() / std::size_t(batch);
   if (m < 4) return -1;
@@ -103,7 +115,7 @@ int64_t mser_truncation(const std::vector<Scalar>& x, int batch) {
     }
   }
   if (best == dmax) return -1;
-  return int64_t(best) * batch;
+  return int64_t(at[best * std::size_t(batch)]);
 }
 
 }  // namespace lsc

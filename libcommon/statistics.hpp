@@ -28,7 +28,10 @@ struct Estimate {
 // Integrated autocorrelation time tau_int = 1/2 + sum_{t=1}^{M} rho(t) of a
 // series (in samples; 1/2 for uncorrelated samples), with Sokal's automatic
 // window: the smallest M >= c tau_int(M), c = 5 (Madras & Sokal 1988, J.
-// Stat. Phys. 50:109, eq. 2.20 ff.). Clamped to [1/2, n/2]. NaN for n < 2.
+// Stat. Phys. 50:109, eq. 2.20 ff.), searched up to M = n/4; without one
+// the series holds less than a few correlation times and counts as one
+// independent sample: tau_int = n/2 (se = the sample std). Clamped to
+// [1/2, n/2]. NaN for n < 2.
 Scalar integrated_autocorrelation_time(const std::vector<Scalar>& x);
 
 // Mean and se_time of a series (non-finite entries left out, order kept).
@@ -45,9 +48,10 @@ Estimate with_space(Estimate e, Scalar se_space);
 // Steady state by the marginal standard error rule (MSER, White 1997,
 // Simulation 69:323): over batch means y_1..y_m of `batch` samples, the
 // truncation d in [0, m/2] minimising sum_{i>d} (y_i - ybar_d)^2 / (m - d)^2.
-// Returns the first sample index of the steady part, or -1 when the minimum
-// lies at m/2 (the series still drifts through its first half: not steady)
-// or the series is shorter than 4 batches.
+// Non-finite samples are left out. Returns the index (into x) of the first
+// sample of the steady part, or -1 when the minimum lies at m/2 (the series
+// still drifts through its first half: not steady) or fewer than 4 batches
+// of finite samples remain.
 int64_t mser_truncation(const std::vector<Scalar>& x, int batch);
 
 }  // namespace lsc

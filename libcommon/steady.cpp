@@ -11,13 +11,14 @@ void SteadyState::add(const std::string& name, const std::vector<Scalar>& t, con
   names.push_back(name);
   from.push_back(d < 0 ? kNaN : t[std::size_t(d)]);
   steady_from = 0;
-  for (Scalar f : from) steady_from = std::isfinite(f) && std::isfinite(steady_from) ? std::max(steady_from, f) : kNaN;
+  for (Scalar f : from)
+    steady_from = std::isfinite(f) && std::isfinite(steady_from) ? std::max(steady_from, f) : kNaN;
 }
 
 std::vector<Scalar> wall_shear_force(const Series& se) {
   std::vector<Scalar> drag(se.size());
   for (std::size_t k = 0; k < se.size(); ++k)
-    drag[k] = 0.5 * (se.wall_force_lower[k].x() - se.wall_force_upper[k].x());
+    drag[k] = 0.5 * (se.wall_force_upper[k].x() - se.wall_force_lower[k].x());
   return drag;
 }
 

@@ -20,8 +20,10 @@ struct SteadyState {
   void add(const std::string& name, const std::vector<Scalar>& t, const std::vector<Scalar>& x);
 };
 
-// The shear force of the walls on the bed: the mean of the lower wall's +x
-// force and the upper wall's -x force [N].
+// The shear force of the walls on the bed, positive when the walls drag
+// it along their motion: the mean of the +x force of the lower wall (moving
+// +x) and the -x force of the upper wall on the particles [N]. The series
+// store the forces on the walls, hence the signs.
 std::vector<Scalar> wall_shear_force(const Series& se);
 
 // The per-step series of a shear: kinetic energy, contacts, wall shear force.

@@ -125,8 +125,8 @@ void write_pvd(const std::string& path, const std::vector<PvdEntry>& entries) {
     char buf[64];
     for (const PvdEntry& e : entries) {
       std::snprintf(buf, sizeof buf, "%.17g", e.time);
-      out << "    <DataSet timestep=\"" << buf << "\" group=\"\" part=\"" << e.part
-          << "\" file=\"" << e.file << "\"/>\n";
+      out << "    <DataSet timestep=\"" << buf << "\" group=\"\" part=\"" << e.part << "\" file=\"" << e.file
+          << "\"/>\n";
     }
     out << "  </Collection>\n</VTKFile>\n";
     out.flush();
@@ -157,7 +157,8 @@ std::string open_particle_file(const std::string& input, h5::File& f) {
   if (kind != "snapshots" && kind != "particles") kind = "state";
   check_kind(f, kind);
   if (kind == "particles" && !f.exists("state"))
-    throw Error(input + ": a 'particles' file without /state (no positions yet): give a state "
+    throw Error(input +
+                ": a 'particles' file without /state (no positions yet): give a state "
                 "(filled.h5) or snapshots (sheared.h5) file");
   return kind;
 }
@@ -168,8 +169,7 @@ State read_frame(const std::string& input, long snapshot) {
   h5::File f;
   if (open_particle_file(input, f) != "snapshots") {
     if (snapshot != -1 && snapshot != 0)
-      throw Error(input + ": holds one state, snapshot " + std::to_string(snapshot) +
-                  " does not exist");
+      throw Error(input + ": holds one state, snapshot " + std::to_string(snapshot) + " does not exist");
     State s = read_state(f.open_group("state"));
     update_sphere_positions(s);
     return s;
@@ -232,12 +232,10 @@ std::vector<std::string> datasets(const h5::Group& g) {
   if (H5Gget_info(g.id(), &info) < 0) throw Error(g.where("") + ": cannot list the group");
   std::vector<std::string> out;
   for (hsize_t i = 0; i < info.nlinks; ++i) {
-    const ssize_t n = H5Lget_name_by_idx(g.id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0,
-                                         H5P_DEFAULT);
+    const ssize_t n = H5Lget_name_by_idx(g.id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
     if (n < 0) throw Error(g.where("") + ": cannot list the group");
     std::string name(std::size_t(n), '\0');
-    H5Lget_name_by_idx(g.id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), n + 1,
-                       H5P_DEFAULT);
+    H5Lget_name_by_idx(g.id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), n + 1, H5P_DEFAULT);
     if (!g.is_group(name)) out.push_back(name);
   }
   return out;
@@ -352,8 +350,7 @@ vtkSmartPointer<vtkPolyData> band_lines(const YzGrid& grid, const h5::Group& ban
   }();
   const NdArray yc = read_nd(band, "y_c", row), w = read_nd(band, "width", row);
   if (yc.data.size() != z.size() || w.data.size() != z.size())
-    throw Error(band.where("y_c") + ": expected one value per z row (" +
-                std::to_string(z.size()) + ")");
+    throw Error(band.where("y_c") + ": expected one value per z row (" + std::to_string(z.size()) + ")");
   NdArray r2, status;
   if (band.exists("r2")) r2 = read_nd(band, "r2", row);
   if (band.exists("status")) status = read_nd(band, "status", row);
@@ -406,8 +403,8 @@ ExportResult export_fields(const std::string& input, const std::string& out_dir,
   auto pw = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
   auto out = [&](const std::string& name) { return (fs::path(out_dir) / name).string(); };
   // Writes the grid and, where the group has a band fit, the band; true if the band was.
-  auto write_set = [&](const h5::Group& g, long row, const std::string& vtr,
-                       const std::string& vtp, double time) {
+  auto write_set = [&](const h5::Group& g, long row, const std::string& vtr, const std::string& vtp,
+                       double time) {
     auto rg = field_grid(grid, g, row);
     if (std::isfinite(time)) add_scalar_field(rg, "TimeValue", time);
     write_atomic(gw, rg, out(vtr));

@@ -104,8 +104,8 @@ void check_lattice(const LatticeCase& lc) {
   for (int iy = 0; iy < g.ny; ++iy)
     for (int iz = 0; iz < g.nz; ++iz) {
       const Scalar y0 = g.y0 + iy * g.hy, z0 = g.z0 + iz * g.hz;
-      const bool inside = y0 >= cmin_y - p + r && y0 + g.hy <= cmax_y + p - r &&
-                          z0 >= cmin_z - p + r && z0 + g.hz <= cmax_z + p - r;
+      const bool inside = y0 >= cmin_y - p + r && y0 + g.hy <= cmax_y + p - r && z0 >= cmin_z - p + r &&
+                          z0 + g.hz <= cmax_z + p - r;
       const Scalar phi = f.phi[iy * g.nz + iz];
       if (inside) {
         ++interior;
@@ -165,8 +165,7 @@ TEST(CoarseGrain, VelocityIsMomentumWeightedAndKineticStressIsTheFluctuation) {
   s.bodies.v[1] = Vec3(-0.4, 0.05, 0.1);
   // A rod of 3 spheres along x spinning about z, in cell 2.
   const int32_t rod = add_body(s, Vec3(0.05, 15e-3, 5e-3), Quat::Identity(),
-                               {Vec3(-2 * r, 0, 0), Vec3(0, 0, 0), Vec3(2 * r, 0, 0)},
-                               {r, r, r}, rho);
+                               {Vec3(-2 * r, 0, 0), Vec3(0, 0, 0), Vec3(2 * r, 0, 0)}, {r, r, r}, rho);
   const Scalar omega = 30;
   s.bodies.v[rod] = Vec3(0.02, 0, 0);
   s.bodies.w[rod] = Vec3(0, 0, omega);
@@ -367,7 +366,9 @@ TEST(CoarseGrain, BranchSplitConservesWithRodsWallsAndPeriodicImages) {
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) got(a, b) += f.stress_contact[9 * c + 3 * a + b] * g.cell_volume();
   EXPECT_LT((got - expect).cwiseAbs().maxCoeff(), 1e-12 * expect.cwiseAbs().maxCoeff())
-      << "got\n" << got << "\nexpected\n" << expect;
+      << "got\n"
+      << got << "\nexpected\n"
+      << expect;
   // The packing fraction with y images holds all the particle volume.
   Scalar vol = 0;
   for (std::size_t k = 0; k < s.num_spheres(); ++k)
@@ -406,14 +407,16 @@ const SettledBed& settled_bed() {
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<Scalar> u(-1, 1);
     for (int i = 0; i < 6; ++i)
-      for (int j = 0; j < 6; ++j) add_wall_sphere(s, Vec3((i + 0.5) * d, (j + 0.5) * d, 0), 0.5 * d, Vec3::Zero());
+      for (int j = 0; j < 6; ++j)
+        add_wall_sphere(s, Vec3((i + 0.5) * d, (j + 0.5) * d, 0), 0.5 * d, Vec3::Zero());
     // 12 layers of 5 x 5 spheres of diameter d (1 +- 10 %), jittered sideways.
     for (int k = 0; k < 12; ++k)
       for (int i = 0; i < 5; ++i)
         for (int j = 0; j < 5; ++j) {
           const Scalar r = 0.5 * d * (1 + 0.1 * u(rng));
-          add_sphere(s, Vec3((i + 0.5) * spacing + 0.1e-3 * u(rng), (j + 0.5) * spacing + 0.1e-3 * u(rng),
-                             2.5e-3 + k * spacing),
+          add_sphere(s,
+                     Vec3((i + 0.5) * spacing + 0.1e-3 * u(rng), (j + 0.5) * spacing + 0.1e-3 * u(rng),
+                          2.5e-3 + k * spacing),
                      r);
         }
     const Scalar dt = default_time_step(0.9e-3, s.material);
@@ -454,7 +457,8 @@ TEST(CoarseGrain, SettledBedCarriesItsWeight) {
   g.nz = 16;
   const CoarseGrainer cg(s, g);
   FieldsAccumulator acc;
-  for (std::size_t k = 0; k < bed.snapshots.size(); ++k) acc.add(cg.compute(bed.snapshots[k], bed.contacts[k]));
+  for (std::size_t k = 0; k < bed.snapshots.size(); ++k)
+    acc.add(cg.compute(bed.snapshots[k], bed.contacts[k]));
   const Fields f = acc.mean();
   const State& last = bed.snapshots.back();
   // Bed top: highest particle top.
@@ -516,8 +520,10 @@ TEST(CoarseGrain, SettledBedCarriesItsWeight) {
     ++checked;
   }
   EXPECT_GE(checked, 4);
-  std::printf("  settled bed: KE = %.3g N m g d, %d rows, worst |szz/weight - 1| = %.3g (centres), "
-              "%.3g (volumes)\n", bed.kinetic, checked, worst_com, worst_vol);
+  std::printf(
+      "  settled bed: KE = %.3g N m g d, %d rows, worst |szz/weight - 1| = %.3g (centres), "
+      "%.3g (volumes)\n",
+      bed.kinetic, checked, worst_com, worst_vol);
 }
 
 TEST(CoarseGrain, BedHeightOfTheSettledBed) {

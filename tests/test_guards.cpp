@@ -153,7 +153,8 @@ TEST(HardCases, ImpactsUpTo10MetresPerSecondStayBounded) {
         EXPECT_LT(r.max_overlap, 0.5 * c.radius) << v;
       }
       EXPECT_NEAR(def.restitution, fine.restitution, 0.02 * fine.restitution) << v << " " << angle;
-      EXPECT_NEAR(big.restitution, fine.restitution, 0.15 * fine.restitution) << v << " " << angle << " dt " << big.dt;
+      EXPECT_NEAR(big.restitution, fine.restitution, 0.15 * fine.restitution)
+          << v << " " << angle << " dt " << big.dt;
     }
 }
 

@@ -39,8 +39,8 @@ TEST(Profiles, MeanSpreadIsPopulationStdAndStandardError) {
   const MeanSpread m = mean_spread({1, 2, 3, 4, std::nan("")});
   EXPECT_EQ(m.n, 4);
   EXPECT_DOUBLE_EQ(m.mean, 2.5);
-  EXPECT_NEAR(m.std, std::sqrt(1.25), 1e-15);                // (2.25+0.25+0.25+2.25)/4
-  EXPECT_NEAR(m.sem, std::sqrt(5.0 / 3.0) / 2.0, 1e-15);     // sample std / sqrt(4)
+  EXPECT_NEAR(m.std, std::sqrt(1.25), 1e-15);             // (2.25+0.25+0.25+2.25)/4
+  EXPECT_NEAR(m.sem, std::sqrt(5.0 / 3.0) / 2.0, 1e-15);  // sample std / sqrt(4)
   EXPECT_TRUE(std::isnan(mean_spread({}).mean));
   EXPECT_TRUE(std::isnan(mean_spread({7}).sem));
   EXPECT_DOUBLE_EQ(mean_spread({7}).std, 0);
@@ -65,7 +65,7 @@ TEST(Profiles, LayersColumnsAndRows) {
 
   std::vector<Scalar> ze;
   for (int i = 0; i <= 10; ++i) ze.push_back(0.01 * i);  // centres 0.005, 0.015, ...
-  RowRange r = rows_between(ze, 0.012, 0.041);          // centres 0.015, 0.025, 0.035
+  RowRange r = rows_between(ze, 0.012, 0.041);           // centres 0.015, 0.025, 0.035
   EXPECT_EQ(r.first, 1);
   EXPECT_EQ(r.count, 3);
   r = rows_between(ze, 0.021, 0.024);  // no centre: the row containing 0.0225
@@ -122,8 +122,8 @@ TEST(Profiles, SurfaceProfileIsTheHalfBulkHeightPerColumn) {
 
 TEST(Profiles, ThetaXOfKnownOrientations) {
   EXPECT_NEAR(theta_x(Quat::Identity()), kPi / 2, 1e-12);  // axis z
-  EXPECT_NEAR(theta_x(about_y(90)), 0, 1e-7);             // axis +x
-  EXPECT_NEAR(theta_x(about_y(-90)), 0, 1e-7);            // axis -x: |p.x| = 1
+  EXPECT_NEAR(theta_x(about_y(90)), 0, 1e-7);              // axis +x
+  EXPECT_NEAR(theta_x(about_y(-90)), 0, 1e-7);             // axis -x: |p.x| = 1
   EXPECT_NEAR(theta_x(about_y(30)), 60 * kDegree, 1e-12);  // p = (sin 30, 0, cos 30)
   EXPECT_NEAR(theta_x(about_y(150)), 60 * kDegree, 1e-12);
   const Quat qz(Eigen::AngleAxisd(0.7, Vec3::UnitZ()));
@@ -133,7 +133,7 @@ TEST(Profiles, ThetaXOfKnownOrientations) {
   // Selection: rods only, centres in the box.
   const std::vector<Vec3> x{{0, 0, 0.5}, {0, 0.1, 0.5}, {0, 0, 0.5}, {0, 0, 2}, {0, 0, 0.5}};
   const std::vector<Quat> q{about_y(90), about_y(90), about_y(30), Quat::Identity(), Quat::Identity()};
-  const std::vector<int32_t> count{5, 5, 5, 5, 1};       // the last is a sphere
+  const std::vector<int32_t> count{5, 5, 5, 5, 1};  // the last is a sphere
   const std::vector<uint8_t> kin{0, 0, 0, 0, 0};
   const MeanSpread m = mean_theta_x(x, q, count, kin, {-0.05, 0.05, 0, 1});
   EXPECT_EQ(m.n, 2);
@@ -214,8 +214,8 @@ TEST(Profiles, LaguerrePackingOfCrystalsIsTheCrystals) {
     for (int j = 0; j < 3; ++j)
       for (int k = 0; k < 3; ++k)
         for (const Vec3& b : basis)
-          add_body(f, a * (Vec3(i, j, k) + b + Vec3(0.1, 0.2, 0.3)), Quat::Identity(), {Vec3::Zero()},
-                   {rf}, 850);
+          add_body(f, a * (Vec3(i, j, k) + b + Vec3(0.1, 0.2, 0.3)), Quat::Identity(), {Vec3::Zero()}, {rf},
+                   850);
   update_sphere_positions(f);
   VoronoiInput fi = voronoi_input(f, 1.0);
   fi.lo = Vec3::Zero();
@@ -342,8 +342,8 @@ class ProfilesTool : public ::testing::Test {
     for (int i = 0; i < 5; ++i) off.push_back(Vec3(0, 0, (i - 2) * 2 * r));
     const std::vector<Scalar> radii(5, r);
     auto rod = [&](const Vec3& x, const Quat& q) { return add_body(s, x, q, off, radii, 850); };
-    rod({0.01, 0.0, 0.06}, about_y(90));   // 0: A, middle layer, axis x (0 deg)
-    rod({0.035, 0.01, 0.07}, about_y(30));  // 1: A, middle layer, 60 deg at k = 0
+    rod({0.01, 0.0, 0.06}, about_y(90));        // 0: A, middle layer, axis x (0 deg)
+    rod({0.035, 0.01, 0.07}, about_y(30));      // 1: A, middle layer, 60 deg at k = 0
     rod({0.02, 0.08, 0.05}, Quat::Identity());  // 2: B, 90 deg
     rod({0.04, 0.0, 0.02}, Quat::Identity());   // 3: column A, bottom layer: excluded
     rod({0.01, 0.04, 0.06}, Quat::Identity());  // 4: column 3: excluded
@@ -411,7 +411,8 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
   EXPECT_EQ(f.read_i64("window/snapshots"), (std::vector<int64_t>{1, 2, 3}));
 
   // Time series over the middle layer (rows 4..7).
-  const std::vector<Scalar> pA = f.read_f64("time_series/pressure_A"), pB = f.read_f64("time_series/pressure_B");
+  const std::vector<Scalar> pA = f.read_f64("time_series/pressure_A"),
+                            pB = f.read_f64("time_series/pressure_B");
   const std::vector<Scalar> pBm = f.read_f64("time_series/pressure_B_minus");
   for (int k = 0; k < kN; ++k) {
     EXPECT_NEAR(pA[k], p_rows(2, {4, 5, 6, 7}, k), 1e-9);
@@ -429,23 +430,25 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
   EXPECT_NEAR(phiB[2], 0.6, 1e-12);
 
   // Rod alignment: A holds rods 0 (0 deg) and 1 (60 - 10 k deg), B rod 2 (90 deg).
-  const std::vector<Scalar> tA = f.read_f64("time_series/theta_x_A"), tB = f.read_f64("time_series/theta_x_B");
+  const std::vector<Scalar> tA = f.read_f64("time_series/theta_x_A"),
+                            tB = f.read_f64("time_series/theta_x_B");
   for (int k = 0; k < kN; ++k) {
     EXPECT_NEAR(tA[k], 0.5 * (0 + 60 - 10 * k), 1e-5) << k;
     EXPECT_NEAR(tB[k], 90, 1e-9);
   }
   EXPECT_EQ(f.read_i64("time_series/theta_x_count_A"), (std::vector<int64_t>{2, 2, 2, 2}));
   EXPECT_EQ(f.read_i64("time_series/theta_x_count_B"), (std::vector<int64_t>{1, 1, 1, 1}));
-  // Window statistics of theta_A over k = 1, 2, 3: 25, 20, 15 deg. The lag
-  // autocorrelations are 0 and -1/2, so tau_int is clamped to 1/2 and
-  // se = sqrt(s^2 / n) = sqrt(25 / 3). Columns: mean, se, se_time, se_space, tau_int, n.
+  // Window statistics of theta_A over k = 1, 2, 3: 25, 20, 15 deg. Three
+  // snapshots cannot resolve a correlation time: tau_int = n/2 and se =
+  // sqrt(2 tau s^2 / n) = s = 5 (one independent sample).
+  // Columns: mean, se, se_time, se_space, tau_int, n.
   const std::vector<Scalar> wt = f.read_f64("window_average/theta_x_A");
   ASSERT_EQ(wt.size(), 6u);
   EXPECT_NEAR(wt[0], 20, 1e-5);
-  EXPECT_NEAR(wt[1], 5 / std::sqrt(3.0), 1e-5);
-  EXPECT_NEAR(wt[2], 5 / std::sqrt(3.0), 1e-5);
+  EXPECT_NEAR(wt[1], 5, 1e-5);
+  EXPECT_NEAR(wt[2], 5, 1e-5);
   EXPECT_TRUE(std::isnan(wt[3]));  // A has no mirror position
-  EXPECT_DOUBLE_EQ(wt[4], 0.5);
+  EXPECT_DOUBLE_EQ(wt[4], 1.5);
   EXPECT_EQ(wt[5], 3);
   // theta_x at B: rod 2 only (B_plus); B_minus holds no rod: no spatial term.
   const std::vector<Scalar> wtB = f.read_f64("window_average/theta_x_B");
@@ -468,11 +471,11 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
     EXPECT_NEAR(sPA[6 * j], a, 1e-9) << j;
     EXPECT_NEAR(sPB[6 * j], b, 1e-9) << j;
     EXPECT_NEAR(dP[6 * j], a - b, 1e-9) << j;
-    // The series grow linearly in k: tau_int = 1/2, se = sqrt(s^2 / 3), s^2
-    // the sample variance; B's sides are equal, so no spatial term.
+    // Three snapshots: one independent sample, se = the sample std; B's
+    // sides are equal, so no spatial term.
     Scalar ss = 0;
     for (Scalar v : as) ss += (v - a) * (v - a);
-    EXPECT_NEAR(sPA[6 * j + 1], std::sqrt(ss / 2 / 3), 1e-9) << j;
+    EXPECT_NEAR(sPA[6 * j + 1], std::sqrt(ss / 2), 1e-9) << j;
     EXPECT_NEAR(sPB[6 * j + 3], 0, 1e-9) << j;
     // In the filled state (k = 0) the field has no excess: Delta P = 0.
     EXPECT_NEAR(dP0[6 * j], 0, 1e-9) << j;
@@ -487,11 +490,12 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
   const std::string summary((std::istreambuf_iterator<char>(js)), {});
   auto value = [&](const std::string& key) {
     const auto at = summary.find("\"" + key + "\": ");
-    return at == std::string::npos ? std::nan("") : std::strtod(summary.c_str() + at + key.size() + 4, nullptr);
+    return at == std::string::npos ? std::nan("")
+                                   : std::strtod(summary.c_str() + at + key.size() + 4, nullptr);
   };
   EXPECT_NEAR(value("p_A"), p_rows(2, {4, 5, 6, 7}, 2), 1e-6);
   EXPECT_NEAR(value("theta_x_A_deg"), 20, 1e-6);
-  EXPECT_NEAR(value("theta_x_A_deg_se"), 5 / std::sqrt(3.0), 1e-6);
+  EXPECT_NEAR(value("theta_x_A_deg_se"), 5, 1e-6);
   EXPECT_NEAR(value("theta_x_A_count"), 2, 1e-12);
   EXPECT_NEAR(value("mu"), 0.2, 1e-12);
   EXPECT_NE(summary.find("\"delta_p\": ["), std::string::npos) << summary;
@@ -501,12 +505,15 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
   const Scalar P0 = p_rows(4, {4, 5, 6, 7}, 0);
   EXPECT_NEAR(f.open_group("profiles_y").attr_double("P0"), P0, 1e-9);
   // (ny, 6) estimates; [iy * 6] the mean.
-  const std::vector<Scalar> ps = f.read_f64("profiles_y/pressure_start"), pe = read_all(f, "profiles_y/pressure_end"),
+  const std::vector<Scalar> ps = f.read_f64("profiles_y/pressure_start"),
+                            pe = read_all(f, "profiles_y/pressure_end"),
                             rs = read_all(f, "profiles_y/pressure_ratio_end"),
-                            fe = read_all(f, "profiles_y/phi_end"), he = read_all(f, "profiles_y/surface_end"),
+                            fe = read_all(f, "profiles_y/phi_end"),
+                            he = read_all(f, "profiles_y/surface_end"),
                             h0 = f.read_f64("profiles_y/surface_start");
   for (int iy = 0; iy < kNy; ++iy) {
-    const Scalar end = (p_rows(iy, {4, 5, 6, 7}, 1) + p_rows(iy, {4, 5, 6, 7}, 2) + p_rows(iy, {4, 5, 6, 7}, 3)) / 3;
+    const Scalar end =
+        (p_rows(iy, {4, 5, 6, 7}, 1) + p_rows(iy, {4, 5, 6, 7}, 2) + p_rows(iy, {4, 5, 6, 7}, 3)) / 3;
     EXPECT_NEAR(ps[iy], p_rows(iy, {4, 5, 6, 7}, 0), 1e-9);
     EXPECT_NEAR(pe[6 * iy], end, 1e-9);
     EXPECT_NEAR(pe[6 * iy + 3], 0, 1e-9);  // mirror-symmetric field: no spatial term
@@ -548,9 +555,10 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
   if (sh("/usr/bin/python3 -c 'import h5py, matplotlib'") != 0)
     GTEST_SKIP() << "/usr/bin/python3 lacks h5py/matplotlib";
   ASSERT_EQ(sh(plot + " " + dir_.string() + " -o " + file("fig")), 0) << err();
-  const char* names[] = {"pressure_field_yz", "sampling_layout", "pressure_vs_z", "pressure_vs_y",
-                         "pressure_vs_time", "stress_vs_time_A", "packing_vs_time", "alignment_vs_time",
-                         "pressure_ratio_vs_y_AR5", "packing_vs_y_AR5", "velocity_profile"};
+  const char* names[] = {"pressure_field_yz", "sampling_layout",   "pressure_vs_z",
+                         "pressure_vs_y",     "pressure_vs_time",  "stress_vs_time_A",
+                         "packing_vs_time",   "alignment_vs_time", "pressure_ratio_vs_y_AR5",
+                         "packing_vs_y_AR5",  "velocity_profile"};
   // No placeholder figure for an aspect ratio without cases; a caption for every figure.
   EXPECT_FALSE(fs::exists(file("fig/pressure_ratio_vs_y_AR1.png")));
   std::ifstream cj(file("fig/captions.json"));
@@ -559,10 +567,12 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
     EXPECT_GT(fs::file_size(file(std::string("fig/") + n + ".pdf")), 1000u) << n;
     EXPECT_NE(captions.find(std::string("\"") + n + "\": \""), std::string::npos) << n;
     // Pixel statistics: distinct colours and the non-white share of the PNG.
-    const std::string py = "/usr/bin/python3 -c \"import matplotlib.image as m, numpy as np; "
-                           "a = m.imread('" + file(std::string("fig/") + n + ".png") +
-                           "')[..., :3]; print(len(np.unique((a * 255).astype(int).reshape(-1, 3), axis=0)), "
-                           "float((a.min(axis=2) < 0.9).mean()))\"";
+    const std::string py =
+        "/usr/bin/python3 -c \"import matplotlib.image as m, numpy as np; "
+        "a = m.imread('" +
+        file(std::string("fig/") + n + ".png") +
+        "')[..., :3]; print(len(np.unique((a * 255).astype(int).reshape(-1, 3), axis=0)), "
+        "float((a.min(axis=2) < 0.9).mean()))\"";
     ASSERT_EQ(sh(py), 0) << n << ": " << err();
     std::istringstream in(out());
     int colours = 0;
@@ -582,7 +592,9 @@ TEST_F(ProfilesTool, BadInputFailsWithOneLineAndLeavesOutputUntouched) {
     o << "keep";
   }
   // The config's window [400, 500] s holds no snapshot.
-  EXPECT_EQ(run("--fields " + file("fields.h5") + " --snapshots " + file("sheared.h5") + " -o " + file("profiles.h5")), 1);
+  EXPECT_EQ(run("--fields " + file("fields.h5") + " --snapshots " + file("sheared.h5") + " -o " +
+                file("profiles.h5")),
+            1);
   const std::string e = err();
   EXPECT_NE(e.find("window"), std::string::npos) << e;
   EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 1) << e;

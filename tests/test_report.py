@@ -58,6 +58,9 @@ class Rules(unittest.TestCase):
         self.assertAlmostEqual(slope, 2)
         self.assertAlmostEqual(se, math.sqrt(1 / 2))
         self.assertEqual(report.weighted_slope([1, 1], [1, 2], [1, 1]), (None, None))
+        # A point without an error is left out, not given an arbitrary weight.
+        self.assertEqual(report.weighted_slope([0, 1, 2], [1, 3, 500], [1, 1, None])[0], 2)
+        self.assertEqual(report.weighted_slope([0, 1], [1, 3], [1, None]), (None, None))
 
 
 class Claims(unittest.TestCase):
@@ -99,6 +102,10 @@ class Seeds(unittest.TestCase):
         self.assertIsNone(c["steady_from"])  # one seed not steady
         with self.assertRaises(ValueError):
             summary.combine_summaries([a, dict(a, mu=0.8)])
+        # Seeds stopped at their own steady times keep their own windows.
+        w = summary.combine_summaries([a, dict(a, window=[9, 15])])
+        self.assertEqual(w["window"], [8, 15])
+        self.assertEqual(w["window_list"], [[8, 14], [9, 15]])
 
     def test_one_seed_is_copied(self):
         a = {"aspect_ratio": 1, "mu": 0.1, "window": [1, 2], "p_A": 7.0, "p_A_se": 0.5}

@@ -55,8 +55,7 @@ State dense_frictional_gas() {
   // Floor of wall spheres, moving in x, so contacts last and springs load.
   for (int i = 0; i < 24; ++i)
     for (int j = 0; j < 24; ++j)
-      add_wall_sphere(s, Vec3((i + 0.5) * 0.5e-3, (j + 0.5) * 0.5e-3, -0.25e-3), 0.25e-3,
-                      Vec3(0.01, 0, 0));
+      add_wall_sphere(s, Vec3((i + 0.5) * 0.5e-3, (j + 0.5) * 0.5e-3, -0.25e-3), 0.25e-3, Vec3(0.01, 0, 0));
   return s;
 }
 

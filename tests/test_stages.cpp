@@ -1,20 +1,19 @@
 // The generate, fill and shear programs on a small cell: statistics of the
 // sizes, a settled bed, walls dragging their neighbours, bitwise resume after
 // a kill, and the one-line errors that leave existing outputs untouched.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <sys/wait.h>
-
-#include <algorithm>
 #include <thread>
 
 #include "libcommon/cli.hpp"
@@ -160,15 +159,16 @@ TEST(Shear, ParticlesTouchingEachWallMoveWithIt) {
 // is what the output records; settings fixed by the fill are refused.
 TEST(Shear, PhysicsOverridesTakeEffectAndAreRecorded) {
   make_filled();
-  const std::string common = bin + "/lsc-shear -q -i " + at("filled.h5") +
-                             " --end-time 0.1 --set shear.output_interval=0.05 --set shear.checkpoint_interval=0.05";
+  const std::string common =
+      bin + "/lsc-shear -q -i " + at("filled.h5") +
+      " --end-time 0.1 --set shear.output_interval=0.05 --set shear.checkpoint_interval=0.05";
   ASSERT_EQ(sh(common + " -o " + at("base.h5")), 0) << last_stderr();
   const h5::File bf = open_checked(at("base.h5"), "snapshots");
   const State base = read_state(bf.open_group("final"));
   EXPECT_EQ(base.material.friction, 0.3);  // the fill's value
   struct Override {
     std::string flag;
-    std::function<double(const State&)> used;   // what the engine integrated
+    std::function<double(const State&)> used;            // what the engine integrated
     std::function<double(const SceneConfig&)> recorded;  // /config
     double want;
   };
@@ -195,9 +195,9 @@ TEST(Shear, PhysicsOverridesTakeEffectAndAreRecorded) {
     EXPECT_EQ(o.recorded(parse_config(read_provenance(f).config_toml, out)), o.want) << o.flag;
     EXPECT_NE(fin.bodies.x, base.bodies.x) << o.flag << " did not change the trajectory";
   }
-  for (const std::string flag : {"--aspect-ratio 5", "--count 10", "--seed 9", "--set cell.size=[6,7,9]",
-                                 "--set cell.wall_diameter=0.009", "--set particles.spread=0.1",
-                                 "--set fill.min_time=0.5"}) {
+  for (const std::string flag :
+       {"--aspect-ratio 5", "--count 10", "--seed 9", "--set cell.size=[6,7,9]",
+        "--set cell.wall_diameter=0.009", "--set particles.spread=0.1", "--set fill.min_time=0.5"}) {
     EXPECT_EQ(sh(common + " " + flag + " -o " + at("refused.h5")), kExitUsage) << flag;
     const std::string key = flag.rfind("--set ", 0) == 0 ? flag.substr(6, flag.find('=') - 6) : "particles.";
     EXPECT_NE(last_stderr().find(key), std::string::npos) << flag << ": " << last_stderr();
@@ -231,7 +231,7 @@ TEST(Shear, StopsOnceSteadyForTheGivenStrain) {
   make_filled();
   const std::string out = at("stop.h5");
   ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + out +
-               " --end-time 3 --set shear.checkpoint_interval=0.1 --set shear.output_interval=0.05"
+               " --end-time 3 --set shear.checkpoint_interval=0.1 --set shear.output_interval=0.025"
                " --set shear.stop_steady_strain=0.5"),
             0)
       << last_stderr();
@@ -257,7 +257,8 @@ TEST(Shear, ExtendContinuesAPreviousRun) {
                " --end-time 0.2 --set shear.output_interval=0.1"),
             0)
       << last_stderr();
-  ASSERT_EQ(sh(bin + "/lsc-shear -q --extend " + first + " -o " + second + " --end-time 0.4"), 0) << last_stderr();
+  ASSERT_EQ(sh(bin + "/lsc-shear -q --extend " + first + " -o " + second + " --end-time 0.4"), 0)
+      << last_stderr();
   const h5::File a = open_checked(first, "snapshots"), b = open_checked(second, "snapshots");
   const SnapshotReader ra(a), rb(b);
   ASSERT_EQ(ra.size(), 3u);
@@ -272,8 +273,8 @@ TEST(Shear, ExtendContinuesAPreviousRun) {
 
 TEST(Shear, ResumeAfterAKillEqualsAnUninterruptedRun) {
   make_filled();
-  const std::string settings = " -q -i " + at("filled.h5") +
-                               " --set shear.output_interval=0.05 --set shear.checkpoint_interval=0.15";
+  const std::string settings =
+      " -q -i " + at("filled.h5") + " --set shear.output_interval=0.05 --set shear.checkpoint_interval=0.15";
   const std::string common = settings + " --end-time 0.6";
   ASSERT_EQ(sh(bin + "/lsc-shear" + common + " -o " + at("straight.h5")), 0) << last_stderr();
   // Start a second run, kill it hard once two segments are on disk.
@@ -410,7 +411,9 @@ TEST(Stages, GuardsStopABrokenRunAndReadersRefuseNaN) {
   ASSERT_EQ(sh("/usr/bin/python3 -c \"import h5py; f = h5py.File('" + at("nan.h5") +
                "', 'r+'); f['snapshots/v'][1, 200, 0] = float('nan')\""),
             0);
-  EXPECT_EQ(sh(bin + "/lsc-coarsegrain --window 0 0.1 --input " + at("nan.h5") + " --output " + at("nan_fields.h5")), 1);
+  EXPECT_EQ(sh(bin + "/lsc-coarsegrain --window 0 0.1 --input " + at("nan.h5") + " --output " +
+               at("nan_fields.h5")),
+            1);
   EXPECT_NE(last_stderr().find("snapshots/v"), std::string::npos) << last_stderr();
   EXPECT_NE(last_stderr().find("non-finite"), std::string::npos) << last_stderr();
   EXPECT_FALSE(fs::exists(at("nan_fields.h5")));
@@ -424,8 +427,8 @@ TEST(Stages, FaultsAreCleanStopsThatKeepTheRun) {
   const std::string dir = at("faults");
   fs::create_directories(dir);
   const std::string out = dir + "/s.h5", common = " -q -i " + at("filled.h5") + " -o " + out +
-                                               " --end-time 0.6 --set shear.output_interval=0.05"
-                                               " --set shear.checkpoint_interval=0.15";
+                                                  " --end-time 0.6 --set shear.output_interval=0.05"
+                                                  " --set shear.checkpoint_interval=0.15";
   auto leftovers = [&] {
     std::vector<std::string> found;
     for (const auto& e : fs::recursive_directory_iterator(dir)) {
@@ -447,8 +450,8 @@ TEST(Stages, FaultsAreCleanStopsThatKeepTheRun) {
   if (pid == 0) {
     if (!std::freopen(err_file.c_str(), "w", stderr)) _exit(126);
     execl((bin + "/lsc-shear").c_str(), "lsc-shear", "-q", "-i", at("filled.h5").c_str(), "-o", out.c_str(),
-          "--end-time", "0.6", "--set", "shear.output_interval=0.05", "--set", "shear.checkpoint_interval=0.15",
-          static_cast<char*>(nullptr));
+          "--end-time", "0.6", "--set", "shear.output_interval=0.05", "--set",
+          "shear.checkpoint_interval=0.15", static_cast<char*>(nullptr));
     _exit(127);
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);

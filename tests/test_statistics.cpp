@@ -34,6 +34,15 @@ TEST(Statistics, AutocorrelationTimeOfAR1) {
   }
   EXPECT_DOUBLE_EQ(integrated_autocorrelation_time(std::vector<Scalar>(10, 3.0)), 0.5);
   EXPECT_TRUE(std::isnan(integrated_autocorrelation_time({1.0})));
+  // A window shorter than a few correlation times (here 40 samples of a
+  // process with tau = 19.5) counts as one independent sample: tau = n/2,
+  // so its se is the sample std, not a fraction of it.
+  const auto short_series = ar1(0.95, 40, rng);
+  EXPECT_DOUBLE_EQ(integrated_autocorrelation_time(short_series), 20.0);
+  const Estimate e = time_average(short_series);
+  Scalar ss = 0;
+  for (Scalar v : short_series) ss += (v - e.mean) * (v - e.mean);
+  EXPECT_NEAR(e.se, std::sqrt(ss / 39), 1e-12);
 }
 
 // The estimated standard error of one series matches the true spread of
@@ -105,4 +114,11 @@ TEST(Statistics, MserFindsTheEndOfAKnownTransient) {
   for (std::size_t t = 0; t < drift.size(); ++t) drift[t] = 0.01 * double(t) + noise(rng);
   EXPECT_EQ(mser_truncation(drift, 5), -1);
   EXPECT_EQ(mser_truncation({1, 2, 3}, 1), -1);  // too short to tell
+  // Non-finite samples are left out; the index refers to the series given.
+  std::vector<Scalar> gaps = x;
+  for (std::size_t t = 2000; t < 5000; t += 7) gaps[t] = std::nan("");
+  const int64_t dg = mser_truncation(gaps, 5);
+  EXPECT_GT(dg, 150);
+  EXPECT_LT(dg, 900);
+  EXPECT_TRUE(std::isfinite(gaps[std::size_t(dg)]));
 }

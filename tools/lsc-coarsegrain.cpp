@@ -3,9 +3,9 @@
 // pressure on a y-z grid per snapshot, their window average and standard
 // deviation, the shear-band fit per height and the bed height.
 // Layout: docs/hdf5-schema.md, section "fields.h5".
-#include <CLI/CLI.hpp>
 #include <omp.h>
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -42,8 +42,8 @@ int run(int argc, char** argv) {
   if (app.count("--cell-size")) require_positive("--cell-size", cell_size);
   if (!window.empty()) {
     require(std::isfinite(window[0]), "--window BEGIN", "must be finite", window[0]);
-    require(std::isfinite(window[1]) && window[1] > window[0], "--window END",
-            "must be finite and > BEGIN", window[1]);
+    require(std::isfinite(window[1]) && window[1] > window[0], "--window END", "must be finite and > BEGIN",
+            window[1]);
   }
   if (app.count("--threads")) require(threads >= 1, "--threads", "must be >= 1", threads);
 
@@ -57,8 +57,10 @@ int run(int argc, char** argv) {
     cfg.window_begin = window[0];
     cfg.window_end = window[1];
   }
-  if (threads > 0) omp_set_num_threads(threads);
-  else if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
+  if (threads > 0)
+    omp_set_num_threads(threads);
+  else if (cfg.threads > 0)
+    omp_set_num_threads(cfg.threads);
 
   const SnapshotReader reader(in);
   const FieldsSetup setup = setup_fields(reader, cfg, input);

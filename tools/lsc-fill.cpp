@@ -2,10 +2,10 @@
 #include <cstdio>
 
 #include "libcommon/cli.hpp"
-#include "libcommon/shear_cell.hpp"
 #include "libcommon/h5.hpp"
 #include "libcommon/output_claim.hpp"
 #include "libcommon/schema.hpp"
+#include "libcommon/shear_cell.hpp"
 #include "libcommon/stages.hpp"
 #include "scene_flags.hpp"
 
@@ -13,8 +13,9 @@ namespace {
 
 int run(int argc, char** argv) {
   using namespace lsc;
-  CLI::App app{"Fill the linear split-bottom shear cell: place particles without overlap and let them "
-               "settle under gravity -> filled.h5 (state at t = 0 and the filling height H)"};
+  CLI::App app{
+      "Fill the linear split-bottom shear cell: place particles without overlap and let them "
+      "settle under gravity -> filled.h5 (state at t = 0 and the filling height H)"};
   app.set_version_flag("--version", LSC_VERSION);
   std::string input = "particles.h5", output = "filled.h5";
   app.add_option("-i,--input", input, "particles file from lsc-generate");

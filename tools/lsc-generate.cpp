@@ -10,7 +10,9 @@ namespace {
 
 int run(int argc, char** argv) {
   using namespace lsc;
-  CLI::App app{"Generate N equivalent diameters uniform in <d> +- spread, the shape (AR) and the material -> particles.h5"};
+  CLI::App app{
+      "Generate N equivalent diameters uniform in <d> +- spread, the shape (AR) and the material -> "
+      "particles.h5"};
   app.set_version_flag("--version", LSC_VERSION);
   std::string output = "particles.h5";
   app.add_option("-o,--output", output, "output file");

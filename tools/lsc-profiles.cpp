@@ -3,9 +3,9 @@
 // alignment at positions A and B vs z and t, middle-layer profiles vs y, the
 // free surface, the shear band, and a Laguerre-cell packing fraction.
 // Layout: docs/hdf5-schema.md, section "profiles.h5".
-#include <CLI/CLI.hpp>
 #include <omp.h>
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -52,12 +52,13 @@ int run(int argc, char** argv) {
   if (summary.empty()) summary = (std::filesystem::path(output).parent_path() / "summary.json").string();
   if (!window.empty()) {
     require(std::isfinite(window[0]), "--window BEGIN", "must be finite", window[0]);
-    require(std::isfinite(window[1]) && window[1] > window[0], "--window END",
-            "must be finite and > BEGIN", window[1]);
+    require(std::isfinite(window[1]) && window[1] > window[0], "--window END", "must be finite and > BEGIN",
+            window[1]);
   }
   require(voronoi_snapshots >= 0, "--voronoi-snapshots", "must be >= 0", voronoi_snapshots);
   if (app.count("--threads")) require(threads >= 1, "--threads", "must be >= 1", threads);
-  const OutputClaim claim(output, {fields_path, snaps_path}), claim_summary(summary, {fields_path, snaps_path, output});
+  const OutputClaim claim(output, {fields_path, snaps_path}),
+      claim_summary(summary, {fields_path, snaps_path, output});
   const double t_start = omp_get_wtime();
 
   // ---- inputs ----
@@ -69,8 +70,10 @@ int run(int argc, char** argv) {
     cfg.window_begin = window[0];
     cfg.window_end = window[1];
   }
-  if (threads > 0) omp_set_num_threads(threads);
-  else if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
+  if (threads > 0)
+    omp_set_num_threads(threads);
+  else if (cfg.threads > 0)
+    omp_set_num_threads(cfg.threads);
 
   ProfilesOptions opt;
   opt.voronoi_snapshots = voronoi_snapshots;
@@ -83,8 +86,10 @@ int run(int argc, char** argv) {
   h5::File& f = out.file();
   write_provenance(f, "profiles", {"lsc-profiles", command_line(argc, argv), cfg.to_toml()});
   write_profiles(f, p);
-  out.commit();
+  // summary.json first: Make tracks profiles.h5, which must not be newer
+  // than a summary that a stop between the two writes left stale.
   write_text_atomic(summary, summary_json(p));
+  out.commit();
 
   std::printf(
       "lsc-profiles: %zu snapshots (%zu in [%g, %g] s), H = %.4g m, "

@@ -1,4 +1,6 @@
 // lsc-shear: move the walls at +-V0/2 and run to the end time -> sheared.h5.
+#include <fmt/core.h>
+
 #include "libcommon/cli.hpp"
 #include "libcommon/h5.hpp"
 #include "libcommon/output_claim.hpp"
@@ -11,8 +13,9 @@ namespace {
 
 int run(int argc, char** argv) {
   using namespace lsc;
-  CLI::App app{"Shear the filled cell: the y<0 wall moves at +V0/2, the y>0 wall at -V0/2; snapshots "
-               "(bodies and contacts) every output interval, a light per-step series, checkpoints"};
+  CLI::App app{
+      "Shear the filled cell: the y<0 wall moves at +V0/2, the y>0 wall at -V0/2; snapshots "
+      "(bodies and contacts) every output interval, a light per-step series, checkpoints"};
   app.set_version_flag("--version", LSC_VERSION);
   std::string input = "filled.h5", output = "sheared.h5", extend;
   bool resume = false, quiet = false;
@@ -35,11 +38,12 @@ int run(int argc, char** argv) {
                  "make a new case (lsc-generate, lsc-fill) instead");
   State initial = read_state(in.open_group(extend.empty() ? "state" : "final"));
   const Scalar overlap = max_relative_overlap(initial);
-  // Contact deformations of a settled bed are a few % of a radius; half a
-  // radius is an overlapping (broken) state, not a contact.
-  if (overlap > 0.5)
-    throw Error(source + ": overlapping initial particles (largest overlap " + std::to_string(overlap) +
-                " of the smaller radius, limit 0.5)");
+  // Contact deformations of a settled bed are a few % of a radius; beyond
+  // the engine's limit (the run guards') it is an overlapping, broken state.
+  if (overlap > kMaxOverlapFraction)
+    throw Error(fmt::format("{}: overlapping initial particles (largest overlap {:.3g} of the smaller radius, "
+                            "limit {:g})",
+                            source, overlap, kMaxOverlapFraction));
   ShearOptions o;
   o.output = output;
   o.resume = resume;

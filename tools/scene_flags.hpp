@@ -4,8 +4,8 @@
 #include <omp.h>
 
 #include <CLI/CLI.hpp>
-#include <sstream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
