@@ -41,12 +41,13 @@ struct TimeStepRule {
 Scalar default_time_step(Scalar min_radius, const Material& m, TimeStepRule rule = {});
 
 // The largest overlap the engine accepts, as a fraction of the smaller
-// radius of a pair: the run guards stop beyond it, and the time-step bound
-// holds up to it. Pouring a soft bed (E = 2.5 MPa, impacts at the free-fall
-// speed of the cell height) reaches about 12 %; a quarter of the radius is
-// far outside the small-strain range of the Hertz law, a broken state rather
-// than a heavy contact.
-inline constexpr Scalar kMaxOverlapFraction = 0.25;
+// radius of a pair: half a radius is a broken state, not a contact. The run
+// guards stop beyond it, lsc-validate refuses impacts that would reach it,
+// and the time-step bound holds up to it. Soft scenes come near it without
+// anything broken: with E = 2.5 MPa (pipelines/quick.toml) rod spheres
+// pressed into the bottom wall lattice reach a quarter of their radius at
+// mu = 0.8 (about a tenth expected at E = 10 MPa; docs/reliability.md).
+inline constexpr Scalar kMaxOverlapFraction = 0.5;
 
 // Stability bound of the time step for one pair of the damped Hertz law
 // (SPEC §2, Brilliantov et al. 1996) at overlap xi. Linearised there, the

@@ -11,13 +11,10 @@ namespace lsc {
 namespace {
 
 // Refuses what the engine cannot integrate: an impact whose elastic Hertz
-// overlap exceeds half the radius (the law does not hold there; faster
-// still, the spheres pass through each other; a free collision has no run
-// guard, whose limit for beds is kMaxOverlapFraction), a step above the damped contact's
+// overlap exceeds the engine's limit kMaxOverlapFraction of the radius (the
+// law does not hold there; faster still, the spheres pass through each other), a step above the damped contact's
 // bound at that overlap, and a collision that needs more than kMaxSteps
 // steps. Returns the step limit of the run.
-constexpr Scalar kMaxImpactOverlap = 0.5;  // of the radius
-
 int64_t check_collision(const CollisionSetup& c, Scalar dt, Scalar gap) {
   constexpr int64_t kMaxSteps = 20000000;
   const Scalar R = c.radius;
@@ -26,11 +23,11 @@ int64_t check_collision(const CollisionSetup& c, Scalar dt, Scalar gap) {
   const Scalar vn = c.speed * std::cos(c.angle_deg * kPi / 180);
   const Scalar k = 4.0 / 3.0 * pm.e_star * std::sqrt(r_star);              // Hertz, SPEC §2
   const Scalar xi_impact = std::pow(5 * m_star * vn * vn / (4 * k), 0.4);  // (1/2) m* v^2 = (2/5) k xi^(5/2)
-  if (xi_impact > kMaxImpactOverlap * R)
+  if (xi_impact > kMaxOverlapFraction * R)
     throw UsageError(
         fmt::format("--speed {:.4g} m/s: the Hertz overlap would reach {:.3g} R (limit {:g} R); "
                     "the contact law does not hold there",
-                    c.speed, xi_impact / R, kMaxImpactOverlap));
+                    c.speed, xi_impact / R, kMaxOverlapFraction));
   const StepBound b = pair_step_bound(pm, m_star, r_star, std::fmax(xi_impact, kMaxOverlapFraction * R));
   if (dt > b.dt)
     throw UsageError(fmt::format("{} {:.4g} s exceeds the stability bound {:.4g} s of this impact ({}); {}",

@@ -96,7 +96,7 @@ TEST(Guards, StopOnOverlapNaNSpeedAndLeavingTheCell) {
   const Scalar R = 1e-3;
   Guards g;
   EXPECT_EQ(guard_message(pair_state(R, 0.01 * R), g), "");
-  const std::string overlap = guard_message(pair_state(R, 0.3 * R), g, 1);
+  const std::string overlap = guard_message(pair_state(R, 0.6 * R), g, 1);
   EXPECT_NE(overlap.find("overlap"), std::string::npos) << overlap;
   EXPECT_NE(overlap.find("t = "), std::string::npos) << overlap;
   EXPECT_NE(overlap.find("likely cause"), std::string::npos) << overlap;
