@@ -438,6 +438,7 @@ SteadyState detect_steady(const Series& se, const Profiles& p, bool rods) {
   SteadyState s = steady_state_of(se);
   s.add("pressure_A", p.time, p.A.pressure);
   s.add("pressure_B", p.time, p.B.pressure);
+  s.add("band_width", p.time, p.band_width);  // the band forms over ~280 d_p (paper)
   if (rods) {
     s.add("theta_x_A", p.time, p.A.theta_x);
     s.add("theta_x_B", p.time, p.B.theta_x);
