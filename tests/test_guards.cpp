@@ -1,8 +1,10 @@
 // What the engine refuses or stops: the time-step bound of the damped Hertz
 // contact (checked against an independent linearisation and against the
 // elastic contact time), the run guards (NaN, overlap, speed, leaving the
-// cell), and impacts up to 10 m/s at the default and at the largest accepted
-// step that stay bounded and close to the converged restitution.
+// cell), impacts up to 10 m/s at the default and at the largest accepted
+// step that stay bounded and close to the converged restitution, and rod
+// contacts that stress the rigid-body code (side by side, crossed, on end,
+// across the periodic boundary).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +12,8 @@
 #include "libcommon/cli.hpp"
 #include "libcommon/config.hpp"
 #include "libcommon/material.hpp"
+#include "libcommon/neighbor.hpp"
+#include "libcommon/rigid_body.hpp"
 #include "libcommon/simulation.hpp"
 #include "libcommon/validation.hpp"
 #include "scenes.hpp"
@@ -177,5 +181,123 @@ TEST(HardCases, GrazingContactsNeverPullOrMakeNaN) {
       }
       ASSERT_TRUE(s.bodies.v[0].allFinite());
     }
+  }
+}
+
+namespace {
+
+// A box with two rods (AR 5, equivalent diameter 4 mm) placed by their
+// centres and orientations, at rest, no gravity; periodic in x only.
+struct TwoRods {
+  State s;
+  Scalar r = 0;
+  TwoRods(const Vec3& xa, const Quat& qa, const Vec3& xb, const Quat& qb, Scalar lx = 0.1) {
+    s.domain.lo = Vec3(0, -0.05, -0.05);
+    s.domain.hi = Vec3(lx, 0.05, 0.05);
+    s.domain.periodic = {true, false, false};
+    s.gravity.setZero();
+    s.material.friction = 0.4;
+    std::vector<Vec3> off;
+    std::vector<Scalar> rad;
+    rod_shape(4e-3, 5, off, rad);
+    r = rad[0];
+    add_body(s, xa, qa, off, rad, s.material.density);
+    add_body(s, xb, qb, off, rad, s.material.density);
+  }
+};
+
+Quat along(const Vec3& axis) { return Quat::FromTwoVectors(Vec3::UnitZ(), axis); }
+
+// Runs and returns the largest overlap / r seen; checks finiteness and
+// that the total momentum is conserved (Newton's third law).
+Scalar run_pair(State& s, Scalar r, int steps) {
+  Simulation sim(s, 1e-6, 0.5 * r);
+  Guards g;
+  g.interval = 10;
+  sim.set_guards(g);
+  Scalar worst = 0;
+  auto momentum = [&] { return Vec3(s.bodies.mass[0] * s.bodies.v[0] + s.bodies.mass[1] * s.bodies.v[1]); };
+  const Vec3 p0 = momentum();
+  for (int k = 0; k < steps; ++k) {
+    sim.run(1);
+    for (const Contact& c : sim.contacts()) {
+      const Scalar d = (s.spheres.x[c.si] - s.spheres.x[c.sj] - c.shift).norm();
+      worst = std::max(worst, (2 * r - d) / r);
+    }
+    if ((momentum() - p0).norm() > 1e-12 * s.bodies.mass[0]) {
+      ADD_FAILURE() << "momentum changed at step " << k;
+      break;
+    }
+  }
+  EXPECT_TRUE(s.bodies.x[0].allFinite() && s.bodies.x[1].allFinite());
+  return worst;
+}
+
+}  // namespace
+
+// Two rods side by side along their length: five simultaneous contacts
+// between one pair of bodies. They separate symmetrically, without spin.
+TEST(HardCases, RodsSideBySideSeparateSymmetrically) {
+  TwoRods t(Vec3(0.05, 0, 0), along(Vec3::UnitX()), Vec3(0.05, 0, 0), along(Vec3::UnitX()));
+  t.s.bodies.x[1].y() = 2 * t.r * 0.98;  // 1 % of a radius overlap per sphere pair
+  update_sphere_positions(t.s);
+  {
+    Simulation probe(t.s, 1e-6, 0.5 * t.r);
+    probe.run(0);
+    EXPECT_EQ(probe.contacts().size(), 5u);
+  }
+  const Scalar worst = run_pair(t.s, t.r, 3000);
+  EXPECT_LT(worst, 0.05);
+  EXPECT_GT(t.s.bodies.v[1].y(), 0);
+  EXPECT_NEAR(t.s.bodies.v[0].y(), -t.s.bodies.v[1].y(), 1e-12);
+  EXPECT_LT(t.s.bodies.w[0].norm() + t.s.bodies.w[1].norm(), 1e-9);
+  EXPECT_LT(std::abs(t.s.bodies.v[0].x()) + std::abs(t.s.bodies.v[0].z()), 1e-12);
+}
+
+// Crossed rods touching at their middles: they push apart along the line of
+// centres; the symmetric contact gives no torque.
+TEST(HardCases, CrossedRodsPushApartWithoutTorque) {
+  TwoRods t(Vec3(0.05, 0, 0), along(Vec3::UnitX()), Vec3(0.05, 0, 0), along(Vec3::UnitY()));
+  t.s.bodies.x[1].z() = 2 * t.r * 0.97;
+  update_sphere_positions(t.s);
+  run_pair(t.s, t.r, 3000);
+  EXPECT_GT(t.s.bodies.v[1].z(), 0);
+  EXPECT_NEAR(t.s.bodies.v[0].z(), -t.s.bodies.v[1].z(), 1e-12);
+  EXPECT_LT(t.s.bodies.w[0].norm() + t.s.bodies.w[1].norm(), 1e-9);
+}
+
+// A rod hitting another end on: the axial impact stays on the axis.
+TEST(HardCases, RodOnEndStaysOnItsAxis) {
+  TwoRods t(Vec3(0.05, 0, 0), along(Vec3::UnitZ()), Vec3(0.05, 0, 0), along(Vec3::UnitZ()));
+  t.s.bodies.x[1].z() = 10 * t.r - 0.02 * t.r;  // end spheres overlap by 2 %
+  t.s.bodies.v[1] = Vec3(0, 0, -0.5);
+  t.s.bodies.v[0] = Vec3(0, 0, 0.5);
+  update_sphere_positions(t.s);
+  const Scalar worst = run_pair(t.s, t.r, 4000);
+  EXPECT_LT(worst, 0.25);
+  EXPECT_GT(t.s.bodies.v[1].z(), 0);  // bounced
+  EXPECT_LT(std::abs(t.s.bodies.v[1].x()) + std::abs(t.s.bodies.v[1].y()), 1e-12);
+}
+
+// Two touching rods straddling the periodic boundary in x move exactly as
+// the same pair in the middle of the box, shifted.
+TEST(HardCases, RodsAcrossThePeriodicBoundaryMatchTheInterior) {
+  const Vec3 gap(0, 2 * 0.98, 0);
+  auto make = [&](Scalar x0) {
+    TwoRods t(Vec3(x0, 0, 0), along(Vec3::UnitX()), Vec3(x0, 0, 0), along(Vec3::UnitX()));
+    t.s.bodies.x[1] += gap * t.r;
+    t.s.bodies.v[0] = Vec3(0.2, -0.1, 0.05);  // sliding along, pressing in: friction and spin
+    t.s.bodies.w[1] = Vec3(0, 0, 5);
+    update_sphere_positions(t.s);
+    return t;
+  };
+  TwoRods inner = make(0.05), edge = make(0.0);  // the second straddles x = 0
+  run_pair(inner.s, inner.r, 3000);
+  run_pair(edge.s, edge.r, 3000);
+  for (int b = 0; b < 2; ++b) {
+    const Vec3 d = minimum_image(inner.s.bodies.x[b] - edge.s.bodies.x[b] - Vec3(0.05, 0, 0), inner.s.domain);
+    EXPECT_LT(d.norm(), 1e-12) << b;
+    EXPECT_LT((inner.s.bodies.v[b] - edge.s.bodies.v[b]).norm(), 1e-9) << b;
+    EXPECT_NEAR(inner.s.bodies.q[b].norm(), 1, 1e-14);
   }
 }
