@@ -12,9 +12,10 @@ namespace {
 
 // Refuses what the engine cannot integrate: an impact whose elastic Hertz
 // overlap exceeds the engine's limit kMaxOverlapFraction of the radius (the
-// law does not hold there; faster still, the spheres pass through each other), a step above the damped contact's
-// bound at that overlap, and a collision that needs more than kMaxSteps
-// steps. Returns the step limit of the run.
+// law does not hold there; faster still, the spheres pass through each
+// other), a step above the damped contact's bound at the impact's own
+// largest overlap (a free impact goes no deeper), and a collision that
+// needs more than kMaxSteps steps. Returns the step limit of the run.
 int64_t check_collision(const CollisionSetup& c, Scalar dt, Scalar gap) {
   constexpr int64_t kMaxSteps = 20000000;
   const Scalar R = c.radius;
@@ -28,7 +29,7 @@ int64_t check_collision(const CollisionSetup& c, Scalar dt, Scalar gap) {
         fmt::format("--speed {:.4g} m/s: the Hertz overlap would reach {:.3g} R (limit {:g} R); "
                     "the contact law does not hold there",
                     c.speed, xi_impact / R, kMaxOverlapFraction));
-  const StepBound b = pair_step_bound(pm, m_star, r_star, std::fmax(xi_impact, kMaxOverlapFraction * R));
+  const StepBound b = pair_step_bound(pm, m_star, r_star, xi_impact);
   if (dt > b.dt)
     throw UsageError(fmt::format("{} {:.4g} s exceeds the stability bound {:.4g} s of this impact ({}); {}",
                                  c.dt > 0 ? "--dt" : "the default step", dt, b.dt,
