@@ -298,8 +298,8 @@ void SceneConfig::validate(bool step_bound) const {
   require_nonnegative("shear.stop_steady_strain", stop_steady_strain);
   // A run stopped once steady averages over its last stop_steady_strain:
   // that window must hold a few snapshots to give an error bar.
-  require(stop_steady_strain == 0 || (shear_speed > 0 && stop_steady_strain * wall_diameter / shear_speed >=
-                                                               4 * output_interval),
+  require(stop_steady_strain == 0 ||
+              (shear_speed > 0 && stop_steady_strain * wall_diameter / shear_speed >= 4 * output_interval),
           "shear.stop_steady_strain", "must span at least 4 output intervals of wall travel (V0 dt / d_p)",
           stop_steady_strain);
   if (step_bound) check_step_bound(*this);

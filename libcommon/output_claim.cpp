@@ -68,7 +68,8 @@ OutputClaim::OutputClaim(const std::string& output, const std::vector<std::strin
       throw Error(output + ": another process is writing it (lock " + lock_path_ +
                   " held); wait for it or stop it");
     }
-    struct stat held {}, named {};
+    struct stat held {
+    }, named{};
     if (::fstat(fd_, &held) == 0 && ::stat(lock_path_.c_str(), &named) == 0 && held.st_ino == named.st_ino &&
         held.st_dev == named.st_dev)
       break;

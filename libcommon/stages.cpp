@@ -128,14 +128,15 @@ void copy_series(SnapshotWriter& out, const SnapshotReader& in) {
 Series series_so_far(const ShearOptions& o, const std::string& partial, int n) {
   Series all;
   if (!o.extend.empty()) all = SnapshotReader(open_checked(o.extend, "snapshots")).series();
-  for (int k = 0; k < n; ++k) all.append(SnapshotReader(open_checked(segment_path(partial, k), "snapshots")).series());
+  for (int k = 0; k < n; ++k)
+    all.append(SnapshotReader(open_checked(segment_path(partial, k), "snapshots")).series());
   return all;
 }
 
 // With shear.stop_steady_strain > 0: the time the monitored series became
 // steady, when they have been steady for that strain by time t; else NaN.
-Scalar steady_long_enough(const SceneConfig& c, const ShearOptions& o, const std::string& partial, int segments,
-                          Scalar t) {
+Scalar steady_long_enough(const SceneConfig& c, const ShearOptions& o, const std::string& partial,
+                          int segments, Scalar t) {
   if (c.stop_steady_strain <= 0 || segments == 0) return kNaN;
   const Scalar from = steady_state_of(series_so_far(o, partial, segments)).steady_from;
   const Scalar strain = (t - from) * c.shear_speed / c.wall_diameter;
@@ -153,9 +154,10 @@ State shear_start(const State& initial, const SceneConfig& c, const ShearOptions
   if (!o.extend.empty()) {
     const h5::File prev = open_checked(o.extend, "snapshots");
     if (!prev.exists("final")) throw Error(o.extend + ": no /final state to extend from");
-    refuse_changes(parse_config(read_provenance(prev).config_toml, o.extend + ":/config"), c, {""}, o.extend,
-                   "an extension continues the same run to a later shear.end_time",
-                   {"shear.end_time", "shear.stop_steady_strain", "run.threads", "coarsegrain.", "profiles."});
+    refuse_changes(
+        parse_config(read_provenance(prev).config_toml, o.extend + ":/config"), c, {""}, o.extend,
+        "an extension continues the same run to a later shear.end_time",
+        {"shear.end_time", "shear.stop_steady_strain", "run.threads", "coarsegrain.", "profiles."});
     start = read_state(prev.open_group("final"));
   } else {
     start.time = 0;

@@ -41,9 +41,10 @@ int run(int argc, char** argv) {
   // Contact deformations of a settled bed are a few % of a radius; beyond
   // the engine's limit (the run guards') it is an overlapping, broken state.
   if (overlap > kMaxOverlapFraction)
-    throw Error(fmt::format("{}: overlapping initial particles (largest overlap {:.3g} of the smaller radius, "
-                            "limit {:g})",
-                            source, overlap, kMaxOverlapFraction));
+    throw Error(
+        fmt::format("{}: overlapping initial particles (largest overlap {:.3g} of the smaller radius, "
+                    "limit {:g})",
+                    source, overlap, kMaxOverlapFraction));
   ShearOptions o;
   o.output = output;
   o.resume = resume;
