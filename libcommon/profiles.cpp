@@ -38,17 +38,6 @@ Layers make_layers(Scalar H) {
   return l;
 }
 
-int column_of(const std::vector<Scalar>& y_edges, Scalar y) {
-  const int ny = int(y_edges.size()) - 1;
-  if (ny < 1 || !(y >= y_edges.front() && y <= y_edges.back()))
-    throw Error("position y = " + std::to_string(y) + " m lies outside the grid [" +
-                std::to_string(ny < 1 ? 0.0 : y_edges.front()) + ", " +
-                std::to_string(ny < 1 ? 0.0 : y_edges.back()) + "] m");
-  for (int i = 0; i < ny; ++i)
-    if (y >= y_edges[i] && y < y_edges[i + 1]) return i;
-  return ny - 1;  // y on the last edge
-}
-
 RowRange rows_between(const std::vector<Scalar>& z_edges, Scalar lo, Scalar hi) {
   const int nz = int(z_edges.size()) - 1;
   RowRange r{0, 0};
@@ -313,10 +302,6 @@ PositionWindow position_window(const PositionSeries& s, const PositionSeries* m,
   return r;
 }
 
-}  // namespace
-
-namespace {
-
 // Grid and snapshot times of fields.h5, checked against each other and
 // against the snapshot series.
 void read_grid(const ProfilesInput& in, Profiles& p) {
@@ -429,10 +414,6 @@ void window_statistics(Profiles& p) {
   p.bed_height_window = mean_spread(pick(p.bed_height, w));
 }
 
-}  // namespace
-
-namespace {
-
 // The per-step series, then the A/B series of the snapshots.
 SteadyState detect_steady(const Series& se, const Profiles& p, bool rods) {
   SteadyState s = steady_state_of(se);
@@ -531,10 +512,6 @@ void read_band(const h5::Group& ff, Profiles& p) {
   p.band_mean_width = mean_spread(mid_w);
   p.band_mean_y_c = mean_spread(mid_yc);
 }
-
-}  // namespace
-
-namespace {
 
 // Laguerre-cell packing fraction at snapshot 0 and evenly spaced window
 // snapshots, at A and B (both sides).

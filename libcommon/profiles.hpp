@@ -45,11 +45,6 @@ struct Layers {
 };
 Layers make_layers(Scalar H);
 
-// Index of the grid column containing y: y_edges[i] <= y < y_edges[i + 1]
-// (y equal to the last edge belongs to the last column). Throws lsc::Error
-// when y lies outside the grid.
-int column_of(const std::vector<Scalar>& y_edges, Scalar y);
-
 // Contiguous grid rows: first .. first + count - 1.
 struct RowRange {
   int first = 0, count = 0;

@@ -1,9 +1,9 @@
 #include "libcommon/simulation.hpp"
 
+#include <fmt/core.h>
 #include <omp.h>
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "libcommon/contact_law.hpp"
@@ -340,16 +340,9 @@ Scalar Simulation::potential_energy() const {
 
 void Simulation::store_history() { s_.history = nl_.export_history(); }
 
-namespace {
-std::string fmt_g(Scalar v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-}  // namespace
-
 void Simulation::check_guards() const {
   const Bodies& b = s_.bodies;
+  auto fmt_g = [](Scalar v) { return fmt::format("{:.4g}", v); };
   auto fault = [&](int32_t body, const std::string& what, const std::string& cause) {
     throw GuardError("guard: body " + std::to_string(body) + " at t = " + fmt_g(s_.time) + " s: " + what +
                      "; likely cause: " + cause);

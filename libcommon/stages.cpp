@@ -143,10 +143,6 @@ Scalar steady_long_enough(const SceneConfig& c, const ShearOptions& o, const std
   return std::isfinite(from) && strain >= c.stop_steady_strain ? from : kNaN;
 }
 
-}  // namespace
-
-namespace {
-
 // The start of a shear: the filled state at t = 0, or a previous run's final
 // state (extension), with the scene's physics applied.
 State shear_start(const State& initial, const SceneConfig& c, const ShearOptions& o) {

@@ -56,12 +56,6 @@ TEST(Profiles, LayersColumnsAndRows) {
   EXPECT_NEAR(l.slice_centre(1), 0.045, 1e-15);
 
   const std::vector<Scalar> ye{-0.1, -0.06, -0.02, 0.02, 0.06, 0.1};
-  EXPECT_EQ(column_of(ye, 0.0), 2);
-  EXPECT_EQ(column_of(ye, 0.08), 4);
-  EXPECT_EQ(column_of(ye, -0.1), 0);
-  EXPECT_EQ(column_of(ye, 0.1), 4);
-  EXPECT_EQ(column_of(ye, 0.02), 3);
-  EXPECT_THROW(column_of(ye, 0.11), Error);
 
   std::vector<Scalar> ze;
   for (int i = 0; i <= 10; ++i) ze.push_back(0.01 * i);  // centres 0.005, 0.015, ...
