@@ -212,6 +212,14 @@ void Simulation::run_kernel(int64_t steps) {
     compute_forces<Friction, Damping, Rigid>();
     forces_valid_ = true;
   }
+  const bool guarded = guards_.interval > 0;
+  if (guarded && !energy_ref_) {
+    kinetic0_ = kinetic_energy();
+    potential0_ = potential_energy();
+    elastic0_ = elastic_energy();
+    energy_t0_ = s_.time;
+    energy_ref_ = true;
+  }
   for (int64_t step = 0; step < steps; ++step) {
     double t0 = omp_get_wtime();
     // Velocity Verlet: half kick, drift (and free rotation for rigid bodies).
@@ -237,6 +245,8 @@ void Simulation::run_kernel(int64_t steps) {
         wp_[k] = b.w[k] + dw;
       }
     }
+    // The work the walls do on the bed over the step (force at its start).
+    if (guarded) wall_work_ -= dt * wall_power();
     for (Index q = 0; q < nk; ++q) b.x[kinematic_[q]] += dt * b.v[kinematic_[q]];
     if constexpr (Rigid) update_sphere_kinematics();
     timers.integrate += omp_get_wtime() - t0;
@@ -340,6 +350,33 @@ Scalar Simulation::potential_energy() const {
 
 void Simulation::store_history() { s_.history = nl_.export_history(); }
 
+Scalar Simulation::wall_power() const {
+  const Bodies& b = s_.bodies;
+  Scalar p = 0;
+  for (int32_t k : kinematic_)
+    for (int32_t i = b.first[k]; i < b.first[k] + b.count[k]; ++i) p += b.v[k].dot(sf_[i]);
+  return p;
+}
+
+void Simulation::check_energy() const {
+  if (!energy_ref_) return;
+  const Scalar kinetic = kinetic_energy(), released = potential0_ - potential_energy();
+  const Scalar gain = kinetic - kinetic0_ - released - wall_work_ - elastic0_;
+  const Scalar in_play = kinetic + kinetic0_ + elastic0_ + std::abs(released) + std::abs(wall_work_);
+  if (!(gain > guards_.max_energy_gain * in_play)) return;
+  int32_t fastest = dynamic_.empty() ? -1 : dynamic_[0];
+  for (int32_t k : dynamic_)
+    if (s_.bodies.v[k].squaredNorm() > s_.bodies.v[fastest].squaredNorm()) fastest = k;
+  throw GuardError(
+      fmt::format("guard: body {} at t = {:.4g} s: kinetic energy gained without a source: {:.4g} J now, "
+                  "{:.4g} J more than the walls ({:.4g} J), gravity ({:.4g} J) and the stored contact energy "
+                  "({:.4g} J) supplied since t = {:.4g} s (limit {:.3g} of the {:.4g} J in play; the body is "
+                  "the fastest, at {:.4g} m/s); likely cause: the time step is too large for the contact "
+                  "(run.dt), or material.damping or material.youngs is too large for it",
+                  fastest, s_.time, kinetic, gain, wall_work_, released, elastic0_, energy_t0_,
+                  guards_.max_energy_gain, in_play, s_.bodies.v[fastest].norm()));
+}
+
 void Simulation::check_guards() const {
   const Bodies& b = s_.bodies;
   auto fmt_g = [](Scalar v) { return fmt::format("{:.4g}", v); };
@@ -379,6 +416,7 @@ void Simulation::check_guards() const {
                   std::to_string(s_.spheres.body[j]) + " (limit " + fmt_g(guards_.max_overlap) + ")",
               "the contact is too soft for the load (material.youngs) or the step too large (run.dt)");
     }
+  check_energy();
 }
 
 }  // namespace lsc

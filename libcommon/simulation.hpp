@@ -30,11 +30,17 @@ Effects effects_of(const State& s);
 // integrated further: every `interval` steps (0 = never), NaN/Inf in the
 // positions, velocities, angular velocities and forces of the dynamic
 // bodies, an overlap above `max_overlap` of the smaller radius, a speed
-// above `max_speed`, and a centre outside [lo, hi] on the axes that are not
-// periodic.
+// above `max_speed`, a centre outside [lo, hi] on the axes that are not
+// periodic, and kinetic energy gained without a source: since the first
+// run(), E_kin + E_grav may grow by at most the work of the walls and the
+// elastic energy stored at the start (the rest goes to the contacts and to
+// dissipation); a gain above that by more than `max_energy_gain` times the
+// energies in play (E_kin then and now, the stored elastic energy, the
+// gravitational energy released, the wall work) is a fault.
 struct Guards {
   int interval = 0;
   Scalar max_overlap = kMaxOverlapFraction;
+  Scalar max_energy_gain = 0.1;
   Scalar max_speed = std::numeric_limits<Scalar>::infinity();  // [m/s]
   Vec3 lo = Vec3::Constant(-std::numeric_limits<Scalar>::infinity());
   Vec3 hi = Vec3::Constant(std::numeric_limits<Scalar>::infinity());
@@ -119,7 +125,13 @@ class Simulation {
   std::vector<Vec3> sv_, sf_, st_;
   // Per body: force and torque (rigid scenes; else the sphere arrays).
   std::vector<Vec3> bf_, bt_;
+  Scalar wall_power() const;  // power of the contact forces on the walls, sum v . F [W]
+  void check_energy() const;
+
   Guards guards_;
+  // Energy guard: energies at the first guarded run(), wall work since then.
+  bool energy_ref_ = false;
+  Scalar kinetic0_ = 0, potential0_ = 0, elastic0_ = 0, wall_work_ = 0, energy_t0_ = 0;
   bool forces_valid_ = false;
   Scalar t0_ = 0;  // time and step at construction
   int64_t step0_ = 0;

@@ -303,3 +303,41 @@ TEST(HardCases, RodsAcrossThePeriodicBoundaryMatchTheInterior) {
     EXPECT_NEAR(inner.s.bodies.q[b].norm(), 1, 1e-14);
   }
 }
+
+namespace {
+// Runs an elastic sphere gas (no damping or friction: its energy is only
+// exchanged) at step dt with only the energy guard able to stop it.
+std::string elastic_gas_message(Scalar dt, Scalar duration, Scalar velocity_kick = 1) {
+  State s = lsc::test::random_gas(200, 1, 1e-3, 8e-3, 0.5, 1);
+  s.material.damping = 0;
+  s.material.friction = 0;
+  Guards g;
+  g.interval = 10;
+  g.max_overlap = 1e9;
+  Simulation sim(s, dt, 0.3e-3);
+  sim.set_guards(g);
+  const auto steps = static_cast<int64_t>(duration / dt);
+  try {
+    sim.run(steps / 2);
+    for (Vec3& v : s.bodies.v) v *= velocity_kick;  // energy from outside the laws
+    sim.run(steps / 2);
+  } catch (const GuardError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Guards, StopKineticEnergyGainedWithoutASource) {
+  // The gas of Simulation.ElasticSphereGasConservesEnergy: conserved to
+  // 2e-3 at dt = 2e-7 s (t_c / 375), so no fault there; far above the
+  // bound (t_c / 3) the collisions gain energy.
+  EXPECT_EQ(elastic_gas_message(2e-7, 8e-3), "");
+  const std::string big_step = elastic_gas_message(2.5e-5, 0.2);
+  EXPECT_NE(big_step.find("kinetic energy gained without a source"), std::string::npos) << big_step;
+  EXPECT_NE(big_step.find("likely cause: the time step"), std::string::npos) << big_step;
+  // Velocities doubled half way: the energy guard sees it at its next check.
+  const std::string kicked = elastic_gas_message(2e-7, 8e-3, 2);
+  EXPECT_NE(kicked.find("J more than the walls"), std::string::npos) << kicked;
+  EXPECT_NE(kicked.find("t = 0.004"), std::string::npos) << kicked;
+}
