@@ -104,17 +104,18 @@ SceneConfig parse_unchecked(const std::string& text, const std::string& origin) 
       for (Field& cand : fs)
         if (section.str() == cand.section && key.str() == cand.key) f = &cand;
       if (!f) throw UsageError(where + " is not a known setting");
+      const toml::node& v = value;  // (clang < 16 cannot capture a structured binding)
       std::visit(
           [&](auto&& p) {
             using T = std::decay_t<decltype(p)>;
             if constexpr (std::is_same_v<T, Scalar*>)
-              *p = number(value, where);
+              *p = number(v, where);
             else if constexpr (std::is_same_v<T, int*>)
-              *p = small_integer(value, where);
+              *p = small_integer(v, where);
             else if constexpr (std::is_same_v<T, int64_t*>)
-              *p = integer(value, where);
+              *p = integer(v, where);
             else {
-              const toml::array* a = value.as_array();
+              const toml::array* a = v.as_array();
               if (!a || a->size() != p.size())
                 throw UsageError(where + " must be an array of " + std::to_string(p.size()) + " numbers");
               for (std::size_t k = 0; k < p.size(); ++k) *p[k] = number((*a)[k], where);

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Installs the Debian packages the project needs; skips those already present.
+# Installs the Debian packages the project needs, and those named on the
+# command line (e.g. scripts/install-deps.sh clang libclang-rt-dev for
+# fuzz/run.sh); skips those already present.
 set -euo pipefail
 pkgs=(
   build-essential cmake pkg-config
@@ -8,6 +10,7 @@ pkgs=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-h5py python3-numpy python3-matplotlib
   xvfb
+  "$@"
 )
 missing=()
 for p in "${pkgs[@]}"; do
