@@ -112,6 +112,22 @@ class Seeds(unittest.TestCase):
         c = summary.combine_summaries([a])
         self.assertEqual((c["p_A"], c["p_A_se"]), (7.0, 0.5))
 
+    def test_output_that_is_an_input_or_in_no_folder_is_refused(self):
+        import contextlib, io, json, tempfile
+        with tempfile.TemporaryDirectory() as d:
+            seed = os.path.join(d, "summary.json")
+            text = json.dumps({"aspect_ratio": 1, "mu": 0.1, "window": [1, 2], "p_A": 7.0})
+            with open(seed, "w") as fh:
+                fh.write(text)
+            err = io.StringIO()
+            with contextlib.redirect_stderr(err):
+                self.assertEqual(summary.main(["lsc-summary", seed, "-o", seed]), 2)
+                self.assertEqual(summary.main(["lsc-summary", seed, "-o", os.path.join(d, "no", "s.json")]), 2)
+            self.assertIn("also an input", err.getvalue())
+            self.assertIn("does not exist", err.getvalue())
+            with open(seed) as fh:
+                self.assertEqual(fh.read(), text)  # untouched
+
 
 if __name__ == "__main__":
     unittest.main()

@@ -58,13 +58,13 @@ Scene make_scene() {
   s.time = 1.25;
   s.step = 125;
   for (int k = 0; k < 3; ++k) {
-    const int32_t b = add_body(s, Vec3(0.004 + 0.005 * k, -0.004, 0.003), Quat::Identity(),
-                               {Vec3::Zero()}, {kR * (1 + 0.1 * k)}, 850);
+    const int32_t b = add_body(s, Vec3(0.004 + 0.005 * k, -0.004, 0.003), Quat::Identity(), {Vec3::Zero()},
+                               {kR * (1 + 0.1 * k)}, 850);
     s.bodies.v[b] = Vec3(0.01 * k, -0.02, 0.03);
     s.bodies.w[b] = Vec3(1, 2, 3 * k);
   }
-  c.rod = add_body(s, Vec3(0.01, 0.003, 0.008), c.q0,
-                   {Vec3(0, 0, -2 * kR), Vec3::Zero(), Vec3(0, 0, 2 * kR)}, {kR, kR, kR}, 850);
+  c.rod = add_body(s, Vec3(0.01, 0.003, 0.008), c.q0, {Vec3(0, 0, -2 * kR), Vec3::Zero(), Vec3(0, 0, 2 * kR)},
+                   {kR, kR, kR}, 850);
   s.bodies.v[c.rod] = Vec3(0.05, -0.01, 0.02);
   s.bodies.w[c.rod] = Vec3(3, -7, 11);
   add_wall_sphere(s, Vec3(0.005, -0.009, 0), 1.5 * kR, Vec3(0.019, 0, 0));
@@ -119,10 +119,10 @@ std::string slurp(const std::string& path) {
 }
 
 // (timestep, file) of every DataSet of a .pvd.
-std::vector<std::pair<double, std::string>> pvd_entries(const std::string& path) {
+std::vector<std::pair<double, std::string> > pvd_entries(const std::string& path) {
   const std::string text = slurp(path);
   const std::regex re("<DataSet timestep=\"([^\"]+)\"[^>]* file=\"([^\"]+)\"");
-  std::vector<std::pair<double, std::string>> out;
+  std::vector<std::pair<double, std::string> > out;
   for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it)
     out.emplace_back(std::stod((*it)[1]), (*it)[2]);
   return out;
@@ -145,10 +145,9 @@ TEST_F(Vtk, StateExportCarriesRadiiVelocitiesAndAlignment) {
   auto pd = read_vtp(file("out/particles_0000.vtp"));
   ASSERT_EQ(pd->GetNumberOfPoints(), 6);  // 3 spheres + 3 rod spheres
   EXPECT_EQ(pd->GetNumberOfVerts(), 6);
-  vtkDataArray *rad = array(pd, "radius"), *vel = array(pd, "velocity"),
-               *body = array(pd, "body_id"), *ar = array(pd, "aspect_ratio"),
-               *omega = array(pd, "angular_velocity"), *axis = array(pd, "axis"),
-               *theta = array(pd, "theta_x"), *cos2 = array(pd, "cos2_theta_x");
+  vtkDataArray *rad = array(pd, "radius"), *vel = array(pd, "velocity"), *body = array(pd, "body_id"),
+               *ar = array(pd, "aspect_ratio"), *omega = array(pd, "angular_velocity"),
+               *axis = array(pd, "axis"), *theta = array(pd, "theta_x"), *cos2 = array(pd, "cos2_theta_x");
   ASSERT_TRUE(rad && vel && body && ar && omega && axis && theta && cos2);
 
   // Expected values computed independently of the exporter: the rod's axis
@@ -265,8 +264,8 @@ TEST_F(Vtk, SnapshotSeriesGivesTimeSeriesWithStrideAndMovingWalls) {
 void write_nd(const h5::Group& g, const std::string& name, const std::vector<hsize_t>& dims,
               const std::vector<double>& data, const std::string& units) {
   h5::Handle space(H5Screate_simple(int(dims.size()), dims.data(), nullptr));
-  h5::Handle d(H5Dcreate2(g.id(), name.c_str(), H5T_IEEE_F64LE, space.id(), H5P_DEFAULT,
-                          H5P_DEFAULT, H5P_DEFAULT));
+  h5::Handle d(
+      H5Dcreate2(g.id(), name.c_str(), H5T_IEEE_F64LE, space.id(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
   ASSERT_TRUE(d.valid()) << name;
   ASSERT_GE(H5Dwrite(d.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), 0);
   g.set_units(name, units);
@@ -376,8 +375,7 @@ TEST_F(Vtk, FieldsExportAsRectilinearGridsWithBandLines) {
   g = reader->GetOutput();
   int ijk[3] = {0, 3, 1};
   EXPECT_EQ(g->GetCellData()->GetArray("phi")->GetTuple1(g->ComputeCellId(ijk)), value(1, 3, 1, 0));
-  EXPECT_EQ(g->GetCellData()->GetArray("v")->GetComponent(g->ComputeCellId(ijk), 1),
-            value(1, 3, 1, 1));
+  EXPECT_EQ(g->GetCellData()->GetArray("v")->GetComponent(g->ComputeCellId(ijk), 1), value(1, 3, 1, 1));
   EXPECT_EQ(g->GetFieldData()->GetArray("TimeValue")->GetTuple1(0), 401.5);
   const auto e = pvd_entries(file("out/fields.pvd"));
   ASSERT_EQ(e.size(), 2u);
@@ -400,22 +398,25 @@ int run_tool(const std::string& cmd, std::string& out, const std::string& log) {
 TEST_F(Vtk, ToolReportsBadInputOnOneLine) {
   std::string out;
   const std::string bin = std::string(LSC_BIN_DIR) + "/lsc-vtk";
-  EXPECT_NE(run_tool(bin + " --input " + file("missing.h5") + " --output-dir " + file("o"), out,
-                     file("log")), 0);
+  EXPECT_NE(run_tool(bin + " --input " + file("missing.h5") + " --output-dir " + file("o"), out, file("log")),
+            0);
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
   EXPECT_NE(out.find("missing.h5"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(file("o/particles.pvd")));
 
   { std::ofstream(file("junk.h5")) << "not hdf5\n"; }
-  EXPECT_NE(run_tool(bin + " --input " + file("junk.h5") + " --output-dir " + file("o"), out,
-                     file("log")), 0);
+  EXPECT_NE(run_tool(bin + " --input " + file("junk.h5") + " --output-dir " + file("o"), out, file("log")),
+            0);
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
 
   write_state_file(file("filled.h5"), make_scene().s);
-  EXPECT_EQ(run_tool(bin + " --input " + file("filled.h5") + " --output-dir " + file("o") +
-                         " --every 0", out, file("log")), 2) << out;
-  EXPECT_EQ(run_tool(bin + " --input " + file("filled.h5") + " --output-dir " + file("o"), out,
-                     file("log")), 0) << out;
+  EXPECT_EQ(run_tool(bin + " --input " + file("filled.h5") + " --output-dir " + file("o") + " --every 0", out,
+                     file("log")),
+            2)
+      << out;
+  EXPECT_EQ(run_tool(bin + " --input " + file("filled.h5") + " --output-dir " + file("o"), out, file("log")),
+            0)
+      << out;
   EXPECT_TRUE(fs::exists(file("o/particles.pvd")));
   EXPECT_EQ(run_tool(bin + " --version", out, file("log")), 0);
 }
@@ -434,8 +435,8 @@ class Xvfb {
       ::dup2(null, 1);
       ::dup2(null, 2);
       const std::string fd = std::to_string(fds[1]);
-      ::execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "640x480x24",
-               "-nolisten", "tcp", static_cast<char*>(nullptr));
+      ::execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "640x480x24", "-nolisten", "tcp",
+               static_cast<char*>(nullptr));
       ::_exit(127);
     }
     ::close(fds[1]);
@@ -484,7 +485,7 @@ ImageStats image_stats(const std::string& png) {
     const int rr = int(px->GetComponent(i, 0)), g = int(px->GetComponent(i, nc > 2 ? 1 : 0)),
               b = int(px->GetComponent(i, nc > 2 ? 2 : 0));
     colours.insert((long(rr) << 16) | (g << 8) | b);
-    if (rr < 250 || g < 250 || b < 250) ++st.foreground;  // background is white
+    if (rr < 250 || g < 250 || b < 250) ++st.foreground;      // background is white
     if (rr == g && g == b && rr > 60 && rr < 200) ++st.grey;  // the walls
   }
   st.colours = colours.size();
@@ -500,17 +501,19 @@ TEST_F(Vtk, RenderOffScreenIsNotBlank) {
   const ImageStats st = image_stats(file("scene.png"));
   EXPECT_EQ(st.width, 200);
   EXPECT_EQ(st.height, 150);
-  EXPECT_GT(st.colours, 20u);                  // shaded, coloured spheres
-  EXPECT_GT(st.foreground, 200u);              // spheres cover a part of the image
+  EXPECT_GT(st.colours, 20u);                     // shaded, coloured spheres
+  EXPECT_GT(st.foreground, 200u);                 // spheres cover a part of the image
   EXPECT_LT(st.foreground, 160u * 150u * 3 / 4);  // but not all of it
-  EXPECT_GT(st.grey, 10u);                     // grey walls
+  EXPECT_GT(st.grey, 10u);                        // grey walls
 
   // The tool, on a snapshot file, with --snapshot and --size.
   write_state_file(file("filled.h5"), c.s);
   std::string out;
-  EXPECT_EQ(run_tool(std::string(LSC_BIN_DIR) + "/lsc-render --input " + file("filled.h5") +
-                         " --output " + file("tool.png") + " --size 120 90 --snapshot 0",
-                     out, file("log")), 0) << out;
+  EXPECT_EQ(run_tool(std::string(LSC_BIN_DIR) + "/lsc-render --input " + file("filled.h5") + " --output " +
+                         file("tool.png") + " --size 120 90 --snapshot 0",
+                     out, file("log")),
+            0)
+      << out;
   const ImageStats t = image_stats(file("tool.png"));
   EXPECT_EQ(t.width, 120);
   EXPECT_GT(t.colours, 20u);
@@ -530,10 +533,25 @@ TEST_F(Vtk, RenderWithoutDisplayExplainsXvfb) {
   write_state_file(file("filled.h5"), make_scene().s);
   std::string out;
   EXPECT_EQ(run_tool("env -u DISPLAY " + std::string(LSC_BIN_DIR) + "/lsc-render --input " +
-                         file("filled.h5") + " --output " + file("x.png"), out, file("log")), 1);
+                         file("filled.h5") + " --output " + file("x.png"),
+                     out, file("log")),
+            1);
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
   EXPECT_NE(out.find("xvfb-run"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(file("x.png")));
+  // Refused before any rendering: the input as output, a missing folder.
+  const auto before = fs::file_size(file("filled.h5"));
+  EXPECT_EQ(run_tool(std::string(LSC_BIN_DIR) + "/lsc-render --input " + file("filled.h5") + " --output " +
+                         file("filled.h5"),
+                     out, file("log")),
+            2);
+  EXPECT_NE(out.find("the output is also an input"), std::string::npos) << out;
+  EXPECT_EQ(fs::file_size(file("filled.h5")), before);
+  EXPECT_EQ(run_tool(std::string(LSC_BIN_DIR) + "/lsc-render --input " + file("filled.h5") + " --output " +
+                         file("missing/x.png"),
+                     out, file("log")),
+            2);
+  EXPECT_NE(out.find("does not exist"), std::string::npos) << out;
 }
 
 }  // namespace

@@ -3,9 +3,10 @@
 #include <cstdio>
 #include <vector>
 
-#include "libcommon/cli.hpp"
-#include "libcommon/vtk_render.hpp"
 #include "../parse_flags.hpp"
+#include "libcommon/cli.hpp"
+#include "libcommon/output_claim.hpp"
+#include "libcommon/vtk_render.hpp"
 
 namespace {
 
@@ -25,9 +26,9 @@ int run(int argc, char** argv) {
   app.add_option("--output", output, "PNG file to write")->required();
   app.add_option("--size", size, "image width and height [pixels]")->expected(2);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
-  require(snapshot >= -1, "--snapshot", "must be >= 0 (or -1 for the last)",
-          static_cast<double>(snapshot));
+  require(snapshot >= -1, "--snapshot", "must be >= 0 (or -1 for the last)", static_cast<double>(snapshot));
   for (const int v : size) require(v >= 16 && v <= 16384, "--size", "must lie in [16, 16384]", v);
+  const OutputClaim claim(output, {input});
   viz::render_file(input, snapshot, output, {size[0], size[1]});
   std::printf("%s\n", output.c_str());
   return 0;
