@@ -33,6 +33,50 @@ def sphere_glyphs(source, name, view):
     return g, Show(g, view)
 
 
+def solid(shown, rgb):
+    """One colour, no array (ColorBy(shown, None) fails in ParaView 5.11 on a
+    representation that was never coloured by an array)."""
+    shown.ColorArrayName = ["POINTS", ""]
+    shown.DiffuseColor = rgb
+    shown.AmbientColor = rgb
+
+
+def colour_bar(shown, view, array, title):
+    """The representation's colour bar: titled with units, at the right edge
+    of the view, a third of its height; the camera (frame()) leaves that
+    strip free of the cell."""
+    shown.SetScalarBarVisibility(view, True)
+    bar = GetScalarBar(GetColorTransferFunction(array), view)
+    bar.Title = title
+    bar.ComponentTitle = ""
+    bar.ScalarBarLength = 0.33
+    bar.TitleFontSize = 10
+    bar.LabelFontSize = 9
+    bar.RangeLabelFormat = "%-#6.3g"
+    try:
+        bar.WindowLocation = "Any Location"  # ParaView >= 5.10
+    except (AttributeError, ValueError):
+        bar.WindowLocation = "AnyLocation"
+    bar.Position = [0.86, 0.08]
+
+
+def frame(view):
+    """Side view along -x, the cell in the left 80 % of the view."""
+    view.ViewSize = [900, 700]
+    view.ResetActiveCameraToNegativeX()
+    view.ResetCamera(False)
+    camera = view.GetActiveCamera()
+    camera.Dolly(0.8)
+    # Shift the cell to the left: move camera and focal point along +y.
+    shift = 0.12 * view.CameraParallelScale * 2 if view.CameraParallelProjection else 0
+    if shift:
+        fp, pos = list(camera.GetFocalPoint()), list(camera.GetPosition())
+        fp[1] += shift
+        pos[1] += shift
+        camera.SetFocalPoint(fp)
+        camera.SetPosition(pos)
+
+
 left = GetActiveViewOrCreate("RenderView")
 layout = GetLayout(left)
 if layout is None:  # pvpython: views made from Python belong to no layout yet
@@ -43,20 +87,17 @@ particles = PVDReader(registrationName="particles.pvd", FileName=path("particles
 _, shown = sphere_glyphs(particles, "particle spheres", left)
 ColorBy(shown, ("POINTS", "velocity", "Magnitude"))
 shown.RescaleTransferFunctionToDataRange(True, False)
-shown.SetScalarBarVisibility(left, True)
+colour_bar(shown, left, "velocity", "|v| [m/s]")
 
 if os.path.exists(path("walls.pvd")):
     walls = PVDReader(registrationName="walls.pvd", FileName=path("walls.pvd"))
     _, wshown = sphere_glyphs(walls, "wall spheres", left)
-    ColorBy(wshown, None)
-    wshown.DiffuseColor = [0.6, 0.6, 0.6]
-    wshown.AmbientColor = [0.6, 0.6, 0.6]
+    solid(wshown, [0.6, 0.6, 0.6])
 
 scene = GetAnimationScene()
 scene.UpdateAnimationUsingDataTimeSteps()
 scene.GoToLast()
-left.ResetActiveCameraToNegativeX()
-left.ResetCamera(False)
+frame(left)
 
 if os.path.exists(path("fields.vtr")):
     layout.SplitHorizontal(0, 0.5)
@@ -67,18 +108,16 @@ if os.path.exists(path("fields.vtr")):
     fshown.SetRepresentationType("Surface")
     names = fields.CellData.keys()
     if names:
-        ColorBy(fshown, ("CELLS", "phi" if "phi" in names else names[0]))
+        name = "phi" if "phi" in names else names[0]
+        ColorBy(fshown, ("CELLS", name))
         fshown.RescaleTransferFunctionToDataRange(True, False)
-        fshown.SetScalarBarVisibility(right, True)
+        colour_bar(fshown, right, name, "packing fraction phi [1]" if name == "phi" else name)
     if os.path.exists(path("band.vtp")):
         band = XMLPolyDataReader(registrationName="band.vtp", FileName=[path("band.vtp")])
         bshown = Show(band, right)
-        ColorBy(bshown, None)
-        bshown.DiffuseColor = [0.0, 0.0, 0.0]
-        bshown.AmbientColor = [0.0, 0.0, 0.0]
+        solid(bshown, [0.0, 0.0, 0.0])
         bshown.LineWidth = 2.0
-    right.ResetActiveCameraToNegativeX()
-    right.ResetCamera(False)
+    frame(right)
     AddCameraLink(left, right, "lsc side views")
 
 Render()

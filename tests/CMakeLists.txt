@@ -31,5 +31,10 @@ add_dependencies(test_profiles lsc-profiles)
 # The tiny study through Makefile.runs (needs every tool built).
 add_test(NAME study_makefile COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_study.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(study_makefile PROPERTIES TIMEOUT 600)
+# The ParaView state script in Debian's ParaView, fetched and unpacked (scripts/paraview.sh).
+if(TARGET lscvtk)
+  add_test(NAME paraview_state COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_paraview.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(paraview_state PROPERTIES TIMEOUT 600)
+endif()
 # The report's verdict rules and the seed combination (Python, Debian's python3).
 add_test(NAME report_claims COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py)
