@@ -47,6 +47,7 @@ std::vector<Field> fields(SceneConfig& c) {
       {"run", "steps_per_contact", &c.step_rule.steps_per_contact},
       {"run", "skin", &c.skin},
       {"run", "threads", &c.threads},
+      {"run", "thermo_interval", &c.thermo_interval},
       {"fill", "max_time", &c.fill_max_time},
       {"fill", "min_time", &c.fill_min_time},
       {"fill", "kinetic_tolerance", &c.fill_kinetic_tolerance},
@@ -282,6 +283,7 @@ void SceneConfig::validate(bool step_bound) const {
           step_rule.steps_per_contact);
   require_positive("run.skin", skin);
   require(threads >= 0, "run.threads", "must be >= 0", threads);
+  require_positive("run.thermo_interval", thermo_interval);
   require_positive("fill.max_time", fill_max_time);
   require_nonnegative("fill.min_time", fill_min_time);
   require_positive("fill.kinetic_tolerance", fill_kinetic_tolerance);

@@ -28,6 +28,7 @@ struct SceneConfig {
   TimeStepRule step_rule;
   Scalar skin = 0.2;
   int threads = 0;
+  Scalar thermo_interval = 0.1;  // simulated time between lines of the thermo log [s]
   // [fill]
   Scalar fill_max_time = 5.0, fill_min_time = 0.2, fill_kinetic_tolerance = 1e-5, fill_check_interval = 0.01;
   // [shear]

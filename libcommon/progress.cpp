@@ -16,8 +16,12 @@ std::string hms(double s) {
 }
 }  // namespace
 
-Progress::Progress(std::string label, Scalar t_end, double interval)
-    : label_(std::move(label)), t_end_(t_end), interval_(interval), tty_(isatty(STDERR_FILENO)) {
+Progress::Progress(std::string label, Scalar t_end, bool tty_only)
+    : label_(std::move(label)),
+      t_end_(t_end),
+      interval_(10.0),
+      tty_(isatty(STDERR_FILENO)),
+      silent_(tty_only && !tty_) {
   start_ = last_ = std::chrono::steady_clock::now();
   if (tty_) interval_ = 0.5;
 }
@@ -29,7 +33,7 @@ double Progress::elapsed() const {
 void Progress::update(Scalar t, int64_t steps, bool force) {
   if (t_start_ < 0) t_start_ = t;
   const auto now = std::chrono::steady_clock::now();
-  if (!force && std::chrono::duration<double>(now - last_).count() < interval_) return;
+  if (silent_ || (!force && std::chrono::duration<double>(now - last_).count() < interval_)) return;
   last_ = now;
   const double wall = elapsed();
   const double rate = wall > 0 ? steps / wall : 0;

@@ -1,6 +1,6 @@
 // Progress of a long run on stderr: simulated time, steps/s, wall time, ETA.
 // On a terminal one line is redrawn; otherwise a line is printed at most
-// every `interval` seconds.
+// every 10 s, unless `tty_only` (a thermo log prints the lines instead).
 #pragma once
 #include <chrono>
 #include <string>
@@ -11,7 +11,7 @@ namespace lsc {
 
 class Progress {
  public:
-  Progress(std::string label, Scalar t_end, double interval = 10.0);
+  Progress(std::string label, Scalar t_end, bool tty_only = false);
   // Reports simulated time t after `steps` steps in total since the start.
   void update(Scalar t, int64_t steps, bool force = false);
   void finish(Scalar t, int64_t steps);
@@ -21,7 +21,7 @@ class Progress {
   std::string label_;
   Scalar t_end_, t_start_ = -1;
   double interval_;
-  bool tty_;
+  bool tty_, silent_;
   std::chrono::steady_clock::time_point start_, last_;
 };
 

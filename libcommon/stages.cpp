@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "libcommon/cli.hpp"
 #include "libcommon/output_claim.hpp"
@@ -12,6 +13,7 @@
 #include "libcommon/schema.hpp"
 #include "libcommon/shear_cell.hpp"
 #include "libcommon/steady.hpp"
+#include "libcommon/thermo.hpp"
 
 namespace fs = std::filesystem;
 
@@ -32,7 +34,8 @@ namespace {
 int64_t steps_for(Scalar interval, Scalar dt) { return std::max<int64_t>(1, std::llround(interval / dt)); }
 }  // namespace
 
-FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters, bool progress) {
+FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters, bool progress,
+                     const std::string& output) {
   State s = make_cell(c);
   // Pour in rounds: fill the cell up to the top of the side walls with
   // non-overlapping particles, let them fall for pour_time, repeat.
@@ -44,8 +47,15 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
   for (Scalar d : diameters) mass += c.material.density * kPi / 6 * d * d * d;
   const Scalar scale = mass * c.gravity * c.mean_diameter;  // N <m> g <d>
   const int64_t chunk = steps_for(c.fill_check_interval, dt);
-  Progress bar("lsc-fill", c.fill_max_time);
-  int64_t steps = 0;
+  Progress bar("lsc-fill " + output, c.fill_max_time, progress && !output.empty());
+  std::unique_ptr<ThermoLog> log;
+  if (!output.empty()) {
+    log = std::make_unique<ThermoLog>(output + ".log", false, progress);
+    log->line(run_header("lsc-fill", output, c, s, dt, c.fill_max_time) + " at most, until settled; " +
+              std::to_string(placed) + " of " + std::to_string(diameters.size()) + " particles placed");
+    log->line(thermo_header());
+  }
+  int64_t steps = 0, thermo_step = steps_for(c.thermo_interval, dt);
   FillResult r;
   for (;;) {
     Simulation sim(s, dt, scene_skin(c, s));
@@ -56,6 +66,10 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
       check_stop("fill");
       steps += chunk;
       r.kinetic_ratio = sim.kinetic_energy() / scale;
+      if (log && steps >= thermo_step) {
+        log->line(thermo_line(thermo_row(sim, c, 0), steps / bar.elapsed()));
+        thermo_step += steps_for(c.thermo_interval, dt);
+      }
       if (progress) bar.update(s.time, steps);
       if (s.time >= c.fill_max_time)
         throw Error("fill: not settled after " + std::to_string(c.fill_max_time) +
@@ -150,10 +164,10 @@ State shear_start(const State& initial, const SceneConfig& c, const ShearOptions
   if (!o.extend.empty()) {
     const h5::File prev = open_checked(o.extend, "snapshots");
     if (!prev.exists("final")) throw Error(o.extend + ": no /final state to extend from");
-    refuse_changes(
-        parse_config(read_provenance(prev).config_toml, o.extend + ":/config"), c, {""}, o.extend,
-        "an extension continues the same run to a later shear.end_time",
-        {"shear.end_time", "shear.stop_steady_strain", "run.threads", "coarsegrain.", "profiles."});
+    refuse_changes(parse_config(read_provenance(prev).config_toml, o.extend + ":/config"), c, {""}, o.extend,
+                   "an extension continues the same run to a later shear.end_time",
+                   {"shear.end_time", "shear.stop_steady_strain", "run.threads", "run.thermo_interval",
+                    "coarsegrain.", "profiles."});
     start = read_state(prev.open_group("final"));
   } else {
     start.time = 0;
@@ -167,7 +181,7 @@ State shear_start(const State& initial, const SceneConfig& c, const ShearOptions
 // Steps of a shear: a whole number per output interval.
 struct ShearPlan {
   Scalar dt, skin;
-  int64_t n_out, n_ser, n_ck, first_step, last_step;
+  int64_t n_out, n_ser, n_ck, n_thermo, first_step, last_step;
   Provenance prov;
 };
 
@@ -178,6 +192,8 @@ ShearPlan plan_shear(const State& start, const SceneConfig& c, const ShearOption
   p.skin = scene_skin(c, start);
   p.n_out = steps_for(c.output_interval, p.dt);
   p.n_ser = steps_for(c.series_interval, p.dt);
+  // Thermo lines on series rows: the same numbers in both.
+  p.n_thermo = p.n_ser * std::max<int64_t>(1, std::llround(c.thermo_interval / c.series_interval));
   p.n_ck = p.n_out * std::max<int64_t>(1, std::llround(c.checkpoint_interval / c.output_interval));
   p.first_step = start.step;
   p.last_step = std::llround(c.end_time / p.dt);
@@ -201,7 +217,7 @@ int resume_segments(const std::string& partial, const SceneConfig& c, const Shea
                      "the checkpoints in " + partial,
                      "resume with the same settings (a longer run: --extend the finished "
                      "sheared.h5; other settings: start afresh without --resume)",
-                     {"run.threads", "coarsegrain.", "profiles."});
+                     {"run.threads", "run.thermo_interval", "coarsegrain.", "profiles."});
       const h5::File f = open_checked(segment_path(partial, seg - 1), "snapshots");
       state = read_state(f.open_group("checkpoint"));
       std::fprintf(stderr, "lsc-shear: resuming at t = %.6g s from %s\n", state.time,
@@ -220,7 +236,7 @@ int resume_segments(const std::string& partial, const SceneConfig& c, const Shea
 // same. A guard fault leaves no file of this segment (the previous
 // checkpoint stays the one to resume from).
 void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, const ShearPlan& p,
-                 const std::string& partial, int seg, Progress& bar) {
+                 const std::string& partial, int seg, Progress& bar, ThermoLog& log) {
   const int64_t seg_end = std::min(p.last_step, (state.step / p.n_ck + 1) * p.n_ck);
   const Scalar t_start = state.time;
   h5::AtomicFile file(segment_path(partial, seg));
@@ -233,16 +249,20 @@ void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, cons
       sim.run(0);  // forces of the initial state
       w.append(state, sim.contacts());
       append_series(w, sim);
+      log.line(thermo_line(thermo_row(sim, c, c.shear_speed), 0));
     }
     while (state.step < seg_end) {
       const int64_t next =
-          std::min({seg_end, (state.step / p.n_ser + 1) * p.n_ser, (state.step / p.n_out + 1) * p.n_out});
+          std::min({seg_end, (state.step / p.n_ser + 1) * p.n_ser, (state.step / p.n_out + 1) * p.n_out,
+                    (state.step / p.n_thermo + 1) * p.n_thermo});
       sim.run(next - state.step);
       if (stop_requested())
         check_stop("shear at t = " + std::to_string(state.time) + " s (checkpoints kept in " + partial +
                    "; --resume continues)");
       if (state.step % p.n_ser == 0) append_series(w, sim);
       if (state.step % p.n_out == 0) w.append(state, sim.contacts());
+      if (state.step % p.n_thermo == 0 || state.step == p.last_step)
+        log.line(thermo_line(thermo_row(sim, c, c.shear_speed), (state.step - p.first_step) / bar.elapsed()));
       if (o.progress) bar.update(state.time, state.step - p.first_step);
     }
     sim.store_history();
@@ -290,10 +310,13 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   State state = shear_start(initial, c, o);
   const ShearPlan plan = plan_shear(state, c, o);
   int seg = resume_segments(partial, c, o, state);
-  Progress bar("lsc-shear", c.end_time);
+  Progress bar("lsc-shear " + o.output, c.end_time, o.progress);
+  ThermoLog log(o.output + ".log", seg > 0, o.progress);
+  log.line(run_header("lsc-shear", o.output, c, state, plan.dt, c.end_time));
+  log.line(thermo_header());
   Scalar steady_from = steady_long_enough(c, o, partial, seg, state.time);
   while (state.step < plan.last_step && !std::isfinite(steady_from)) {
-    run_segment(state, c, o, plan, partial, seg, bar);
+    run_segment(state, c, o, plan, partial, seg, bar, log);
     ++seg;
     steady_from = steady_long_enough(c, o, partial, seg, state.time);
   }

@@ -22,7 +22,9 @@ struct FillResult {
 // Builds the cell, places the particles and lets them settle under gravity
 // until E_kin < fill_kinetic_tolerance * N <m> g <d> (after fill_min_time,
 // checked every fill_check_interval); throws when fill_max_time passes first.
-FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters, bool progress);
+// With the output's name, a thermo log (thermo.hpp) goes to <output>.log.
+FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters, bool progress,
+                     const std::string& output = "");
 
 struct ShearOptions {
   std::string output;   // sheared.h5

@@ -18,7 +18,7 @@ void SteadyState::add(const std::string& name, const std::vector<Scalar>& t, con
 std::vector<Scalar> wall_shear_force(const Series& se) {
   std::vector<Scalar> drag(se.size());
   for (std::size_t k = 0; k < se.size(); ++k)
-    drag[k] = 0.5 * (se.wall_force_upper[k].x() - se.wall_force_lower[k].x());
+    drag[k] = wall_shear_force(se.wall_force_lower[k], se.wall_force_upper[k]);
   return drag;
 }
 

@@ -25,6 +25,8 @@ struct SteadyState {
 // +x) and the -x force of the upper wall on the particles [N]. The series
 // store the forces on the walls, hence the signs.
 std::vector<Scalar> wall_shear_force(const Series& se);
+// The same for one pair of wall forces (lower: the wall at y < 0).
+inline Scalar wall_shear_force(const Vec3& lower, const Vec3& upper) { return 0.5 * (upper.x() - lower.x()); }
 
 // The per-step series of a shear: kinetic energy, contacts, wall shear force.
 SteadyState steady_state_of(const Series& se);

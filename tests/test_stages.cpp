@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "libcommon/cli.hpp"
+#include "libcommon/config.hpp"
 #include "libcommon/h5.hpp"
 #include "libcommon/rigid_body.hpp"
 #include "libcommon/schema.hpp"
@@ -157,6 +158,45 @@ TEST(Shear, ParticlesTouchingEachWallMoveWithIt) {
 
 // Every physics override of lsc-shear changes what the engine integrates and
 // is what the output records; settings fixed by the fill are refused.
+TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
+  make_filled();
+  const std::string out = at("thermo.h5");
+  ASSERT_EQ(sh(bin + "/lsc-shear -i " + at("filled.h5") + " -o " + out +
+               " --end-time 0.3 --set run.thermo_interval=0.1"),
+            0)
+      << last_stderr();
+  std::ifstream in(out + ".log");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 6u);  // the run, the columns, t = 0, 0.1, 0.2, 0.3
+  EXPECT_EQ(lines[0].rfind("lsc-shear " + out + ": AR 1, 150 particles", 0), 0u) << lines[0];
+  for (const char* what : {"mu = 0.3", "dt = ", "(bound ", "threads", "t = 0 -> 0.3 s"})
+    EXPECT_NE(lines[0].find(what), std::string::npos) << what << " in " << lines[0];
+  EXPECT_NE(lines[1].find("E_kin[J]"), std::string::npos) << lines[1];
+  // Each row: the time, the strain V0 t / d_p and the kinetic energy of the
+  // series row at that time.
+  const h5::File f = open_checked(out, "snapshots");
+  const Series se = SnapshotReader(f).series();
+  const SceneConfig c = parse_config(read_provenance(f).config_toml, out);
+  int on_series = 0;
+  for (int k = 0; k <= 3; ++k) {
+    double t = 0, strain = 0, ekin = 0;
+    ASSERT_EQ(std::sscanf(lines[2 + k].c_str(), "%lf %lf %lf", &t, &strain, &ekin), 3) << lines[2 + k];
+    EXPECT_NEAR(t, 0.1 * k, 5e-4);  // dt fits the output interval, not 0.1 s
+    EXPECT_NEAR(strain, c.shear_speed * t / c.wall_diameter, 1e-3);
+    const auto row = std::find_if(se.time.begin(), se.time.end(),
+                                  [&](double x) { return std::abs(x - t) < 1e-6 * (1 + t); });
+    if (row == se.time.end()) continue;  // the last step need not be a series row
+    ++on_series;
+    EXPECT_NEAR(ekin, se.kinetic_energy[std::size_t(row - se.time.begin())], 1e-4 * ekin);
+  }
+  EXPECT_GE(on_series, 3);
+  // Not quiet: the same lines on the terminal (stderr), naming the output.
+  const std::string err = last_stderr();
+  EXPECT_NE(err.find(lines[0]), std::string::npos) << err;
+  EXPECT_NE(err.find(lines[5]), std::string::npos) << err;
+}
+
 TEST(Shear, PhysicsOverridesTakeEffectAndAreRecorded) {
   make_filled();
   const std::string common =

@@ -36,7 +36,7 @@ int run(int argc, char** argv) {
   for (Scalar v : d)
     if (!(std::isfinite(v) && v > 0)) throw Error(input + ":/particles/diameter: non-positive or NaN value");
 
-  FillResult r = fill_cell(c, d, !quiet);
+  FillResult r = fill_cell(c, d, !quiet, output);
   const Scalar height = bed_height(r.state, c);
   h5::AtomicFile out(output);
   write_provenance(out.file(), "state", {"lsc-fill", command_line(argc, argv), c.to_toml()});
