@@ -1,0 +1,63 @@
+// lsc-import: a LAMMPS/LIGGGHTS data file -> a state file (kind "state",
+// as lsc-fill writes), so that a packing made elsewhere can be sheared.
+#include <cmath>
+#include <fstream>
+
+#include "libcommon/cli.hpp"
+#include "libcommon/lammps.hpp"
+#include "libcommon/output_claim.hpp"
+#include "libcommon/schema.hpp"
+#include "libcommon/shear_cell.hpp"
+#include "scene_flags.hpp"
+
+namespace {
+
+using namespace lsc;
+
+int run(int argc, char** argv) {
+  CLI::App app{
+      "Read a LAMMPS or LIGGGHTS data file (atom_style sphere/granular, or hybrid sphere molecular with rods "
+      "as "
+      "molecules; SI units; type 2 = wall spheres) into a state file for lsc-shear. Material, gravity and "
+      "the "
+      "periodic axes come from the scene (--config, default the built-in one); the box from the file."};
+  app.set_version_flag("--version", LSC_VERSION);
+  std::string data, output;
+  app.add_option("--data", data, "LAMMPS data file")->required();
+  app.add_option("-o,--output", output, "state file to write, e.g. filled.h5")->required();
+  SceneFlags flags;
+  flags.add_to(app);
+  if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
+  const OutputClaim claim(output, {data});
+  SceneConfig c = flags.resolve();
+  std::ifstream in(data);
+  if (!in) throw Error(data + ": cannot open");
+  const State s = read_lammps_data(in, data, make_cell(c));
+  // The scene records what the state is: its cell length along the
+  // periodic x (checked), its particle count and shape (taken).
+  const Scalar lx = s.domain.hi[0] - s.domain.lo[0];
+  if (std::abs(lx / c.cell_length()[0] - 1) > 1e-9)
+    throw UsageError(data + ": the box is " + std::to_string(lx) + " m long in x, the scene's cell " +
+                     std::to_string(c.cell_length()[0]) + " m (cell.size[0] wall diameters); set cell.size");
+  c.count = 0;
+  for (std::size_t b = 0; b < s.num_bodies(); ++b)
+    if (!s.bodies.kinematic[b]) {
+      if (c.count > 0 && s.bodies.count[b] != c.aspect_ratio)
+        throw Error(data + ": particles of different numbers of spheres; one aspect ratio per state");
+      c.aspect_ratio = s.bodies.count[b];
+      ++c.count;
+    }
+  const Scalar overlap = max_relative_overlap(s);
+  if (overlap > kMaxOverlapFraction)
+    throw Error(data + ": overlapping particles (largest overlap " + std::to_string(overlap) +
+                " of the smaller radius, limit " + std::to_string(kMaxOverlapFraction) + ")");
+  h5::AtomicFile out(output);
+  write_provenance(out.file(), "state", {"lsc-import", command_line(argc, argv), c.to_toml()});
+  write_state(out.file().create_group("state"), s);
+  out.commit();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return lsc::guarded_main("lsc-import", run, argc, argv); }
