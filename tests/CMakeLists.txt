@@ -36,5 +36,9 @@ if(TARGET lscvtk)
   add_test(NAME paraview_state COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_paraview.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
   set_tests_properties(paraview_state PROPERTIES TIMEOUT 600)
 endif()
+# cmake --install into a fresh prefix, and the programs run from there.
+add_test(NAME install_tree COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+# The Python reader module (python/lsc) on h5py-written fixtures.
+add_test(NAME python_reader COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_python_lsc.py)
 # The report's verdict rules and the seed combination (Python, Debian's python3).
 add_test(NAME report_claims COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py)

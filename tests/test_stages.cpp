@@ -236,13 +236,19 @@ TEST(Shear, PhysicsOverridesTakeEffectAndAreRecorded) {
     EXPECT_NE(fin.bodies.x, base.bodies.x) << o.flag << " did not change the trajectory";
   }
   for (const std::string flag :
-       {"--aspect-ratio 5", "--count 10", "--seed 9", "--set cell.size=[6,7,9]",
-        "--set cell.wall_diameter=0.009", "--set particles.spread=0.1", "--set fill.min_time=0.5"}) {
+       {"--set particles.aspect_ratio=5", "--set particles.count=10", "--set particles.seed=9",
+        "--set cell.size=[6,7,9]", "--set cell.wall_diameter=0.009", "--set particles.spread=0.1",
+        "--set fill.min_time=0.5"}) {
     EXPECT_EQ(sh(common + " " + flag + " -o " + at("refused.h5")), kExitUsage) << flag;
     const std::string key = flag.rfind("--set ", 0) == 0 ? flag.substr(6, flag.find('=') - 6) : "particles.";
     EXPECT_NE(last_stderr().find(key), std::string::npos) << flag << ": " << last_stderr();
     EXPECT_NE(last_stderr().find("fixed by"), std::string::npos) << flag << ": " << last_stderr();
     EXPECT_FALSE(fs::exists(at("refused.h5"))) << flag;
+  }
+  // Flags of settings the shear cannot change are not offered at all.
+  for (const std::string flag : {"--aspect-ratio 5", "--count 10", "--seed 9"}) {
+    EXPECT_EQ(sh(common + " " + flag + " -o " + at("refused.h5")), kExitUsage) << flag;
+    EXPECT_NE(last_stderr().find("not expected"), std::string::npos) << flag << ": " << last_stderr();
   }
 }
 

@@ -1,9 +1,11 @@
 # One executable per tools/lsc-*.cpp; each only wires library calls.
 file(GLOB TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lsc-*.cpp)
+set(LSC_TOOLS "")
 foreach(src ${TOOL_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE lsccommon CLI11::CLI11)
+  list(APPEND LSC_TOOLS ${name})
 endforeach()
 
 # VTK tools (tools/vtk/lsc-*.cpp), only when the lscvtk library is built.
@@ -13,6 +15,7 @@ if(TARGET lscvtk)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE lscvtk CLI11::CLI11)
+    list(APPEND LSC_TOOLS ${name})
   endforeach()
 endif()
 
@@ -22,3 +25,12 @@ if(TARGET lscvoronoi)
 else()
   target_compile_definitions(lsc-profiles PRIVATE LSC_NO_CGAL)
 endif()
+
+# cmake --install build --prefix PREFIX: the programs (C++ and Python) in
+# PREFIX/bin; the scenes, the Python reader module and the paper's targets
+# in PREFIX/share/lsc (the Python tools look for the module there).
+install(TARGETS ${LSC_TOOLS} RUNTIME DESTINATION bin)
+install(PROGRAMS lsc-plot lsc-report lsc-summary DESTINATION bin)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/python/lsc DESTINATION share/lsc/python PATTERN __pycache__ EXCLUDE)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/pipelines/ DESTINATION share/lsc/pipelines)
+install(FILES ${CMAKE_SOURCE_DIR}/data/paper_targets.toml DESTINATION share/lsc/data)

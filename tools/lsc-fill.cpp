@@ -23,7 +23,7 @@ int run(int argc, char** argv) {
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
   SceneFlags flags;
-  flags.add_to(app);
+  flags.add_to(app, SceneFlags::kMu | SceneFlags::kDt | SceneFlags::kThreads);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
 
   const OutputClaim claim(output, {input});

@@ -17,7 +17,7 @@ int run(int argc, char** argv) {
   std::string output = "particles.h5";
   app.add_option("-o,--output", output, "output file");
   SceneFlags flags;
-  flags.add_to(app);
+  flags.add_to(app, SceneFlags::kMu | SceneFlags::kShape | SceneFlags::kSeed);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
   const OutputClaim claim(output, {});
   const SceneConfig c = flags.resolve();

@@ -26,7 +26,7 @@ int run(int argc, char** argv) {
   app.add_option("--data", data, "LAMMPS data file")->required();
   app.add_option("-o,--output", output, "state file to write, e.g. filled.h5")->required();
   SceneFlags flags;
-  flags.add_to(app);
+  flags.add_to(app, SceneFlags::kMu | SceneFlags::kDt);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
   const OutputClaim claim(output, {data});
   SceneConfig c = flags.resolve();

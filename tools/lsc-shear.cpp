@@ -25,7 +25,7 @@ int run(int argc, char** argv) {
   app.add_option("--extend", extend, "continue a previous sheared.h5 (from its final state) to --end-time");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
   SceneFlags flags;
-  flags.add_to(app);
+  flags.add_to(app, SceneFlags::kMu | SceneFlags::kEndTime | SceneFlags::kDt | SceneFlags::kThreads);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
 
   const OutputClaim claim(output, {input, extend});

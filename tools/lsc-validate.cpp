@@ -27,14 +27,14 @@ int run(int argc, char** argv) {
   col->add_option("--damping", c.material.damping, "normal dissipative constant A_n [s]")->required();
   col->add_option("--speed", c.speed, "relative impact speed V [m/s]")->required();
   double mu = -1;
-  col->add_option("--friction", mu, "Coulomb friction mu (enables the Mindlin tangential law)");
+  col->add_option("--friction", mu, "Coulomb friction mu [1] (enables the Mindlin tangential law; -1: none, frictionless)");
   col->add_option("--angle", c.angle_deg, "angle of the relative velocity to the line of centres [deg]");
   col->add_option("--dt", c.dt, "time step [s] (default: the engine's rule, contact time / 20 at 1 m/s)");
 
   std::array<double, 3> centre{}, lo{}, hi{};
   double radius = 0;
-  auto* ovl = app.add_subcommand(
-      "overlap", "Exact volume of the ball |x - centre| <= R inside the box [lo, hi]");
+  auto* ovl =
+      app.add_subcommand("overlap", "Exact volume of the ball |x - centre| <= R inside the box [lo, hi]");
   ovl->add_option("--center", centre, "ball centre X Y Z [m]")->required();
   ovl->add_option("--radius", radius, "ball radius R >= 0 [m]")->required();
   ovl->add_option("--lo", lo, "lower box corner X Y Z [m]")->required();

@@ -1,6 +1,7 @@
 // Flags shared by the stage programs: the scene file and single-value
 // overrides that Make recipes use to sweep a study.
 #pragma once
+#include <fmt/core.h>
 #include <omp.h>
 
 #include <CLI/CLI.hpp>
@@ -22,17 +23,34 @@ struct SceneFlags {
   std::optional<int64_t> aspect_ratio, count, threads;  // range-checked by the scene table
   std::optional<int64_t> seed;
 
-  void add_to(CLI::App& app) {
+  // The single-value flags a stage takes (or-ed); --config and --set always.
+  enum : unsigned { kMu = 1, kShape = 2, kSeed = 4, kEndTime = 8, kDt = 16, kThreads = 32 };
+
+  // Adds the flags in `which`: only those the stage uses (a setting fixed
+  // by an earlier stage is not offered; --set still names it, and is refused).
+  void add_to(CLI::App& app, unsigned which) {
+    const SceneConfig d = default_config();
+    const auto def = [](auto v) { return fmt::format("; default: the scene's, built-in {}", v); };
     app.add_option("--config", config_path,
-                   "scene file (TOML, see pipelines/lsc.toml); default: the scene stored in the input");
+                   "scene file (TOML, see pipelines/lsc.toml); default: the scene stored in the input, else the built-in one");
     app.add_option("--set", sets, "override one setting: section.key=value (repeatable)");
-    app.add_option("--mu", mu, "friction coefficient (material.friction)");
-    app.add_option("--aspect-ratio", aspect_ratio, "particle aspect ratio AR >= 1 (particles.aspect_ratio)");
-    app.add_option("--count", count, "number of particles (particles.count)");
-    app.add_option("--seed", seed, "random seed (particles.seed)");
-    app.add_option("--end-time", end_time, "end of the shear run [s] (shear.end_time)");
-    app.add_option("--dt", dt, "time step [s] (run.dt; 0: the default rule)");
-    app.add_option("--threads", threads, "OpenMP threads (run.threads; 0: default)");
+    if (which & kMu)
+      app.add_option("--mu", mu,
+                     "friction coefficient [1] (material.friction" + def(d.material.friction) + ")");
+    if (which & kShape) {
+      app.add_option("--aspect-ratio", aspect_ratio,
+                     "particle aspect ratio AR >= 1 [1] (particles.aspect_ratio" + def(d.aspect_ratio) + ")");
+      app.add_option("--count", count, "number of particles (particles.count" + def(d.count) + ")");
+    }
+    if (which & kSeed) app.add_option("--seed", seed, "random seed (particles.seed" + def(d.seed) + ")");
+    if (which & kEndTime)
+      app.add_option("--end-time", end_time,
+                     "end of the shear run [s] (shear.end_time" + def(d.end_time) + ")");
+    if (which & kDt)
+      app.add_option("--dt", dt, "time step [s] (run.dt; 0: the default rule" + def(d.dt) + ")");
+    if (which & kThreads)
+      app.add_option("--threads", threads,
+                     "OpenMP threads (run.threads; 0: all cores" + def(d.threads) + ")");
   }
 
   // The scene: --config, else `stored` (from the input file), else the
