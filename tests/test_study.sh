@@ -9,8 +9,16 @@ src=$1 build=$2
 runs=$(mktemp -d /tmp/lsc_study.XXXXXX)
 trap 'rm -rf "$runs"' EXIT
 cd "$src"
+# LAUNCH: a stub batch launcher (like srun -n1 -c1) that records each call and runs it.
+cat > "$runs/srun" <<'SH'
+#!/bin/sh
+while [ $# -gt 0 ] && [ "${1#-}" != "$1" ]; do shift; done
+echo "$*" >> "$(dirname "$0")/launch.log"
+exec "$@"
+SH
+chmod +x "$runs/srun"
 mk() { make -f Makefile.runs --no-print-directory BUILD="$build" SCENE=pipelines/tiny.toml RUNS="$runs" \
-          ARS=1 MUS="0.1 0.4" SEEDS="$seeds" THREADS=1 "$runs/report.html" "$@"; }
+          ARS=1 MUS="0.1 0.4" SEEDS="$seeds" THREADS=1 LAUNCH="$runs/srun -n1 -c1" "$runs/report.html" "$@"; }
 seeds="1 2"
 fail() { echo "FAIL: $*"; exit 1; }
 
@@ -48,6 +56,15 @@ PY
   ! ls "$runs/$c/figures" | grep -q "AR5" || fail "$c has a placeholder figure for AR 5"
   [ -s "$runs/$c/timing/plot" ] || fail "no timing of plot for $c"
 done
+# Every heavy stage of every case and seed went through LAUNCH, and nothing else.
+for c in AR1_mu0.1 AR1_mu0.4; do
+  for s in 1 2; do
+    for t in fill shear coarsegrain profiles; do
+      grep -q "lsc-$t .*$c/seed$s/" "$runs/launch.log" || fail "lsc-$t of $c/seed$s did not go through LAUNCH"
+    done
+  done
+done
+[ "$(wc -l < "$runs/launch.log")" -eq 16 ] || fail "LAUNCH ran $(wc -l < "$runs/launch.log") commands, expected 16"
 grep -q "AR1_mu0.1" "$runs/report.md" && grep -q "AR1_mu0.4" "$runs/report.md" || fail "report.md lacks a case"
 grep -q "AR1_mu0.1" "$runs/report.html" && grep -q "AR1_mu0.4" "$runs/report.html" || fail "report.html lacks a case"
 grep -q "## Claims of the paper" "$runs/report.md" || fail "report.md has no claims table"
