@@ -50,7 +50,7 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
   Progress bar("lsc-fill " + output, c.fill_max_time, progress && !output.empty());
   std::unique_ptr<ThermoLog> log;
   if (!output.empty()) {
-    log = std::make_unique<ThermoLog>(output + ".log", false, progress);
+    log = std::make_unique<ThermoLog>(output + ".log", false, progress, output);
     log->line(run_header("lsc-fill", output, c, s, dt, c.fill_max_time) + " at most, until settled; " +
               std::to_string(placed) + " of " + std::to_string(diameters.size()) + " particles placed");
     log->line(thermo_header());
@@ -311,7 +311,7 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   const ShearPlan plan = plan_shear(state, c, o);
   int seg = resume_segments(partial, c, o, state);
   Progress bar("lsc-shear " + o.output, c.end_time, o.progress);
-  ThermoLog log(o.output + ".log", seg > 0, o.progress);
+  ThermoLog log(o.output + ".log", seg > 0, o.progress, o.output);
   log.line(run_header("lsc-shear", o.output, c, state, plan.dt, c.end_time));
   log.line(thermo_header());
   Scalar steady_from = steady_long_enough(c, o, partial, seg, state.time);

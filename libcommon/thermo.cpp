@@ -69,7 +69,8 @@ std::string thermo_line(const ThermoRow& r, double steps_per_s) {
       r.wall_normal, steps_per_s);
 }
 
-ThermoLog::ThermoLog(const std::string& path, bool append, bool echo) : path_(path), echo_(echo) {
+ThermoLog::ThermoLog(const std::string& path, bool append, bool echo, std::string label)
+    : path_(path), label_(std::move(label)), echo_(echo) {
   f_ = std::fopen(path.c_str(), append ? "a" : "w");
   if (!f_) throw Error(path + ": cannot write the log (" + std::strerror(errno) + ")");
 }
@@ -83,7 +84,7 @@ void ThermoLog::line(const std::string& text) {
     throw Error(path_ + ": cannot write the log (" + std::strerror(errno) + ")");
   if (echo_) {
     // On a terminal, first clear the progress line that Progress redraws.
-    std::fprintf(stderr, "%s%s\n", isatty(STDERR_FILENO) ? "\r\033[K" : "", text.c_str());
+    std::fprintf(stderr, "%s%s| %s\n", isatty(STDERR_FILENO) ? "\r\033[K" : "", label_.c_str(), text.c_str());
     std::fflush(stderr);
   }
 }

@@ -34,17 +34,18 @@ std::string thermo_header();
 std::string thermo_line(const ThermoRow& r, double steps_per_s);
 
 // Appends lines to a log file (created, or appended to on a resume) and
-// echoes them to stderr unless quiet; each line is flushed.
+// echoes them to stderr unless quiet, after "<label>| " so that the lines of
+// parallel runs (make -j) can be told apart; each line is flushed.
 class ThermoLog {
  public:
-  ThermoLog(const std::string& path, bool append, bool echo);
+  ThermoLog(const std::string& path, bool append, bool echo, std::string label);
   ~ThermoLog();
   ThermoLog(const ThermoLog&) = delete;
   ThermoLog& operator=(const ThermoLog&) = delete;
   void line(const std::string& text);
 
  private:
-  std::string path_;
+  std::string path_, label_;
   std::FILE* f_ = nullptr;
   bool echo_;
 };

@@ -191,10 +191,10 @@ TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
     EXPECT_NEAR(ekin, se.kinetic_energy[std::size_t(row - se.time.begin())], 1e-4 * ekin);
   }
   EXPECT_GE(on_series, 3);
-  // Not quiet: the same lines on the terminal (stderr), naming the output.
+  // Not quiet: the same lines on the terminal (stderr), each after the output's name.
   const std::string err = last_stderr();
-  EXPECT_NE(err.find(lines[0]), std::string::npos) << err;
-  EXPECT_NE(err.find(lines[5]), std::string::npos) << err;
+  EXPECT_NE(err.find(out + "| " + lines[0]), std::string::npos) << err;
+  EXPECT_NE(err.find(out + "| " + lines[5]), std::string::npos) << err;
 }
 
 TEST(Shear, PhysicsOverridesTakeEffectAndAreRecorded) {
