@@ -39,15 +39,23 @@ Vec3 sphere_velocity(const State& s, std::size_t i) {
 
 }  // namespace
 
-void write_lammps_data(std::ostream& out, const State& s, const std::string& title) {
+void write_lammps_data(std::ostream& out, const State& s, const std::string& title, bool granular) {
+  if (granular && s.num_spheres() != s.num_bodies())
+    throw Error("the granular data layout holds spheres only; this state has rods (use the hybrid one)");
   out << "LAMMPS data file: " << title << "\n\n" << s.num_spheres() << " atoms\n2 atom types\n\n";
   box_lines(out, s);
-  out << "\nAtoms # hybrid\n\n";
+  out << (granular ? "\nAtoms # granular\n\n" : "\nAtoms # hybrid\n\n");
   for (std::size_t i = 0; i < s.num_spheres(); ++i) {
     const int32_t b = s.spheres.body[i];
     const bool wall = s.bodies.kinematic[b];
     Eigen::Vector3i im;
     const Vec3 x = wrapped(s.spheres.x[i], s.domain, im);
+    if (granular) {
+      out << fmt::format("{} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {} {} {}\n", i + 1,
+                         wall ? kWallType : kParticleType, 2 * s.spheres.r[i], s.material.density, x[0], x[1],
+                         x[2], im[0], im[1], im[2]);
+      continue;
+    }
     out << fmt::format("{} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {} {} {} {}\n", i + 1,
                        wall ? kWallType : kParticleType, x[0], x[1], x[2], 2 * s.spheres.r[i],
                        s.material.density, s.bodies.count[b] > 1 ? b + 1 : 0, im[0], im[1], im[2]);

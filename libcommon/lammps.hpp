@@ -20,7 +20,9 @@ inline constexpr int kParticleType = 1, kWallType = 2;
 // molecule ID (body + 1), single spheres and walls have molecule 0.
 // Positions are wrapped into the box with image flags; velocities are
 // those of the sphere centres (v + w x r) and w the body's.
-void write_lammps_data(std::ostream& out, const State& s, const std::string& title);
+// granular = true: LIGGGHTS' `atom_style granular` layout instead
+// ("Atoms # granular": id type diameter density x y z ix iy iz), spheres only.
+void write_lammps_data(std::ostream& out, const State& s, const std::string& title, bool granular = false);
 
 // Reads a data file written so, or a LAMMPS/LIGGGHTS `sphere`/`granular`
 // one ("Atoms # sphere": id type diameter density x y z [ix iy iz]). Type 2

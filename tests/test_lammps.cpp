@@ -63,6 +63,22 @@ TEST(Lammps, DataFileRoundTripKeepsBodiesRadiiAndVelocities) {
   EXPECT_EQ(b.domain.hi, a.domain.hi);
 }
 
+TEST(Lammps, GranularLayoutRoundTripsSpheresAndRefusesRods) {
+  State a = lsc::test::random_gas(30, 1, 1e-3, 8e-3, 0.3, 12, {true, false, false});
+  add_wall_sphere(a, Vec3(1e-3, 1e-3, -0.6e-3), 0.5e-3, Vec3(0.02, 0, 0));
+  std::stringstream io;
+  write_lammps_data(io, a, "g", true);
+  const State b = read_lammps_data(io, "g.data", a);
+  ASSERT_EQ(b.num_bodies(), a.num_bodies());
+  for (std::size_t k = 0; k < a.num_bodies(); ++k) {
+    EXPECT_LT((b.bodies.x[k] - a.bodies.x[k]).norm(), 1e-18);
+    EXPECT_LT((b.bodies.v[k] - a.bodies.v[k]).norm(), 1e-15);
+    EXPECT_EQ(b.bodies.kinematic[k], a.bodies.kinematic[k]);
+  }
+  std::stringstream rods;
+  EXPECT_THROW(write_lammps_data(rods, rod_state(), "r", true), Error);
+}
+
 TEST(Lammps, ReadsLiggghtsGranularDataFiles) {
   State base;
   base.material.density = 2500;

@@ -44,6 +44,9 @@ int run(int argc, char** argv) {
   app.add_option("--input", input, "state or snapshots file")->required();
   app.add_option("--snapshot", snapshot, "only snapshot K (default: all in the dumps, the last in --data)");
   app.add_option("--data", data, "LAMMPS data file to write");
+  bool granular = false;
+  app.add_flag("--granular", granular,
+               "write the data file in LIGGGHTS' atom_style granular layout (spheres only)");
   app.add_option("--dump", spheres,
                  "dump per constituent sphere to write (id mol type x y z vx vy vz radius)");
   app.add_option(
@@ -59,7 +62,8 @@ int run(int argc, char** argv) {
   const std::vector<State> states = states_of(input, snapshot);
   if (!data.empty()) {
     std::ostringstream out;
-    write_lammps_data(out, states.back(), input + " at t = " + std::to_string(states.back().time) + " s");
+    write_lammps_data(out, states.back(), input + " at t = " + std::to_string(states.back().time) + " s",
+                      granular);
     write_text_atomic(data, out.str());
   }
   if (!spheres.empty() || !particles.empty()) {
