@@ -5,3 +5,7 @@ foreach(src ${BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE lsccommon benchmark::benchmark)
 endforeach()
+
+# The lsc side of the side-by-side benchmark against LIGGGHTS and LAMMPS.
+add_executable(lsc_peer_run ${CMAKE_CURRENT_SOURCE_DIR}/peers/lsc_peer_run.cpp)
+target_link_libraries(lsc_peer_run PRIVATE lsccommon)

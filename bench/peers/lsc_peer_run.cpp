@@ -1,0 +1,45 @@
+// The lsc side of bench/peers/run.sh: the same work as the peers' input
+// scripts. Loads a filled bed, sets the walls moving at +-V0/2, runs a
+// warm-up, then times a segment of steps at the given dt and prints one
+// line: "steps S spheres N seconds T sphere_steps_per_s R contacts_per_sphere C dt D skin K".
+#include <omp.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "libcommon/h5.hpp"
+#include "libcommon/schema.hpp"
+#include "libcommon/shear_cell.hpp"
+#include "libcommon/simulation.hpp"
+#include "libcommon/stages.hpp"
+
+int main(int argc, char** argv) {
+  using namespace lsc;
+  if (argc != 5) {
+    std::fprintf(stderr, "usage: lsc_peer_run FILLED.h5 DT WARMUP_STEPS STEPS\n");
+    return 2;
+  }
+  try {
+    const h5::File f = open_checked(argv[1], "state");
+    State s = read_state(f.open_group("state"));
+    const SceneConfig c = parse_config(read_provenance(f).config_toml, argv[1]);
+    set_wall_velocities(s, c.shear_speed);
+    const Scalar dt = std::atof(argv[2]), skin = scene_skin(c, s);
+    const long warm = std::atol(argv[3]), steps = std::atol(argv[4]);
+    Simulation sim(s, dt, skin);
+    sim.run(warm);
+    const double t0 = omp_get_wtime();
+    sim.run(steps);
+    const double t = omp_get_wtime() - t0;
+    const double n = static_cast<double>(s.num_spheres());
+    std::printf(
+        "steps %ld spheres %.0f seconds %.6g sphere_steps_per_s %.6g contacts_per_sphere %.4g dt %g skin "
+        "%g\n",
+        steps, n, t, n * steps / t, 2.0 * sim.contacts().size() / n, dt, skin);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lsc_peer_run: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
