@@ -142,18 +142,26 @@ void read_atoms(std::istream& in, const std::string& origin, int& lineno, bool h
 
 void read_velocities(std::istream& in, const std::string& origin, int& lineno, DataFile& f) {
   std::string line;
-  for (int64_t k = 0; k < f.natoms && std::getline(in, line);) {
+  std::map<int64_t, bool> seen;
+  int64_t k = 0;
+  for (; k < f.natoms && std::getline(in, line);) {
     ++lineno;
     const std::string where = origin + ": line " + std::to_string(lineno);
     const std::vector<double> n = numbers(line, where);
     if (n.empty()) continue;
     if (n.size() != 7 && n.size() != 4) throw Error(where + ": expected id vx vy vz [wx wy wz]");
-    const auto it = f.atoms.find(as_id(n[0], where));
+    const int64_t id = as_id(n[0], where);
+    const auto it = f.atoms.find(id);
     if (it == f.atoms.end()) throw Error(where + ": velocity of an unknown atom");
+    if (seen[id]) throw Error(where + ": velocity of atom " + std::to_string(id) + " appears twice");
+    seen[id] = true;
     it->second.v = Vec3(n[1], n[2], n[3]);
     if (n.size() == 7) it->second.w = Vec3(n[4], n[5], n[6]);
     ++k;
   }
+  if (k < f.natoms)
+    throw Error(origin + ": the Velocities section ends after " + std::to_string(k) + " of " +
+                std::to_string(f.natoms) + " atoms");
 }
 
 DataFile parse_data(std::istream& in, const std::string& origin) {
@@ -184,9 +192,11 @@ DataFile parse_data(std::istream& in, const std::string& origin) {
       const std::vector<double> n = numbers(tok[0] + " " + tok[1], where);
       f.lo[a] = n[0];
       f.hi[a] = n[1];
-    } else if (tok[0] == "Masses" || tok[0] == "Bonds" || tok[0] == "Angles") {
+    } else if (tok.size() == 6 && tok[3] == "xy") {
+      throw Error(where + ": a triclinic box is not supported");
+    } else if (tok[0] == "Bonds" || tok[0] == "Angles" || tok[0] == "Dihedrals" || tok[0] == "Impropers") {
       throw Error(where + ": section " + tok[0] + " is not supported (spheres and rigid molecules only)");
-    }
+    }  // other sections (Masses: the mass comes from diameter and density) are skipped
   }
   if (f.natoms < 0) throw Error(origin + ": not a LAMMPS data file (no atom count)");
   if (!(f.hi.array() > f.lo.array()).all()) throw Error(origin + ": missing or empty box (xlo xhi ...)");

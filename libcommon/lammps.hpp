@@ -30,8 +30,10 @@ void write_lammps_data(std::ostream& out, const State& s, const std::string& tit
 // others particles: one rigid body per molecule ID > 0, one sphere body per
 // atom of molecule 0. Material and gravity come from `base` (its domain
 // periodicity is kept; the box replaces its bounds). Refuses (Error naming
-// `origin` and the line) a malformed or truncated file, non-finite numbers,
-// a density other than base.material.density, and duplicate atom IDs.
+// `origin` and the line) a malformed or truncated file (Atoms or
+// Velocities), non-finite numbers, a density other than
+// base.material.density, duplicate atom IDs, a triclinic box and bond
+// topology; other sections (Masses) are skipped.
 State read_lammps_data(std::istream& in, const std::string& origin, const State& base);
 
 // One frame of a LAMMPS text dump: per constituent sphere (id mol type x y

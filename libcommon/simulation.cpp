@@ -358,18 +358,30 @@ Scalar Simulation::wall_power() const {
   return p;
 }
 
-void Simulation::check_energy() const {
+void Simulation::check_energy() {
   if (!energy_ref_) return;
   const Scalar kinetic = kinetic_energy(), released = potential0_ - potential_energy();
   const Scalar gain = kinetic - kinetic0_ - released - wall_work_ - elastic0_;
   const Scalar in_play = kinetic + kinetic0_ + elastic0_ + std::abs(released) + std::abs(wall_work_);
-  if (!(gain > guards_.max_energy_gain * in_play)) return;
+  if (!(gain > guards_.max_energy_gain * in_play)) {
+    // Passed: every kEnergyWindow checks the reference moves to now, so that
+    // the tolerance (a fraction of the energies in play, wall work included)
+    // does not grow with the length of the run.
+    if (++energy_checks_ % kEnergyWindow == 0) {
+      kinetic0_ = kinetic;
+      potential0_ = potential_energy();
+      elastic0_ = elastic_energy();
+      wall_work_ = 0;
+      energy_t0_ = s_.time;
+    }
+    return;
+  }
   int32_t fastest = dynamic_.empty() ? -1 : dynamic_[0];
   for (int32_t k : dynamic_)
     if (s_.bodies.v[k].squaredNorm() > s_.bodies.v[fastest].squaredNorm()) fastest = k;
   throw GuardError(
       fmt::format("guard: body {} at t = {:.4g} s: kinetic energy gained without a source: {:.4g} J now, "
-                  "{:.4g} J more than the walls ({:.4g} J), gravity ({:.4g} J) and the stored contact energy "
+                  "{:.4g} J more than the walls ({:.4g} J), gravity ({:.4g} J) and the stored Hertz energy "
                   "({:.4g} J) supplied since t = {:.4g} s (limit {:.3g} of the {:.4g} J in play; the body is "
                   "the fastest, at {:.4g} m/s); likely cause: the time step is too large for the contact "
                   "(run.dt), or material.damping or material.youngs is too large for it",
@@ -377,7 +389,7 @@ void Simulation::check_energy() const {
                   guards_.max_energy_gain, in_play, s_.bodies.v[fastest].norm()));
 }
 
-void Simulation::check_guards() const {
+void Simulation::check_guards() {
   const Bodies& b = s_.bodies;
   auto fmt_g = [](Scalar v) { return fmt::format("{:.4g}", v); };
   auto fault = [&](int32_t body, const std::string& what, const std::string& cause) {

@@ -31,12 +31,14 @@ Effects effects_of(const State& s);
 // positions, velocities, angular velocities and forces of the dynamic
 // bodies, an overlap above `max_overlap` of the smaller radius, a speed
 // above `max_speed`, a centre outside [lo, hi] on the axes that are not
-// periodic, and kinetic energy gained without a source: since the first
-// run(), E_kin + E_grav may grow by at most the work of the walls and the
-// elastic energy stored at the start (the rest goes to the contacts and to
-// dissipation); a gain above that by more than `max_energy_gain` times the
-// energies in play (E_kin then and now, the stored elastic energy, the
-// gravitational energy released, the wall work) is a fault.
+// periodic, and kinetic energy gained without a source: since a reference
+// (the first guarded run(), then every 10 passed checks), E_kin + E_grav may
+// grow by at most the work of the walls and the Hertz energy stored at the
+// reference (the rest goes to the contacts and to dissipation); a gain above
+// that by more than `max_energy_gain` times the energies in play (E_kin then
+// and now, the stored energy, the gravitational energy released, the wall
+// work) is a fault. (The Mindlin springs' stored energy is left out: small
+// beside the Hertz energy, and within the tolerance.)
 struct Guards {
   int interval = 0;
   Scalar max_overlap = kMaxOverlapFraction;
@@ -96,7 +98,7 @@ class Simulation {
   // Run guards (checked inside run()); off by default.
   void set_guards(const Guards& g) { guards_ = g; }
   // Runs the guards now; throws GuardError on the first fault.
-  void check_guards() const;
+  void check_guards();
 
   StepTimers timers;
 
@@ -126,12 +128,14 @@ class Simulation {
   // Per body: force and torque (rigid scenes; else the sphere arrays).
   std::vector<Vec3> bf_, bt_;
   Scalar wall_power() const;  // power of the contact forces on the walls, sum v . F [W]
-  void check_energy() const;
+  void check_energy();
 
   Guards guards_;
   // Energy guard: energies at the first guarded run(), wall work since then.
   bool energy_ref_ = false;
   Scalar kinetic0_ = 0, potential0_ = 0, elastic0_ = 0, wall_work_ = 0, energy_t0_ = 0;
+  int64_t energy_checks_ = 0;
+  static constexpr int kEnergyWindow = 10;  // checks between moves of the reference
   bool forces_valid_ = false;
   Scalar t0_ = 0;  // time and step at construction
   int64_t step0_ = 0;

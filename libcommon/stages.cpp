@@ -1,5 +1,6 @@
 #include "libcommon/stages.hpp"
 
+#include <fmt/core.h>
 #include <omp.h>
 
 #include <cmath>
@@ -182,6 +183,7 @@ State shear_start(const State& initial, const SceneConfig& c, const ShearOptions
 struct ShearPlan {
   Scalar dt, skin;
   int64_t n_out, n_ser, n_ck, n_thermo, first_step, last_step;
+  int64_t timed_from = 0;  // the step this process started at (after a resume): steps/s count from it
   Provenance prov;
 };
 
@@ -262,7 +264,7 @@ void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, cons
       if (state.step % p.n_ser == 0) append_series(w, sim);
       if (state.step % p.n_out == 0) w.append(state, sim.contacts());
       if (state.step % p.n_thermo == 0 || state.step == p.last_step)
-        log.line(thermo_line(thermo_row(sim, c, c.shear_speed), (state.step - p.first_step) / bar.elapsed()));
+        log.line(thermo_line(thermo_row(sim, c, c.shear_speed), (state.step - p.timed_from) / bar.elapsed()));
       if (o.progress) bar.update(state.time, state.step - p.first_step);
     }
     sim.store_history();
@@ -308,10 +310,14 @@ void merge_segments(const ShearOptions& o, const std::string& partial, int segme
 void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& o) {
   const std::string partial = o.output + ".partial";
   State state = shear_start(initial, c, o);
-  const ShearPlan plan = plan_shear(state, c, o);
+  ShearPlan plan = plan_shear(state, c, o);
   int seg = resume_segments(partial, c, o, state);
+  plan.timed_from = state.step;
   Progress bar("lsc-shear " + o.output, c.end_time, o.progress);
+  // The log of the latest run; a resume appends to it, from its checkpoint
+  // (rows after it, of the interrupted run, are in the log before this line).
   ThermoLog log(o.output + ".log", seg > 0, o.progress, o.output);
+  if (seg > 0) log.line(fmt::format("# resumed at t = {:.7g} s from the checkpoint", state.time));
   log.line(run_header("lsc-shear", o.output, c, state, plan.dt, c.end_time));
   log.line(thermo_header());
   Scalar steady_from = steady_long_enough(c, o, partial, seg, state.time);

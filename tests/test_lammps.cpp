@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "libcommon/config.hpp"
 #include "libcommon/h5.hpp"
 #include "libcommon/lammps.hpp"
 #include "libcommon/profiles.hpp"
@@ -98,6 +99,8 @@ Atoms # granular
 Velocities
 
 1 0.1 0 0 0 0 5
+2 0 0 0
+3 0.02 0 0
 )");
   const State s = read_lammps_data(in, "g.data", base);
   ASSERT_EQ(s.num_bodies(), 3u);
@@ -120,6 +123,11 @@ TEST(Lammps, BadDataFilesAreRefusedWithTheLine) {
       {head + "1 1 0.1 1000 0.5 0.5 0.5\n2 1 0.1 2500 0.5 0.5 0.8\n", "material.density"},
       {head + "1 1 0.1 2500 0.5 x 0.5\n2 1 0.1 2500 0.5 0.5 0.8\n", "'x' is not a number"},
       {head + "1 1 0.1 2500 0.5 0.5\n", "expected id type diameter"},
+      {head + "1 1 0.1 2500 0.5 0.5 0.5\n2 1 0.1 2500 0.5 0.5 0.8\nVelocities\n\n1 0 0 0\n",
+       "Velocities section ends after 1 of 2"},
+      {"t\n1 atoms\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\n0 0 0 xy xz yz\nAtoms # granular\n\n1 1 0.1 2500 "
+       "0.5 0.5 0.5\n",
+       "triclinic"},
       {"t\n0 1 xlo xhi\n", "no atom count"},
       {"t\n3 atoms\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\nAtoms # hybrid\n\n"
        "1 1 0.1 0.1 0.1 0.1 2500 7\n2 1 0.2 0.1 0.1 0.1 2500 7\n3 1 0.2 0.3 0.1 0.1 2500 7\n",
@@ -157,31 +165,40 @@ TEST(Lammps, DumpsHaveOneRowPerSphereOrParticle) {
 }
 
 TEST(Lammps, DumpAndImportToolsRoundTripAStateFile) {
+  // A filled tiny cell of rods, through lsc-dump and lsc-import.
   const fs::path dir = fs::temp_directory_path() / ("lsc_lammps_" + std::to_string(getpid()));
   fs::create_directories(dir);
-  State s = rod_state();
-  {
-    h5::AtomicFile f((dir / "a.h5").string());
-    // The scene of this state: an 8 mm periodic x length.
-    write_provenance(f.file(), "state", {"test", "", "[cell]\nwall_diameter = 0.001\nsize = [8, 8, 8]\n"});
-    write_state(f.file().create_group("state"), s);
-    f.commit();
-  }
-  const std::string bin = LSC_BIN_DIR, d = dir.string();
+  const std::string bin = LSC_BIN_DIR, d = dir.string(),
+                    scene = std::string(LSC_SOURCE_DIR) + "/pipelines/tiny.toml";
   auto sh = [](const std::string& c) {
     const int rc = std::system(c.c_str());
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
   };
-  ASSERT_EQ(sh(bin + "/lsc-dump --input " + d + "/a.h5 --data " + d + "/a.data --dump " + d + "/a.dump"), 0);
-  ASSERT_EQ(sh(bin + "/lsc-import --data " + d + "/a.data -o " + d +
-               "/b.h5 --set cell.wall_diameter=0.001 --set cell.size=[8,8,8] --set particles.count=20"),
+  ASSERT_EQ(sh(bin + "/lsc-generate --config " + scene + " --aspect-ratio 3 --count 30 -o " + d + "/p.h5"),
             0);
+  ASSERT_EQ(sh(bin + "/lsc-fill -q -i " + d + "/p.h5 -o " + d + "/a.h5"), 0);
+  ASSERT_EQ(sh(bin + "/lsc-dump --input " + d + "/a.h5 --data " + d + "/a.data --dump " + d + "/a.dump"), 0);
+  ASSERT_EQ(sh(bin + "/lsc-import --data " + d + "/a.data -o " + d + "/b.h5 --config " + scene), 0);
+  const State s = read_state(open_checked(d + "/a.h5", "state").open_group("state"));
   const State b = read_state(open_checked(d + "/b.h5", "state").open_group("state"));
   ASSERT_EQ(b.num_spheres(), s.num_spheres());
-  for (std::size_t i = 0; i < s.num_spheres(); ++i) EXPECT_EQ(b.spheres.r[i], s.spheres.r[i]);
-  // Refused: the input as output, a data file that is not one.
+  for (std::size_t i = 0; i < s.num_spheres(); ++i) {
+    EXPECT_EQ(b.spheres.r[i], s.spheres.r[i]);
+    Vec3 dx = b.spheres.x[i] - s.spheres.x[i];
+    const Scalar lx = s.domain.hi[0] - s.domain.lo[0];
+    dx.x() -= std::round(dx.x() / lx) * lx;
+    EXPECT_LT(dx.norm(), 1e-12) << i;
+  }
+  const SceneConfig imported =
+      parse_config(read_provenance(open_checked(d + "/b.h5", "state")).config_toml, "b");
+  EXPECT_EQ(imported.count, 30);
+  EXPECT_EQ(imported.aspect_ratio, 3);
+  // Refused: the input as output, a file that is not a data file, a box
+  // that is not the scene's cell.
   EXPECT_EQ(sh(bin + "/lsc-dump --input " + d + "/a.h5 --data " + d + "/a.h5 2>/dev/null"), 2);
   EXPECT_EQ(sh(bin + "/lsc-import --data " + d + "/a.h5 -o " + d + "/c.h5 2>/dev/null"), 1);
+  EXPECT_EQ(sh(bin + "/lsc-import --data " + d + "/a.data -o " + d + "/c.h5 2>/dev/null"),
+            2);  // built-in cell
   EXPECT_FALSE(fs::exists(dir / "c.h5"));
   fs::remove_all(dir);
 }

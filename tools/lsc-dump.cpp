@@ -14,7 +14,8 @@ namespace {
 
 using namespace lsc;
 
-// The states of `input`: its one state, or its snapshots (all, or number k).
+// The states of `input`: its one state, or its snapshots (all: k = -1; the
+// last: k = -2; or number k).
 std::vector<State> states_of(const std::string& input, long k) {
   const h5::File f = h5::File::open(input);
   if (f.has_attr("kind") && f.attr_string("kind") == "state") {
@@ -27,6 +28,7 @@ std::vector<State> states_of(const std::string& input, long k) {
   if (k >= static_cast<long>(r.size()))
     throw UsageError("--snapshot " + std::to_string(k) + ": " + input + " has " + std::to_string(r.size()));
   const State init = r.initial();
+  if (k == -2) k = static_cast<long>(r.size()) - 1;  // the last only
   std::vector<State> out;
   for (std::size_t i = k < 0 ? 0 : std::size_t(k); i < (k < 0 ? r.size() : std::size_t(k) + 1); ++i)
     out.push_back(snapshot_state(init, r.read_bodies(i)));
@@ -59,7 +61,9 @@ int run(int argc, char** argv) {
   std::vector<std::unique_ptr<OutputClaim>> claims;
   for (const std::string* o : {&data, &spheres, &particles})
     if (!o->empty()) claims.push_back(std::make_unique<OutputClaim>(*o, std::vector<std::string>{input}));
-  const std::vector<State> states = states_of(input, snapshot);
+  // A data file alone needs only its snapshot (the last by default).
+  const bool dumps = !spheres.empty() || !particles.empty();
+  const std::vector<State> states = states_of(input, dumps ? snapshot : (snapshot >= 0 ? snapshot : -2));
   if (!data.empty()) {
     std::ostringstream out;
     write_lammps_data(out, states.back(), input + " at t = " + std::to_string(states.back().time) + " s",

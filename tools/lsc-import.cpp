@@ -35,10 +35,18 @@ int run(int argc, char** argv) {
   const State s = read_lammps_data(in, data, make_cell(c));
   // The scene records what the state is: its cell length along the
   // periodic x (checked), its particle count and shape (taken).
-  const Scalar lx = s.domain.hi[0] - s.domain.lo[0];
-  if (std::abs(lx / c.cell_length()[0] - 1) > 1e-9)
-    throw UsageError(data + ": the box is " + std::to_string(lx) + " m long in x, the scene's cell " +
-                     std::to_string(c.cell_length()[0]) + " m (cell.size[0] wall diameters); set cell.size");
+  // The walls and the split are placed by y (wall_side) and the floor at
+  // z = 0: the box must be the scene's cell, as lsc-dump writes it.
+  const Domain want = make_cell(c).domain;
+  for (int a = 0; a < 3; ++a)
+    if (std::abs(s.domain.lo[a] - want.lo[a]) > 1e-9 * c.cell_length()[a] ||
+        std::abs(s.domain.hi[a] - want.hi[a]) > 1e-9 * c.cell_length()[a])
+      throw UsageError(data + ": the box spans " + std::string("xyz").substr(a, 1) + " = [" +
+                       std::to_string(s.domain.lo[a]) + ", " + std::to_string(s.domain.hi[a]) +
+                       "] m, the scene's cell [" + std::to_string(want.lo[a]) + ", " +
+                       std::to_string(want.hi[a]) +
+                       "] m (y centred on the split, the floor's sphere centres at z = 0); set cell.size and "
+                       "cell.wall_diameter, or move the packing");
   c.count = 0;
   for (std::size_t b = 0; b < s.num_bodies(); ++b)
     if (!s.bodies.kinematic[b]) {
