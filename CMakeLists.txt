@@ -31,7 +31,9 @@ if(LSC_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "LSC_FUZZ needs clang (libFuzzer): CXX=clang++ CC=clang")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  # -fno-sanitize-recover: a UBSan report is a crash the fuzzer keeps.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
   add_subdirectory(libcommon)
   add_subdirectory(fuzz)

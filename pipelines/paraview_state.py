@@ -63,6 +63,7 @@ def colour_bar(shown, view, array, title):
 def frame(view):
     """Side view along -x, the cell in the left 80 % of the view."""
     view.ViewSize = [900, 700]
+    view.CameraParallelProjection = 1  # a side view without perspective
     view.ResetActiveCameraToNegativeX()
     view.ResetCamera(False)
     camera = view.GetActiveCamera()

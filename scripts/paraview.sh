@@ -25,8 +25,11 @@ depends() {
     sed -E 's/\|.*//; s/\(.*\)//; s/:any//; s/[[:space:]]//g' | grep -v '^$' || true
 }
 
-if [ ! -x "$root/usr/bin/pvbatch" ]; then
+if [ ! -f "$dir/complete" ]; then
+  rm -rf "$root" "$dir/debs"
   mkdir -p "$dir/debs"
+  # A fresh machine may have no package lists yet.
+  fetchable paraview || apt-get update -qq >/dev/null 2>&1 || true
   want=(paraview python3-paraview)
   level=("${want[@]}")
   for _ in 1 2; do
@@ -45,12 +48,13 @@ if [ ! -x "$root/usr/bin/pvbatch" ]; then
     exit 3
   }
   for deb in "$dir"/debs/*.deb; do dpkg -x "$deb" "$root"; done
+  touch "$dir/complete"
 fi
 
 libs=$(find "$root" -name '*.so*' -printf '%h\n' | sort -u | tr '\n' ':')
 export LD_LIBRARY_PATH=${libs}${LD_LIBRARY_PATH:-}
 export PYTHONPATH=$root/usr/lib/python3/dist-packages${PYTHONPATH:+:$PYTHONPATH}
-export QT_PLUGIN_PATH=$root/usr/lib/x86_64-linux-gnu/qt5/plugins
+export QT_PLUGIN_PATH=$root/usr/lib/$(gcc -print-multiarch 2>/dev/null || echo x86_64-linux-gnu)/qt5/plugins
 if ! "$root/usr/bin/pvpython" -c "import paraview.simple" >/dev/null 2>"$dir/check.log"; then
   echo "paraview.sh: ParaView's Python does not start from $root: $(tail -n1 "$dir/check.log")" >&2
   exit 3

@@ -20,22 +20,33 @@ $b/lsc-vtk --input "$work/sheared.h5" --output-dir "$work/vtk" >/dev/null
 $b/lsc-vtk --fields "$work/fields.h5" --output-dir "$work/vtk" >/dev/null
 
 export LSC_PARAVIEW_DIR=${LSC_PARAVIEW_DIR:-$build/paraview}
-xvfb-run -a scripts/paraview.sh pvbatch pipelines/paraview_state.py "$work/vtk" "$work/shot.png" \
-  > "$work/pv.log" 2>&1 || { cat "$work/pv.log"; fail "pvbatch on the state script failed"; }
-[ -s "$work/shot.png" ] || fail "no screenshot"
-/usr/bin/python3 - "$work/shot.png" <<'PY' || fail "the screenshot does not show the cell"
+shot() {  # $1 vtk folder, $2 png
+  xvfb-run -a scripts/paraview.sh pvbatch pipelines/paraview_state.py "$1" "$2" > "$work/pv.log" 2>&1 ||
+    { cat "$work/pv.log"; fail "pvbatch on the state script failed"; }
+  [ -s "$2" ] || fail "no screenshot"
+}
+shot "$work/vtk" "$work/shot.png"
+# The same without the walls, to see that the walls are what is grey.
+mkdir -p "$work/nowalls"
+cp "$work"/vtk/particles* "$work"/vtk/fields* "$work"/vtk/band* "$work/nowalls/"
+shot "$work/nowalls" "$work/nowalls.png"
+/usr/bin/python3 - "$work/shot.png" "$work/nowalls.png" <<'PY' || fail "the screenshot does not show the cell"
 import sys
 import matplotlib.image as mpimg
 import numpy as np
-img = (mpimg.imread(sys.argv[1])[..., :3] * 255).astype(int)
-h, w, _ = img.shape
-assert (w, h) == (1800, 700), (w, h)
-colours = np.unique(img.reshape(-1, 3), axis=0)
-background = np.all(img == img[5, 5], axis=-1).mean()
-grey = np.all(np.abs(img - img.mean(axis=-1, keepdims=True)) < 6, axis=-1) & (img.mean(axis=-1) > 60)
-print(f"{len(colours)} colours, background {background:.2f}, grey {grey.mean():.3f}")
-assert len(colours) > 200, "flat image"
+def stats(path):
+    img = (mpimg.imread(path)[..., :3] * 255).astype(int)
+    h, w, _ = img.shape
+    colours = len(np.unique(img.reshape(-1, 3), axis=0))
+    background = np.all(img == img[5, 5], axis=-1).mean()
+    grey = (np.all(np.abs(img - img.mean(axis=-1, keepdims=True)) < 6, axis=-1) & (img.mean(axis=-1) > 60)).mean()
+    return (w, h), colours, background, grey
+size, colours, background, grey = stats(sys.argv[1])
+_, _, _, grey_without = stats(sys.argv[2])
+print(f"{colours} colours, background {background:.2f}, grey {grey:.3f} (without walls {grey_without:.3f})")
+assert size == (1800, 700), size
+assert colours > 200, "flat image"
 assert 0.2 < background < 0.95, "blank or overfull"
-assert grey.mean() > 0.01, "no grey wall spheres"
+assert grey > grey_without + 0.01, "the grey wall spheres are missing"
 PY
 echo "paraview state script: ok"

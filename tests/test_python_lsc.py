@@ -117,6 +117,14 @@ class Reader(unittest.TestCase):
             json.dump({"p_A": 1.5}, fh)
         self.assertEqual(lsc.read_summary(self.path("summary.json"))["p_A"], 1.5)
 
+    def test_particles(self):
+        with h5py.File(self.path("p.h5"), "w") as f:
+            root(f, "particles")
+            f["particles/diameter"] = [7e-3, 8e-3]
+        self.assertEqual(list(lsc.read_particles(self.path("p.h5"))), [7e-3, 8e-3])
+        with self.assertRaises(lsc.LscFileError):
+            lsc.read_state(self.path("p.h5"))
+
     def test_errors_name_the_file(self):
         with open(self.path("junk.h5"), "w") as fh:
             fh.write("not hdf5")

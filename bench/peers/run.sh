@@ -16,7 +16,8 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 repeats=${REPEATS:-3} steps=${STEPS:-1000} warm=${WARMUP:-200} dt=${DT:-2e-5}
 cd "$root"
 scripts/install-deps.sh liggghts lammps openmpi-bin >/dev/null
-[ -x "$build/bin/lsc_peer_run" ] || cmake --build "$build" -j"$(nproc)" --target lsc_peer_run lsc-dump lsc-fill lsc-generate >/dev/null
+[ -f "$build/CMakeCache.txt" ] || cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" -j"$(nproc)" --target lsc_peer_run lsc-dump lsc-fill lsc-generate lsc-validate >/dev/null
 data=$build/bench-data
 work=$data/peers${BED1:+-custom}
 mkdir -p "$work"
@@ -34,17 +35,17 @@ bed1=$(realpath "${BED1:-$data/filled_AR1.h5}") bed5=$(realpath "${BED5:-$data/f
 # The scene of the beds (the SPEC defaults): E, nu, mu, V0, <d>; the
 # restitution of lsc's damping (A_n) at an impact of 0.2 m/s between two
 # spheres of the mean size, for the peers' restitution-based damping.
-read -r E nu mu v0 dmean An < <(/usr/bin/python3 - "$bed1" <<'PY'
+read -r E nu mu v0 dmean An rho < <(/usr/bin/python3 - "$bed1" <<'PY'
 import sys
 sys.path.insert(0, "python")
 import lsc
 c = lsc.config(sys.argv[1])
 m, cell, p = c["material"], c["cell"], c["particles"]
-print(m["youngs"], m["poisson"], m["friction"], cell["shear_speed"], p["mean_diameter"], m["damping"])
+print(m["youngs"], m["poisson"], m["friction"], cell["shear_speed"], p["mean_diameter"], m["damping"], m["density"])
 PY
 )
 e=$("$build/bin/lsc-validate" collision --radius "$(/usr/bin/python3 -c "print($dmean/2)")" --youngs "$E" --poisson "$nu" \
-      --density 850 --damping "$An" --speed 0.2 | /usr/bin/python3 -c "import json,sys; print(round(json.load(sys.stdin)['restitution'], 4))")
+      --density "$rho" --damping "$An" --speed 0.2 | /usr/bin/python3 -c "import json,sys; print(round(json.load(sys.stdin)['restitution'], 4))")
 skin=$(/usr/bin/python3 -c "print(0.2*$dmean)")
 vhalf=$(/usr/bin/python3 -c "print($v0/2)")
 

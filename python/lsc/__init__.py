@@ -1,6 +1,7 @@
 """Read the files of the lsc pipeline (docs/hdf5-schema.md) as numpy arrays.
 
     import lsc                      # PYTHONPATH=<source>/python, or installed by cmake --install
+    d = lsc.read_particles("particles.h5")      # equivalent diameters
     s = lsc.read_state("filled.h5")             # a State: bodies, spheres, domain, material
     run = lsc.Snapshots("sheared.h5")           # len(run), run.times, run.frame(k), run.series()
     f = lsc.read_fields("fields.h5")            # grid and per-snapshot fields (dict of arrays)
@@ -22,7 +23,7 @@ try:
 except ImportError:  # Python < 3.11
     tomllib = None
 
-__all__ = ["LscFileError", "kind", "config", "rotate", "State", "read_state", "Snapshots",
+__all__ = ["LscFileError", "kind", "config", "rotate", "read_particles", "State", "read_state", "Snapshots",
            "read_fields", "read_profiles", "read_summary"]
 
 
@@ -87,6 +88,12 @@ def rotate(q, v):
     w, u = q[..., :1], q[..., 1:]
     t = 2.0 * np.cross(u, v)
     return v + w * t + np.cross(u, t)
+
+
+def read_particles(path):
+    """The equivalent diameters of a particles file (lsc-generate) [m]."""
+    with _open(path, "particles") as f:
+        return f["particles/diameter"][()]
 
 
 class State:
