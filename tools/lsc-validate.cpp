@@ -27,7 +27,8 @@ int run(int argc, char** argv) {
   col->add_option("--damping", c.material.damping, "normal dissipative constant A_n [s]")->required();
   col->add_option("--speed", c.speed, "relative impact speed V [m/s]")->required();
   double mu = -1;
-  col->add_option("--friction", mu, "Coulomb friction mu [1] (enables the Mindlin tangential law; -1: none, frictionless)");
+  col->add_option("--friction", mu,
+                  "Coulomb friction mu [1] (enables the Mindlin tangential law; -1: none, frictionless)");
   col->add_option("--angle", c.angle_deg, "angle of the relative velocity to the line of centres [deg]");
   col->add_option("--dt", c.dt, "time step [s] (default: the engine's rule, contact time / 20 at 1 m/s)");
 

@@ -32,7 +32,8 @@ struct SceneFlags {
     const SceneConfig d = default_config();
     const auto def = [](auto v) { return fmt::format("; default: the scene's, built-in {}", v); };
     app.add_option("--config", config_path,
-                   "scene file (TOML, see pipelines/lsc.toml); default: the scene stored in the input, else the built-in one");
+                   "scene file (TOML, see pipelines/lsc.toml); default: the scene stored in the input, else "
+                   "the built-in one");
     app.add_option("--set", sets, "override one setting: section.key=value (repeatable)");
     if (which & kMu)
       app.add_option("--mu", mu,

@@ -49,7 +49,7 @@ e=$("$build/bin/lsc-validate" collision --radius "$(/usr/bin/python3 -c "print($
 skin=$(/usr/bin/python3 -c "print(0.2*$dmean)")
 vhalf=$(/usr/bin/python3 -c "print($v0/2)")
 
-common() {  # $1 data file; LAMMPS and LIGGGHTS share the geometry and wall motion
+common() {  # $1 data file; LAMMPS and LIGGGHTS share the geometry, gravity and wall motion
   cat <<IN
 units si
 atom_modify map array
@@ -66,25 +66,12 @@ group wlo intersect walls below
 group wup intersect walls above
 neighbor $skin bin
 neigh_modify delay 0 every 1 check yes exclude type 2 2
-IN
-}
-lammps_input() {  # $1 AR
-  echo "atom_style hybrid sphere molecular"
-  common "$work/AR$1.data"
-  cat <<IN
-comm_modify vel yes
-pair_style granular
-pair_coeff * * hertz/material $E $e $nu tangential mindlin NULL 1.0 $mu damping tsuji
 fix g grains gravity 9.81 vector 0 0 -1
 fix lo wlo move linear $vhalf 0 0
 fix up wup move linear -$vhalf 0 0
 IN
-  if [ "$1" = 1 ]; then echo "fix int grains nve/sphere"; else
-    # Ghost atoms out to a whole rod (length ~ AR^(2/3) <d>, <d> + 20 %) and a contact beyond.
-    echo "comm_modify vel yes cutoff $(/usr/bin/python3 -c "print(6*$dmean)")"
-    echo "neigh_modify exclude molecule/intra grains"
-    echo "fix int grains rigid/small molecule"
-  fi
+}
+timed_runs() {  # the same step, contact count, thermo and runs for every peer
   cat <<IN
 timestep $dt
 compute c all contact/atom
@@ -94,6 +81,22 @@ thermo $steps
 run $warm
 run $steps
 IN
+}
+lammps_input() {  # $1 AR
+  echo "atom_style hybrid sphere molecular"
+  common "$work/AR$1.data"
+  cat <<IN
+comm_modify vel yes
+pair_style granular
+pair_coeff * * hertz/material $E $e $nu tangential mindlin NULL 1.0 $mu damping tsuji
+IN
+  if [ "$1" = 1 ]; then echo "fix int grains nve/sphere"; else
+    # Ghost atoms out to a whole rod (length ~ AR^(2/3) <d>, <d> + 20 %) and a contact beyond.
+    echo "comm_modify vel yes cutoff $(/usr/bin/python3 -c "print(6*$dmean)")"
+    echo "neigh_modify exclude molecule/intra grains"
+    echo "fix int grains rigid/small molecule"
+  fi
+  timed_runs
 }
 liggghts_input() {
   echo "atom_style granular"
@@ -106,18 +109,9 @@ fix m3 all property/global coefficientRestitution peratomtypepair 2 $e $e $e $e
 fix m4 all property/global coefficientFriction peratomtypepair 2 $mu $mu $mu $mu
 pair_style gran model hertz tangential history
 pair_coeff * *
-fix g grains gravity 9.81 vector 0 0 -1
-fix lo wlo move linear $vhalf 0 0
-fix up wup move linear -$vhalf 0 0
 fix int grains nve/sphere
-timestep $dt
-compute c all contact/atom
-compute cavg all reduce ave c_c
-thermo_style custom step atoms c_cavg
-thermo $steps
-run $warm
-run $steps
 IN
+  timed_runs
 }
 lammps_input 1 > "$work/in.lammps_AR1"
 lammps_input 5 > "$work/in.lammps_AR5"

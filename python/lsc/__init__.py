@@ -188,25 +188,25 @@ def _attrs(f):
     return out
 
 
-def read_fields(path):
-    """Every dataset of a fields file by path ("grid/y_centres",
-    "snapshots/phi" (n, ny, nz), "average/...", ...), "attrs" (group
-    attributes by group) and "config"."""
-    with _open(path, "fields") as f:
+def _read_all(path, kind):
+    with _open(path, kind) as f:
         d = _all(f)
         d["attrs"] = _attrs(f)
     d["config"] = _parse_toml(_text(d.pop("config", b"")))
     return d
+
+
+def read_fields(path):
+    """Every dataset of a fields file by path ("grid/y_centres",
+    "snapshots/phi" (n, ny, nz), "average/...", ...), "attrs" (group
+    attributes by group) and "config"."""
+    return _read_all(path, "fields")
 
 
 def read_profiles(path):
     """Every dataset of a profiles file by path; estimates are (..., 6)
     arrays [mean, se, se_time, se_space, tau_int, n]; "attrs" and "config"."""
-    with _open(path, "profiles") as f:
-        d = _all(f)
-        d["attrs"] = _attrs(f)
-    d["config"] = _parse_toml(_text(d.pop("config", b"")))
-    return d
+    return _read_all(path, "profiles")
 
 
 def read_summary(path):
