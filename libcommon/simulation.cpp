@@ -16,6 +16,11 @@ using Index = std::ptrdiff_t;
 Index ssize(const std::vector<int32_t>& v) { return static_cast<Index>(v.size()); }
 // Loops shorter than this run on one thread (fork/join would dominate).
 constexpr Index kParallelMin = 512;
+// The likely cause named by the guards of a blow-up.
+constexpr const char* kStepCause =
+    "the time step is too large for the contact (run.dt), or material.damping or material.youngs is too "
+    "large "
+    "for it";
 }  // namespace
 
 Effects effects_of(const State& s) {
@@ -359,7 +364,7 @@ Scalar Simulation::wall_power() const {
 }
 
 void Simulation::check_energy() {
-  if (!energy_ref_) return;
+  if (!energy_ref_ || dynamic_.empty()) return;
   const Scalar kinetic = kinetic_energy(), released = potential0_ - potential_energy();
   const Scalar gain = kinetic - kinetic0_ - released - wall_work_ - elastic0_;
   const Scalar in_play = kinetic + kinetic0_ + elastic0_ + std::abs(released) + std::abs(wall_work_);
@@ -376,17 +381,16 @@ void Simulation::check_energy() {
     }
     return;
   }
-  int32_t fastest = dynamic_.empty() ? -1 : dynamic_[0];
+  int32_t fastest = dynamic_[0];
   for (int32_t k : dynamic_)
     if (s_.bodies.v[k].squaredNorm() > s_.bodies.v[fastest].squaredNorm()) fastest = k;
   throw GuardError(
       fmt::format("guard: body {} at t = {:.4g} s: kinetic energy gained without a source: {:.4g} J now, "
                   "{:.4g} J more than the walls ({:.4g} J), gravity ({:.4g} J) and the stored Hertz energy "
                   "({:.4g} J) supplied since t = {:.4g} s (limit {:.3g} of the {:.4g} J in play; the body is "
-                  "the fastest, at {:.4g} m/s); likely cause: the time step is too large for the contact "
-                  "(run.dt), or material.damping or material.youngs is too large for it",
+                  "the fastest, at {:.4g} m/s); likely cause: {}",
                   fastest, s_.time, kinetic, gain, wall_work_, released, elastic0_, energy_t0_,
-                  guards_.max_energy_gain, in_play, s_.bodies.v[fastest].norm()));
+                  guards_.max_energy_gain, in_play, s_.bodies.v[fastest].norm(), kStepCause));
 }
 
 void Simulation::check_guards() {
@@ -396,9 +400,7 @@ void Simulation::check_guards() {
     throw GuardError("guard: body " + std::to_string(body) + " at t = " + fmt_g(s_.time) + " s: " + what +
                      "; likely cause: " + cause);
   };
-  const std::string step_cause =
-      "the time step is too large for the contact (run.dt), or material.damping "
-      "or material.youngs is too large for it";
+  const std::string step_cause = kStepCause;
   for (int32_t k : dynamic_) {
     if (!b.x[k].allFinite() || !b.v[k].allFinite() || !b.w[k].allFinite())
       fault(k, "NaN or Inf in its position or velocity", step_cause);
