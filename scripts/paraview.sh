@@ -3,7 +3,7 @@
 # it: python3-paraview conflicts with the python3-vtk9 that libvtk9-dev needs,
 # so the packages are fetched with `apt-get download` and unpacked with
 # `dpkg -x` into a private folder, with the libraries they need that are not
-# installed (their Depends, two levels deep).
+# installed (their Depends, and theirs, as far as something is missing).
 #   scripts/paraview.sh pvbatch pipelines/paraview_state.py VTK_DIR shot.png
 #   scripts/paraview.sh paraview --script=pipelines/paraview_state.py
 # Folder: $LSC_PARAVIEW_DIR (default ~/.cache/lsc/paraview). Without an X
@@ -32,7 +32,8 @@ if [ ! -f "$dir/complete" ]; then
   fetchable paraview || apt-get update -qq >/dev/null 2>&1 || true
   want=(paraview python3-paraview)
   level=("${want[@]}")
-  for _ in 1 2; do
+  for _ in 1 2 3 4 5 6 7 8; do  # until nothing new is missing
+    [ ${#level[@]} -gt 0 ] || break
     next=()
     for p in "${level[@]}"; do
       for d in $(depends "$p"); do
