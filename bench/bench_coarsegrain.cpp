@@ -62,8 +62,8 @@ const Scene& scene() {
           const Vec3 x((i + 0.5 + 0.3 * u(rng)) * L[0] / nx,
                        -0.5 * width + (j + 0.5 + 0.3 * u(rng)) * width / ny,
                        0.5 * dp + (k + 0.5 + 0.3 * u(rng)) * slot);
-          const int32_t b = add_body(s, x, Quat(g(rng), g(rng), g(rng), g(rng)).normalized(), off,
-                                     rad, s.material.density);
+          const int32_t b =
+              add_body(s, x, Quat(g(rng), g(rng), g(rng), g(rng)).normalized(), off, rad, s.material.density);
           s.bodies.v[b] = Vec3(0.01 * g(rng), 0.002 * g(rng), 0.002 * g(rng));
           s.bodies.w[b] = Vec3(g(rng), g(rng), g(rng));
         }
@@ -91,13 +91,11 @@ const Scene& scene() {
       const Vec3 nrm = dx.normalized();
       const Vec3 point = s.spheres.x[p.i] - (s.spheres.r[p.i] + 0.5 * std::min<Scalar>(p.gap, 0)) * nrm;
       const Vec3 f = 1e-3 * (nrm + 0.3 * Vec3(g(rng), g(rng), g(rng)));
-      c.contacts.push_back(
-          {p.i, p.j, s.spheres.body[p.i], s.spheres.body[p.j], point, f, p.shift});
+      c.contacts.push_back({p.i, p.j, s.spheres.body[p.i], s.spheres.body[p.j], point, f, p.shift});
     }
     c.grid = default_grid(s, c.cfg, default_cell_size(c.cfg));
     // A one-snapshot file for the read benchmark.
-    c.file = (std::filesystem::temp_directory_path() /
-              ("lsc_bench_cg_" + std::to_string(::getpid()) + ".h5"))
+    c.file = (std::filesystem::temp_directory_path() / ("lsc_bench_cg_" + std::to_string(::getpid()) + ".h5"))
                  .string();
     h5::AtomicFile out(c.file);
     write_provenance(out.file(), "snapshots", {"bench_coarsegrain", "", c.cfg.to_toml()});
@@ -105,10 +103,11 @@ const Scene& scene() {
     w.append(s, c.contacts);
     w.flush();
     out.commit();
-    std::printf("scene: %zu bodies, %zu spheres, %zu walls spheres, %zu contacts, grid %d x %d cells "
-                "of %.3g x %.3g mm\n",
-                s.num_bodies(), s.num_spheres(), s.num_bodies() - d.size(), c.contacts.size(),
-                c.grid.ny, c.grid.nz, c.grid.hy * 1e3, c.grid.hz * 1e3);
+    std::printf(
+        "scene: %zu bodies, %zu spheres, %zu walls spheres, %zu contacts, grid %d x %d cells "
+        "of %.3g x %.3g mm\n",
+        s.num_bodies(), s.num_spheres(), s.num_bodies() - d.size(), c.contacts.size(), c.grid.ny, c.grid.nz,
+        c.grid.hy * 1e3, c.grid.hz * 1e3);
     return c;
   }();
   return sc;

@@ -117,8 +117,8 @@ BandFit fit_erf_profile(const std::vector<Scalar>& y_in, const std::vector<Scala
       const Scalar yn = yc + dp[0], sn = s + std::clamp(dp[1], -2.0, 2.0);
       const Scalar cn = cost(y, u, yn, std::exp(sn));
       if (cn <= c) {
-        const bool small_step = std::abs(dp[0]) <= opt.tolerance * (std::abs(yc) + wc) &&
-                                std::abs(dp[1]) <= opt.tolerance;
+        const bool small_step =
+            std::abs(dp[0]) <= opt.tolerance * (std::abs(yc) + wc) && std::abs(dp[1]) <= opt.tolerance;
         // A tiny gain counts only for a first-try (lightly damped) step.
         const bool small_gain = tries == 0 && c - cn <= opt.tolerance * c;
         yc = yn;
@@ -146,8 +146,7 @@ BandFit fit_erf_profile(const std::vector<Scalar>& y_in, const std::vector<Scala
   fit.r2 = ss_tot > 0 ? 1 - c / ss_tot : kNaN;
   fit.fitted = true;
   fit.converged = converged && std::isfinite(fit.y_c) && std::isfinite(fit.width);
-  fit.in_range = fit.width <= 2 * span && fit.y_c >= y.front() - fit.width &&
-                 fit.y_c <= y.back() + fit.width;
+  fit.in_range = fit.width <= 2 * span && fit.y_c >= y.front() - fit.width && fit.y_c <= y.back() + fit.width;
   return fit;
 }
 
@@ -175,8 +174,8 @@ std::vector<BandFit> fit_band(const std::vector<Scalar>& y, int nz, const std::v
   return out;
 }
 
-BandWidth mean_band_width(const std::vector<BandFit>& fits, const std::vector<Scalar>& z,
-                          Scalar z_lo, Scalar z_hi) {
+BandWidth mean_band_width(const std::vector<BandFit>& fits, const std::vector<Scalar>& z, Scalar z_lo,
+                          Scalar z_hi) {
   BandWidth b;
   Scalar s = 0, s2 = 0;
   for (std::size_t i = 0; i < std::min(fits.size(), z.size()); ++i) {

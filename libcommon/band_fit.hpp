@@ -12,8 +12,8 @@
 namespace lsc {
 
 struct BandFitOptions {
-  Scalar phi_min = 0.2;    // cells with phi below this are left out of a row's fit
-  int min_points = 5;      // rows with fewer usable cells are skipped
+  Scalar phi_min = 0.2;  // cells with phi below this are left out of a row's fit
+  int min_points = 5;    // rows with fewer usable cells are skipped
   int max_iterations = 200;
   Scalar tolerance = 1e-10;  // relative step size and cost change that end the iteration
 };
@@ -28,7 +28,7 @@ struct BandFit {
   Scalar rms = 0;             // sqrt(SS_res / n), in units of V0
   int points = 0, iterations = 0;
   bool fitted = false, converged = false;
-  bool in_range = false;      // W <= 2 span and y_min - W <= y_c <= y_max + W
+  bool in_range = false;  // W <= 2 span and y_min - W <= y_c <= y_max + W
   int32_t status() const { return !fitted ? 1 : !converged ? 2 : in_range ? 0 : 3; }
 };
 
@@ -42,8 +42,7 @@ BandFit fit_erf_profile(const std::vector<Scalar>& y, const std::vector<Scalar>&
 // phi < phi_min or a non-finite vx are left out; rows with fewer than
 // min_points usable cells are skipped (fitted = false, status 1).
 std::vector<BandFit> fit_band(const std::vector<Scalar>& y, int nz, const std::vector<Scalar>& phi,
-                              const std::vector<Scalar>& vx, Scalar v0,
-                              const BandFitOptions& opt = {});
+                              const std::vector<Scalar>& vx, Scalar v0, const BandFitOptions& opt = {});
 
 // Mean and standard deviation of W over the rows of status 0 whose centre z
 // lies in [z_lo, z_hi] (e.g. the middle layer H/3 .. 2H/3); NaN if none.
@@ -51,7 +50,7 @@ struct BandWidth {
   Scalar mean = 0, stddev = 0;
   int rows = 0;
 };
-BandWidth mean_band_width(const std::vector<BandFit>& fits, const std::vector<Scalar>& z,
-                          Scalar z_lo, Scalar z_hi);
+BandWidth mean_band_width(const std::vector<BandFit>& fits, const std::vector<Scalar>& z, Scalar z_lo,
+                          Scalar z_hi);
 
 }  // namespace lsc

@@ -19,8 +19,7 @@ constexpr int kBlocks = 32;  // fixed work split: results independent of the thr
 Scalar ball_volume(Scalar r) { return 4.0 / 3.0 * kPi * r * r * r; }  // (4/3) pi r^3
 
 // Integer image range k (shift k * L) for which [lo + kL, hi + kL] meets [a, b].
-void image_range(bool periodic, Scalar length, Scalar lo, Scalar hi, Scalar a, Scalar b, int& k0,
-                 int& k1) {
+void image_range(bool periodic, Scalar length, Scalar lo, Scalar hi, Scalar a, Scalar b, int& k0, int& k1) {
   if (!periodic) {
     k0 = k1 = 0;
     return;
@@ -74,8 +73,7 @@ Scalar default_cell_size(const SceneConfig& cfg) {
 
 Grid default_grid(const State& s, const SceneConfig& cfg, Scalar cell_size) {
   if (!(std::isfinite(cell_size) && cell_size > 0))
-    throw UsageError("cell size must be a positive finite number (got " +
-                     std::to_string(cell_size) + ")");
+    throw UsageError("cell size must be a positive finite number (got " + std::to_string(cell_size) + ")");
   Grid g;
   g.x_length = s.domain.length().x();
   const Scalar ly = cfg.cell_length().y();
@@ -99,8 +97,12 @@ Grid default_grid(const State& s, const SceneConfig& cfg, Scalar cell_size) {
 // ---- CoarseGrainer ----
 
 CoarseGrainer::CoarseGrainer(const State& st, const Grid& grid)
-    : grid_(grid), domain_(st.domain), radius_(st.spheres.r), body_(st.spheres.body),
-      offset_(st.spheres.offset), wall_(st.bodies.kinematic) {
+    : grid_(grid),
+      domain_(st.domain),
+      radius_(st.spheres.r),
+      body_(st.spheres.body),
+      offset_(st.spheres.offset),
+      wall_(st.bodies.kinematic) {
   if (!(grid.ny > 0 && grid.nz > 0 && grid.hy > 0 && grid.hz > 0 && grid.x_length > 0 &&
         std::isfinite(grid.y0) && std::isfinite(grid.z0)))
     throw Error("coarse-graining grid: cell counts and sizes must be positive");
@@ -126,8 +128,7 @@ Fields CoarseGrainer::compute(const std::vector<Vec3>& x, const std::vector<Vec3
   const Scalar ytop = g.y0 + g.ny * g.hy, ztop = g.z0 + g.nz * g.hz;
   const bool py = domain_.periodic[1], pz = domain_.periodic[2];
   const Scalar ly = domain_.length().y(), lz = domain_.length().z();
-  if (x.size() != wall_.size() || v.size() != x.size() || w.size() != x.size() ||
-      q.size() != x.size())
+  if (x.size() != wall_.size() || v.size() != x.size() || w.size() != x.size() || q.size() != x.size())
     throw Error("coarse-graining: body arrays do not match the static state");
 
   // Sphere positions and velocities: x_s = x_b + q_b o_s, v_s = v_b + w_b x (x_s - x_b).
@@ -175,8 +176,7 @@ Fields CoarseGrainer::compute(const std::vector<Vec3>& x, const std::vector<Vec3
                   single ? vs_ball
                          : sphere_box_volume(Vec3(0, cy, cz), r,
                                              Vec3(-2 * r, g.y0 + iy * g.hy, g.z0 + iz * g.hz),
-                                             Vec3(2 * r, g.y0 + (iy + 1) * g.hy,
-                                                  g.z0 + (iz + 1) * g.hz));
+                                             Vec3(2 * r, g.y0 + (iy + 1) * g.hy, g.z0 + (iz + 1) * g.hz));
               if (vol <= 0) continue;
               const int32_t c = iy * g.nz + iz;
               sh.push_back({c, static_cast<int32_t>(i), vol});
@@ -446,8 +446,8 @@ h5::Handle create_dataset(const h5::Group& g, const std::string& name, hid_t fty
                           const std::vector<hsize_t>& dims, bool compress) {
   const std::string w = g.where(name);
   if (g.exists(name)) g.remove(name);
-  h5::Handle sp(h5check_id(H5Screate_simple(int(dims.size()), dims.data(), nullptr), w,
-                           "cannot create dataspace"));
+  h5::Handle sp(
+      h5check_id(H5Screate_simple(int(dims.size()), dims.data(), nullptr), w, "cannot create dataspace"));
   h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
   hsize_t n = 1;
   for (hsize_t d : dims) n *= d;
@@ -460,9 +460,9 @@ h5::Handle create_dataset(const h5::Group& g, const std::string& name, hid_t fty
   }
   h5::Handle lcpl(H5Pcreate(H5P_LINK_CREATE));
   H5Pset_create_intermediate_group(lcpl.id(), 1);
-  return h5::Handle(h5check_id(
-      H5Dcreate2(g.id(), name.c_str(), ftype, sp.id(), lcpl.id(), dcpl.id(), H5P_DEFAULT), w,
-      "cannot create dataset"));
+  return h5::Handle(
+      h5check_id(H5Dcreate2(g.id(), name.c_str(), ftype, sp.id(), lcpl.id(), dcpl.id(), H5P_DEFAULT), w,
+                 "cannot create dataset"));
 }
 
 }  // namespace
@@ -494,11 +494,10 @@ void RowDataset::write_raw(hsize_t row, hid_t mtype, const void* data, std::size
   std::vector<hsize_t> start(dims_.size(), 0), count = dims_;
   start[0] = row;
   count[0] = 1;
-  h5check(H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
-          where_, "cannot select row");
+  h5check(H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), where_,
+          "cannot select row");
   h5::Handle ms(H5Screate_simple(int(count.size()), count.data(), nullptr));
-  h5check(H5Dwrite(d_.id(), mtype, ms.id(), fs.id(), H5P_DEFAULT, data), where_,
-          "cannot write row");
+  h5check(H5Dwrite(d_.id(), mtype, ms.id(), fs.id(), H5P_DEFAULT, data), where_, "cannot write row");
 }
 
 void RowDataset::write(hsize_t row, const std::vector<Scalar>& data) const {
@@ -515,8 +514,8 @@ void write_array(const h5::Group& g, const std::string& name, const std::vector<
   if (n != a.size()) throw Error(g.where(name) + ": data size does not match the shape");
   h5::Handle d = create_dataset(g, name, H5T_IEEE_F64LE, dims, n * 8 >= 64 * 1024);
   if (n > 0)
-    h5check(H5Dwrite(d.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data()),
-            g.where(name), "cannot write dataset");
+    h5check(H5Dwrite(d.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data()), g.where(name),
+            "cannot write dataset");
   g.set_units(name, units);
 }
 
@@ -527,8 +526,8 @@ void write_array(const h5::Group& g, const std::string& name, const std::vector<
   if (n != a.size()) throw Error(g.where(name) + ": data size does not match the shape");
   h5::Handle d = create_dataset(g, name, H5T_STD_I32LE, dims, n * 4 >= 64 * 1024);
   if (n > 0)
-    h5check(H5Dwrite(d.id(), H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data()),
-            g.where(name), "cannot write dataset");
+    h5check(H5Dwrite(d.id(), H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data()), g.where(name),
+            "cannot write dataset");
 }
 
 namespace {
@@ -577,8 +576,7 @@ std::vector<int64_t> window_snapshots(const std::vector<Scalar>& times, const Sc
   return in_window;
 }
 
-FieldsSetup setup_fields(const SnapshotReader& reader, const SceneConfig& cfg,
-                         const std::string& input) {
+FieldsSetup setup_fields(const SnapshotReader& reader, const SceneConfig& cfg, const std::string& input) {
   if (reader.size() == 0) throw Error(input + ": /snapshots: no snapshots");
   FieldsSetup s;
   s.in_window = window_snapshots(reader.times(), cfg, input);
@@ -595,8 +593,8 @@ FieldsSetup setup_fields(const SnapshotReader& reader, const SceneConfig& cfg,
   return s;
 }
 
-FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader,
-                           const SceneConfig& cfg, const FieldsSetup& setup) {
+FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, const SceneConfig& cfg,
+                           const FieldsSetup& setup) {
   const Grid& g = setup.grid;
   const std::vector<int64_t>& in_window = setup.in_window;
   State st = setup.statics;

@@ -35,7 +35,7 @@ namespace lsc {
 // Uniform y-z grid; cell (iy, iz) has flat index c = iy * nz + iz (row-major
 // [ny][nz], as the datasets of fields.h5).
 struct Grid {
-  Scalar x_length = 1;  // Lx: the x extent of every cell [m]
+  Scalar x_length = 1;    // Lx: the x extent of every cell [m]
   Scalar y0 = 0, z0 = 0;  // lower corner [m]
   Scalar hy = 1, hz = 1;  // cell size [m]
   int ny = 1, nz = 1;
@@ -85,9 +85,8 @@ class CoarseGrainer {
   const Grid& grid() const { return grid_; }
 
   // Body centres, velocities, angular velocities (world frame), orientations.
-  Fields compute(const std::vector<Vec3>& x, const std::vector<Vec3>& v,
-                 const std::vector<Vec3>& w, const std::vector<Quat>& q,
-                 const std::vector<Contact>& contacts) const;
+  Fields compute(const std::vector<Vec3>& x, const std::vector<Vec3>& v, const std::vector<Vec3>& w,
+                 const std::vector<Quat>& q, const std::vector<Contact>& contacts) const;
   Fields compute(const State& s, const std::vector<Contact>& contacts) const {
     return compute(s.bodies.x, s.bodies.v, s.bodies.w, s.bodies.q, contacts);
   }
@@ -98,8 +97,8 @@ class CoarseGrainer {
   std::vector<Scalar> radius_, sphere_mass_;  // per sphere; mass share m_b V_s / V_b
   std::vector<int32_t> body_;
   std::vector<Vec3> offset_;
-  std::vector<int32_t> particle_spheres_;     // spheres of dynamic bodies
-  std::vector<uint8_t> wall_;                 // per body
+  std::vector<int32_t> particle_spheres_;  // spheres of dynamic bodies
+  std::vector<uint8_t> wall_;              // per body
 };
 
 // Window statistics over snapshots: mean and standard deviation (population,
@@ -140,9 +139,9 @@ Scalar bed_height(const std::vector<Scalar>& z, const std::vector<Scalar>& phi);
 // chunk, gzip + shuffle, written one leading row at a time.
 class RowDataset {
  public:
-  RowDataset(const h5::Group& g, const std::string& name, hsize_t rows,
-             const std::vector<hsize_t>& row_dims, const std::string& units);
-  void write(hsize_t row, const std::vector<Scalar>& data) const;  // data: one row
+  RowDataset(const h5::Group& g, const std::string& name, hsize_t rows, const std::vector<hsize_t>& row_dims,
+             const std::string& units);
+  void write(hsize_t row, const std::vector<Scalar>& data) const;   // data: one row
   void write(hsize_t row, const std::vector<int32_t>& data) const;  // int32 dataset
 
   // int32 variant: units "" and integer storage.
@@ -180,8 +179,7 @@ struct FieldsSetup {
 };
 // Throws lsc::Error, starting with `input` (the series' file), when the
 // series has no snapshot or none in the window.
-FieldsSetup setup_fields(const SnapshotReader& reader, const SceneConfig& cfg,
-                         const std::string& input);
+FieldsSetup setup_fields(const SnapshotReader& reader, const SceneConfig& cfg, const std::string& input);
 
 // What write_fields reports: the window count, the window mean of the bed
 // height H and the band width of the window average over H/3 .. 2H/3.
@@ -197,7 +195,7 @@ struct FieldsSummary {
 // height (fit_band, v0 = cfg.shear_speed) and the bed height (bed_height of
 // the state, the fill stage's definition), then the window average and
 // standard deviation with their band fit.
-FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader,
-                           const SceneConfig& cfg, const FieldsSetup& setup);
+FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, const SceneConfig& cfg,
+                           const FieldsSetup& setup);
 
 }  // namespace lsc

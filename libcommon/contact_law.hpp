@@ -20,14 +20,13 @@ struct ContactGeometry {
 // spring of the pair: rotated into the current tangent plane, incremented
 // and reset on sliding here. Friction=false ignores and leaves it at zero.
 template <bool Friction, bool Damping>
-inline Vec3 contact_force(const PairMaterial& m, const ContactGeometry& c, Scalar dt,
-                          Vec3& spring) {
+inline Vec3 contact_force(const PairMaterial& m, const ContactGeometry& c, Scalar dt, Vec3& spring) {
   const Scalar sqrt_xi = std::sqrt(c.xi), sqrt_r = std::sqrt(c.r_star);
-  const Scalar k = 4.0 / 3.0 * m.e_star * sqrt_r;                // Hertz stiffness k = 4/3 E* sqrt(R*)
-  const Scalar vn = c.v_rel.dot(c.n);                            // = -d(xi)/dt
-  Scalar fn = k * c.xi * sqrt_xi;                                // Hertz: k xi^(3/2)
-  if constexpr (Damping) fn -= 1.5 * m.a_n * k * sqrt_xi * vn;   // BSHP damping, Brilliantov 1996
-  fn = std::fmax(fn, Scalar(0));                                 // no attraction
+  const Scalar k = 4.0 / 3.0 * m.e_star * sqrt_r;               // Hertz stiffness k = 4/3 E* sqrt(R*)
+  const Scalar vn = c.v_rel.dot(c.n);                           // = -d(xi)/dt
+  Scalar fn = k * c.xi * sqrt_xi;                               // Hertz: k xi^(3/2)
+  if constexpr (Damping) fn -= 1.5 * m.a_n * k * sqrt_xi * vn;  // BSHP damping, Brilliantov 1996
+  fn = std::fmax(fn, Scalar(0));                                // no attraction
   Vec3 f = fn * c.n;
   if constexpr (Friction) {
     const Vec3 vt = c.v_rel - vn * c.n;
@@ -40,14 +39,15 @@ inline Vec3 contact_force(const PairMaterial& m, const ContactGeometry& c, Scala
       const Scalar proj2 = spring.squaredNorm();
       if (proj2 > 0) spring *= std::sqrt(len2 / proj2);
     }
-    spring -= 8 * m.g_star * sqrt_rxi * dt * vt;   // Mindlin no-slip spring, incremental: ∫ 8 G* sqrt(R* xi) ds
-    const Vec3 damp = -m.a_t * sqrt_rxi * vt;       // tangential damping A_t sqrt(R* xi) v_t
+    spring -=
+        8 * m.g_star * sqrt_rxi * dt * vt;     // Mindlin no-slip spring, incremental: ∫ 8 G* sqrt(R* xi) ds
+    const Vec3 damp = -m.a_t * sqrt_rxi * vt;  // tangential damping A_t sqrt(R* xi) v_t
     Vec3 ft = spring + damp;
-    const Scalar cap = m.mu * fn;                   // Coulomb: |F_t| <= mu F_n
+    const Scalar cap = m.mu * fn;  // Coulomb: |F_t| <= mu F_n
     const Scalar ft2 = ft.squaredNorm();
     if (ft2 > cap * cap) {
       ft *= cap / std::sqrt(ft2);
-      spring = ft - damp;                           // consistent reset on sliding (Luding 2008, eq. 17)
+      spring = ft - damp;  // consistent reset on sliding (Luding 2008, eq. 17)
     }
     f += ft;
   }

@@ -82,8 +82,10 @@ struct CellGrid {
       m[a] = 0;
       for (int d = -1; d <= 1; ++d) {
         int v = c[a] + d;
-        if (periodic[a]) v = (v % n[a] + n[a]) % n[a];
-        else if (v < 0 || v >= n[a]) continue;
+        if (periodic[a])
+          v = (v % n[a] + n[a]) % n[a];
+        else if (v < 0 || v >= n[a])
+          continue;
         bool seen = false;
         for (int q = 0; q < m[a]; ++q) seen |= k[a][q] == v;
         if (!seen) k[a][m[a]++] = v;

@@ -44,8 +44,8 @@ Scalar unit_corner(Scalar a, Scalar b, Scalar c) {
   const Scalar phi_b = std::max(Scalar(0), kPi / 2 - std::atan2(a, s_ab) - std::atan2(c, s_bc));
   const Scalar phi_c = std::max(Scalar(0), kPi / 2 - std::atan2(a, s_ac) - std::atan2(b, s_bc));
   // Vertex terms: face triangles p q s_pq minus the vertex angle excess atan2(pq, s_pq).
-  const Scalar vertices = a * b * s_ab - std::atan2(a * b, s_ab) + a * c * s_ac -
-                          std::atan2(a * c, s_ac) + b * c * s_bc - std::atan2(b * c, s_bc);
+  const Scalar vertices = a * b * s_ab - std::atan2(a * b, s_ab) + a * c * s_ac - std::atan2(a * c, s_ac) +
+                          b * c * s_bc - std::atan2(b * c, s_bc);
   // Edge terms: arc curvature plus face sectors, p (1 - p^2 / 3) phi_p.
   const Scalar edges =
       a * (1 - a * a / 3) * phi_a + b * (1 - b * b / 3) * phi_b + c * (1 - c * c / 3) * phi_c;
@@ -182,8 +182,7 @@ Scalar sphere_box_volume_periodic(const Vec3& centre, Scalar radius, const Vec3&
                   " must be positive and finite");
     }
     if (!std::isfinite(lo[i]) || !std::isfinite(hi[i])) {
-      throw Error("sphere_box_volume_periodic: box must be finite on periodic axis " +
-                  std::to_string(i));
+      throw Error("sphere_box_volume_periodic: box must be finite on periodic axis " + std::to_string(i));
     }
     if (!(lo[i] < hi[i])) return 0;
     // Images centre + k L with centre + k L + r > lo and centre + k L - r < hi

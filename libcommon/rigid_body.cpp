@@ -4,14 +4,12 @@
 
 namespace lsc {
 
-void rod_shape(Scalar d_eq, int aspect_ratio, std::vector<Vec3>& offsets,
-               std::vector<Scalar>& radii) {
+void rod_shape(Scalar d_eq, int aspect_ratio, std::vector<Vec3>& offsets, std::vector<Scalar>& radii) {
   if (aspect_ratio < 1) throw Error("rod_shape: aspect ratio must be >= 1");
   const Scalar d = d_eq / std::cbrt(static_cast<Scalar>(aspect_ratio));  // equal-volume sphere diameter
   offsets.clear();
   radii.assign(aspect_ratio, d / 2);
-  for (int k = 0; k < aspect_ratio; ++k)
-    offsets.emplace_back(0, 0, (k - 0.5 * (aspect_ratio - 1)) * d);
+  for (int k = 0; k < aspect_ratio; ++k) offsets.emplace_back(0, 0, (k - 0.5 * (aspect_ratio - 1)) * d);
 }
 
 namespace {
@@ -24,8 +22,8 @@ namespace {
 void rotate_axis(int a, Quat& q, Vec3& pi, const Vec3& inertia, Scalar h) {
   const Scalar t = 0.25 * h * pi[a] / inertia[a];
   const Scalar inv = 1 / (1 + t * t);
-  const Scalar ch = (1 - t * t) * inv, sh = 2 * t * inv;   // cos, sin of the half angle
-  const Scalar c = ch * ch - sh * sh, s = 2 * sh * ch;      // cos, sin of the angle
+  const Scalar ch = (1 - t * t) * inv, sh = 2 * t * inv;  // cos, sin of the half angle
+  const Scalar c = ch * ch - sh * sh, s = 2 * sh * ch;    // cos, sin of the angle
   // The body turns by +angle about a; seen from the body, pi turns by -angle.
   const int b = (a + 1) % 3, d = (a + 2) % 3;
   const Scalar pb = pi[b], pd = pi[d];

@@ -10,8 +10,7 @@ namespace lsc {
 // `aspect_ratio` touching spheres with the volume of a sphere of diameter
 // d_eq: sphere diameter d_eq / AR^(1/3), centre spacing one sphere diameter
 // (SPEC §1). AR = 1 gives one sphere.
-void rod_shape(Scalar d_eq, int aspect_ratio, std::vector<Vec3>& offsets,
-               std::vector<Scalar>& radii);
+void rod_shape(Scalar d_eq, int aspect_ratio, std::vector<Vec3>& offsets, std::vector<Scalar>& radii);
 
 // Torque-free rotation split (Dullweber, Leimkuhler & McLachlan 1997):
 // advances orientation q and body-frame angular momentum pi by dt through

@@ -6,8 +6,8 @@
 namespace lsc {
 
 namespace {
-void push_body(State& s, const Vec3& x, const Quat& q, Scalar mass, const Vec3& inertia,
-               int32_t count, bool kinematic, const Vec3& v) {
+void push_body(State& s, const Vec3& x, const Quat& q, Scalar mass, const Vec3& inertia, int32_t count,
+               bool kinematic, const Vec3& v) {
   Bodies& b = s.bodies;
   b.x.push_back(x);
   b.v.push_back(v);
@@ -48,14 +48,12 @@ int32_t add_body(State& s, const Vec3& x, const Quat& q, const std::vector<Vec3>
   if (axes.determinant() < 0) axes.col(0) = -axes.col(0);
   // Keep the given body frame where it is already principal (e.g. a chain
   // along z), so callers can reason about the axis they chose.
-  if ((inertia - Eigen::Matrix3d(inertia.diagonal().asDiagonal())).norm() <=
-      1e-12 * inertia.norm())
+  if ((inertia - Eigen::Matrix3d(inertia.diagonal().asDiagonal())).norm() <= 1e-12 * inertia.norm())
     axes.setIdentity();
   const Vec3 moments = (axes.transpose() * inertia * axes).diagonal();
   const int32_t id = static_cast<int32_t>(s.bodies.size());
   const Quat qb = q * Quat(axes);
-  push_body(s, x + q * com, qb, mass, moments, static_cast<int32_t>(radii.size()), false,
-            Vec3::Zero());
+  push_body(s, x + q * com, qb, mass, moments, static_cast<int32_t>(radii.size()), false, Vec3::Zero());
   for (std::size_t k = 0; k < radii.size(); ++k) {
     const Vec3 off = axes.transpose() * (offsets[k] - com);
     s.spheres.x.push_back(s.bodies.x.back() + qb * off);

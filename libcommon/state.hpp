@@ -11,11 +11,11 @@ namespace lsc {
 
 // One material for particles and walls (SPEC §1); mixing is in material.hpp.
 struct Material {
-  Scalar youngs = 10e6;    // E [Pa]
-  Scalar poisson = 0.35;   // nu [-]
-  Scalar density = 850;    // rho [kg/m^3]
-  Scalar friction = 0.4;   // mu [-]
-  Scalar damping = 6e-5;   // A_n [s]
+  Scalar youngs = 10e6;   // E [Pa]
+  Scalar poisson = 0.35;  // nu [-]
+  Scalar density = 850;   // rho [kg/m^3]
+  Scalar friction = 0.4;  // mu [-]
+  Scalar damping = 6e-5;  // A_n [s]
 };
 
 // Axis-aligned box; periodic axes wrap, the others are open (walls are made
@@ -46,10 +46,10 @@ struct Bodies {
 // Constituent spheres: index s; the spheres of body b are
 // first[b] .. first[b] + count[b] - 1.
 struct Spheres {
-  std::vector<Vec3> x;         // world position [m] (derived from the body)
-  std::vector<Scalar> r;       // radius [m]
-  std::vector<int32_t> body;   // owning body
-  std::vector<Vec3> offset;    // position in the body frame [m]
+  std::vector<Vec3> x;        // world position [m] (derived from the body)
+  std::vector<Scalar> r;      // radius [m]
+  std::vector<int32_t> body;  // owning body
+  std::vector<Vec3> offset;   // position in the body frame [m]
 
   std::size_t size() const { return x.size(); }
 };
@@ -58,7 +58,7 @@ struct Spheres {
 // (i < j); sphere indices are stable for the life of a state.
 struct ContactHistory {
   std::vector<int32_t> i, j;
-  std::vector<Vec3> spring;    // stored tangential force of the Mindlin spring [N]
+  std::vector<Vec3> spring;  // stored tangential force of the Mindlin spring [N]
 };
 
 struct State {

@@ -5,22 +5,22 @@
 namespace lsc {
 
 struct CollisionSetup {
-  Scalar radius = 2.5e-3;   // both spheres [m]
-  Material material;        // friction ignored unless `friction` is set
-  Scalar speed = 2.0;       // relative impact speed [m/s]
-  Scalar angle_deg = 0;     // impact angle from the line of centres (oblique impact)
+  Scalar radius = 2.5e-3;  // both spheres [m]
+  Material material;       // friction ignored unless `friction` is set
+  Scalar speed = 2.0;      // relative impact speed [m/s]
+  Scalar angle_deg = 0;    // impact angle from the line of centres (oblique impact)
   bool friction = false;
-  Scalar dt = 0;            // 0: the engine's default time step
+  Scalar dt = 0;  // 0: the engine's default time step
 };
 
 struct CollisionResult {
-  Scalar restitution;          // -v_n(after) / v_n(before)
-  Scalar tangential_ratio;     // v_t(after) / v_t(before) at the contact point (oblique)
-  Scalar spin;                 // |omega| of sphere 1 after the impact [1/s]
-  Scalar contact_time;         // [s]
-  Scalar max_overlap;          // [m]
-  Scalar dt;                   // [s]
-  int64_t steps;               // steps in contact
+  Scalar restitution;       // -v_n(after) / v_n(before)
+  Scalar tangential_ratio;  // v_t(after) / v_t(before) at the contact point (oblique)
+  Scalar spin;              // |omega| of sphere 1 after the impact [1/s]
+  Scalar contact_time;      // [s]
+  Scalar max_overlap;       // [m]
+  Scalar dt;                // [s]
+  int64_t steps;            // steps in contact
 };
 
 // Two identical free spheres hitting with relative speed `speed`.

@@ -13,8 +13,7 @@ namespace lsc {
 namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Vb = CGAL::Triangulation_vertex_base_with_info_3<
-    long, K, CGAL::Regular_triangulation_vertex_base_3<K>>;
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<long, K, CGAL::Regular_triangulation_vertex_base_3<K>>;
 using Cb = CGAL::Regular_triangulation_cell_base_3<K>;
 using RT = CGAL::Regular_triangulation_3<K, CGAL::Triangulation_data_structure_3<Vb, Cb>>;
 
@@ -81,8 +80,7 @@ Scalar volume(const Polyhedron& P) {
   const Vec3 o = P.front().front();
   Scalar v = 0;
   for (const Polygon& f : P)
-    for (std::size_t k = 1; k + 1 < f.size(); ++k)
-      v += (f[0] - o).dot((f[k] - o).cross(f[k + 1] - o));
+    for (std::size_t k = 1; k + 1 < f.size(); ++k) v += (f[0] - o).dot((f[k] - o).cross(f[k + 1] - o));
   return v / 6;
 }
 
@@ -126,8 +124,11 @@ bool try_margin(const std::vector<Vec3>& c, const std::vector<Scalar>& r, const 
   const Vec3 mid = (slo + shi) / 2;
   const Scalar far = 4 * ((shi - slo).norm() + rmax);
   for (int k = 0; k < 8; ++k)
-    pts.emplace_back(RT::Weighted_point(K::Point_3(mid.x() + (k & 1 ? far : -far), mid.y() + (k & 2 ? far : -far),
-                                                   mid.z() + (k & 4 ? far : -far)), 0.0), -1L);
+    pts.emplace_back(
+        RT::Weighted_point(K::Point_3(mid.x() + (k & 1 ? far : -far), mid.y() + (k & 2 ? far : -far),
+                                      mid.z() + (k & 4 ? far : -far)),
+                           0.0),
+        -1L);
   RT rt(pts.begin(), pts.end());
 
   // Power-diagram neighbours of each original sphere (serial: CGAL marks cells).
@@ -180,7 +181,8 @@ bool try_margin(const std::vector<Vec3>& c, const std::vector<Scalar>& r, const 
 }  // namespace
 
 std::vector<Scalar> laguerre_cell_volumes(const std::vector<Vec3>& centres, const std::vector<Scalar>& radii,
-                                          const Vec3& lo, const Vec3& hi, const std::array<bool, 3>& periodic) {
+                                          const Vec3& lo, const Vec3& hi,
+                                          const std::array<bool, 3>& periodic) {
   if (centres.size() != radii.size())
     throw Error("laguerre_cell_volumes: " + std::to_string(centres.size()) + " centres but " +
                 std::to_string(radii.size()) + " radii");
@@ -190,8 +192,10 @@ std::vector<Scalar> laguerre_cell_volumes(const std::vector<Vec3>& centres, cons
   std::vector<Vec3> c(centres);
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (!c[i].allFinite() || !std::isfinite(radii[i]))
-      throw Error("laguerre_cell_volumes: sphere " + std::to_string(i) + " has a non-finite centre or radius");
-    if (radii[i] < 0) throw Error("laguerre_cell_volumes: sphere " + std::to_string(i) + " has a negative radius");
+      throw Error("laguerre_cell_volumes: sphere " + std::to_string(i) +
+                  " has a non-finite centre or radius");
+    if (radii[i] < 0)
+      throw Error("laguerre_cell_volumes: sphere " + std::to_string(i) + " has a negative radius");
     for (int a = 0; a < 3; ++a) {
       if (periodic[a]) {
         c[i][a] = lo[a] + std::fmod(c[i][a] - lo[a], L[a]);  // wrap into [lo, hi)

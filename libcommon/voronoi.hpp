@@ -14,8 +14,7 @@ namespace lsc {
 // the power diagram (no cell) gets volume 0. The volumes sum to the box volume.
 // Throws lsc::Error on NaN/inf input, a negative radius, mismatched sizes, an
 // empty box or a centre outside the box on a non-periodic axis.
-std::vector<Scalar> laguerre_cell_volumes(const std::vector<Vec3>& centres,
-                                          const std::vector<Scalar>& radii,
+std::vector<Scalar> laguerre_cell_volumes(const std::vector<Vec3>& centres, const std::vector<Scalar>& radii,
                                           const Vec3& lo, const Vec3& hi,
                                           const std::array<bool, 3>& periodic);
 

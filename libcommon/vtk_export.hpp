@@ -27,7 +27,6 @@ namespace lsc::viz {
 // Uses s.spheres.x as the sphere positions.
 vtkSmartPointer<vtkPolyData> sphere_points(const State& s, bool walls);
 
-
 // The State at snapshot `snapshot` (-1: the last) of a "snapshots" file, or
 // the State of a "state"/"particles" file (snapshot -1 or 0), sphere
 // positions current. Throws lsc::Error for a bad file or index.
@@ -54,8 +53,7 @@ struct ExportResult {
 // A "state"/"particles" file (one frame) or a "snapshots" file (snapshots
 // k = 0, every, 2 every, ...) into out_dir (created if missing):
 // particles_<k>.vtp, walls_<k>.vtp (k = snapshot index), particles.pvd, walls.pvd.
-ExportResult export_particles(const std::string& input, const std::string& out_dir,
-                              int every = 1);
+ExportResult export_particles(const std::string& input, const std::string& out_dir, int every = 1);
 
 // A "fields" file (lsc-coarsegrain) as vtkRectilinearGrids of the y-z cells,
 // one cell thick along x (0 .. /grid@x_length), every dataset shaped

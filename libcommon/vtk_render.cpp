@@ -71,8 +71,10 @@ std::array<double, 6> frame_bounds(const State& s) {
 std::string display_problem() {
   const char* d = std::getenv("DISPLAY");
   if (!d || !*d)
-    return std::string("no X display (DISPLAY is not set) and this VTK renders only through "
-                       "X11/OpenGL; ") + kXvfbHint;
+    return std::string(
+               "no X display (DISPLAY is not set) and this VTK renders only through "
+               "X11/OpenGL; ") +
+           kXvfbHint;
   Display* dpy = XOpenDisplay(nullptr);
   if (!dpy) return "cannot open the X display DISPLAY=" + std::string(d) + "; " + kXvfbHint;
   int op = 0, ev = 0, err = 0;
@@ -84,8 +86,8 @@ std::string display_problem() {
 
 void render_state(const State& s, const std::string& png, const RenderOptions& o) {
   if (o.width < 16 || o.height < 16 || o.width > 16384 || o.height > 16384)
-    throw Error("--size must be two integers in [16, 16384] (got " + std::to_string(o.width) +
-                " " + std::to_string(o.height) + ")");
+    throw Error("--size must be two integers in [16, 16384] (got " + std::to_string(o.width) + " " +
+                std::to_string(o.height) + ")");
   if (const std::string p = display_problem(); !p.empty()) throw Error(p);
 
   auto sphere = vtkSmartPointer<vtkSphereSource>::New();
@@ -171,8 +173,7 @@ void render_state(const State& s, const std::string& png, const RenderOptions& o
   publish(tmp, png);
 }
 
-void render_file(const std::string& input, long snapshot, const std::string& png,
-                 const RenderOptions& o) {
+void render_file(const std::string& input, long snapshot, const std::string& png, const RenderOptions& o) {
   render_state(read_frame(input, snapshot), png, o);
 }
 

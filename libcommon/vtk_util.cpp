@@ -17,9 +17,7 @@ namespace fs = std::filesystem;
 
 namespace lsc::viz {
 
-std::string temp_name(const std::string& path) {
-  return path + ".tmp." + std::to_string(::getpid());
-}
+std::string temp_name(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
 
 ErrorCatcher::ErrorCatcher(vtkObject* obj) : obj_(obj) {
   auto cb = vtkSmartPointer<vtkCallbackCommand>::New();

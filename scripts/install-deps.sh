@@ -4,7 +4,7 @@
 # fuzz/run.sh); skips those already present.
 set -euo pipefail
 pkgs=(
-  build-essential cmake pkg-config
+  build-essential cmake pkg-config clang-format
   libeigen3-dev libhdf5-dev libvtk9-dev libcgal-dev libgmp-dev libmpfr-dev
   libcli11-dev libtomlplusplus-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev

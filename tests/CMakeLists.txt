@@ -40,5 +40,10 @@ endif()
 add_test(NAME install_tree COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 # The Python reader module (python/lsc) on h5py-written fixtures.
 add_test(NAME python_reader COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_python_lsc.py)
+# Every C++ file as the tree's .clang-format has it (Debian's clang-format).
+file(GLOB_RECURSE FORMAT_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_SOURCE_DIR}/libcommon/*.[ch]pp ${CMAKE_SOURCE_DIR}/tools/*.[ch]pp ${CMAKE_SOURCE_DIR}/tests/*.[ch]pp
+     ${CMAKE_SOURCE_DIR}/bench/*.[ch]pp ${CMAKE_SOURCE_DIR}/fuzz/*.[ch]pp)
+add_test(NAME format_check COMMAND clang-format --dry-run --Werror ${FORMAT_SOURCES})
 # The report's verdict rules and the seed combination (Python, Debian's python3).
 add_test(NAME report_claims COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py)

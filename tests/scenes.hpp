@@ -36,8 +36,7 @@ inline State random_gas(int n, int ar, Scalar d, Scalar side, Scalar v, unsigned
       for (int a = 0; a < 3; ++a)
         if (!periodic[a] && (xk[a] < rad[k] || xk[a] > side - rad[k])) ok = false;
       for (std::size_t m = 0; m < s.num_spheres() && ok; ++m)
-        if (minimum_image(xk - s.spheres.x[m], s.domain).norm() < rad[k] + s.spheres.r[m])
-          ok = false;
+        if (minimum_image(xk - s.spheres.x[m], s.domain).norm() < rad[k] + s.spheres.r[m]) ok = false;
     }
     if (!ok) continue;
     const int32_t b = add_body(s, x, q, off, rad, s.material.density);

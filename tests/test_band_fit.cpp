@@ -22,8 +22,7 @@ std::vector<Scalar> lsc_columns(int ny = 29) {
 }
 
 // u(y) = -1/2 erf((y - yc) / w) + noise.
-std::vector<Scalar> profile(const std::vector<Scalar>& y, Scalar yc, Scalar w, Scalar noise,
-                            unsigned seed) {
+std::vector<Scalar> profile(const std::vector<Scalar>& y, Scalar yc, Scalar w, Scalar noise, unsigned seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<Scalar> g(0, noise);
   std::vector<Scalar> u(y.size());

@@ -105,8 +105,8 @@ TEST(NormalLaw, ElasticContactTimeIsHertz) {
     EXPECT_NEAR(sim.contact_time / tc, 1.0, 1e-5) << "v=" << v;
     EXPECT_NEAR(sim.max_overlap / xi_max, 1.0, 1e-5);
     EXPECT_NEAR(sim.restitution, 1.0, 1e-6);
-    EXPECT_NEAR(hertz_contact_time(m, 2.5e-3 / 2, k / (4.0 / 3.0 * std::sqrt(2.5e-3 / 2)), v) / tc,
-                1.0, 1e-9);
+    EXPECT_NEAR(hertz_contact_time(m, 2.5e-3 / 2, k / (4.0 / 3.0 * std::sqrt(2.5e-3 / 2)), v) / tc, 1.0,
+                1e-9);
   }
 }
 

@@ -116,9 +116,7 @@ class ReferenceVolume {
     for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
       const double m = 0.5 * (cuts[i] + cuts[i + 1]);
       const double w = 0.5 * (cuts[i + 1] - cuts[i]);
-      auto f = [&](double t) {
-        return slice(m + w * 0.5 * t * (3 - t * t)) * w * 1.5 * (1 - t * t);
-      };
+      auto f = [&](double t) { return slice(m + w * 0.5 * t * (3 - t * t)) * w * 1.5 * (1 - t * t); };
       total += adaptive(f, -1, 1, rule()(f, -1, 1), tol, 14);
     }
     return total;
@@ -320,8 +318,7 @@ TEST(SphereBoxVolume, ExactValues) {
   EXPECT_EQ(lsc::sphere_box_volume(c, r, c + Vec3(r, -1, -1), c + Vec3(1, 1, 1)), 0);
   EXPECT_NEAR(lsc::sphere_box_volume(c, r, c - Vec3(r, r, r), c + Vec3(r, r, r)), vb, 1e-15 * vb);
   const Vec3 d(0.05, 0.08, 0.03);  // farthest corner 2 d, inside the ball
-  EXPECT_NEAR(lsc::sphere_box_volume(c, r, c - d, c + 2 * d), 3 * d.x() * 3 * d.y() * 3 * d.z(),
-              1e-15 * vb);
+  EXPECT_NEAR(lsc::sphere_box_volume(c, r, c - d, c + 2 * d), 3 * d.x() * 3 * d.y() * 3 * d.z(), 1e-15 * vb);
 }
 
 TEST(SphereBoxVolume, HalfQuarterEighthThroughTheCentre) {
@@ -420,8 +417,7 @@ TEST(SphereBoxVolumePeriodic, CellsOfOnePeriodSumToTheBall) {
           for (int j = first[1]; j <= last[1]; ++j) {
             for (int k = first[2]; k <= last[2]; ++k) {
               const Vec3 cell = lo + h * Vec3(i, j, k);
-              sum += lsc::sphere_box_volume_periodic(c, r, cell, cell + Vec3::Constant(h), period,
-                                                     periodic);
+              sum += lsc::sphere_box_volume_periodic(c, r, cell, cell + Vec3::Constant(h), period, periodic);
             }
           }
         }
@@ -446,14 +442,12 @@ TEST(SphereBoxVolumePeriodic, ImagesAndErrors) {
   const double image = lsc::sphere_box_volume(c + Vec3(1, 0, 0), r, lo, hi);
   EXPECT_EQ(direct, 0);
   EXPECT_GT(image, 0);
-  EXPECT_NEAR(lsc::sphere_box_volume_periodic(c, r, lo, hi, period, {true, false, false}), image,
-              1e-16);
+  EXPECT_NEAR(lsc::sphere_box_volume_periodic(c, r, lo, hi, period, {true, false, false}), image, 1e-16);
   EXPECT_EQ(lsc::sphere_box_volume_periodic(c, r, lo, hi, period, {false, true, true}), 0);
   // No periodic axis: the plain volume; the period is then not used at all.
   const Vec3 lo2(0, 0.3, 0.2), hi2(0.3, 0.6, 0.9);
-  EXPECT_EQ(
-      lsc::sphere_box_volume_periodic(c, r, lo2, hi2, Vec3::Constant(NAN), {false, false, false}),
-      lsc::sphere_box_volume(c, r, lo2, hi2));
+  EXPECT_EQ(lsc::sphere_box_volume_periodic(c, r, lo2, hi2, Vec3::Constant(NAN), {false, false, false}),
+            lsc::sphere_box_volume(c, r, lo2, hi2));
   EXPECT_THROW(lsc::sphere_box_volume_periodic(c, r, lo, hi, Vec3(0, 1, 1), {true, false, false}),
                lsc::Error);
   EXPECT_THROW(lsc::sphere_box_volume_periodic(c, r, lo, hi, Vec3(1, -1, 1), {false, true, false}),
@@ -478,11 +472,11 @@ TEST(SegmentBoxLength, AnalyticCases) {
   EXPECT_DOUBLE_EQ(len(Vec3(-1, 1, 1), Vec3(3, 1, 1)), 1);                // along an edge
   EXPECT_DOUBLE_EQ(len(Vec3(0, 0, 0), Vec3(1, 1, 1)), std::sqrt(3.0));    // corner to corner
   EXPECT_EQ(len(Vec3(-1, 2, 0.5), Vec3(2, 2, 0.5)), 0);                   // parallel, outside
-  EXPECT_EQ(len(Vec3(-1, 0.5, 0), Vec3(0.5, 2, 0)), 0);        // misses the corner region
-  EXPECT_EQ(len(Vec3(2, 0, 1), Vec3(0, 2, 1)), 0);             // touches the edge only
-  EXPECT_EQ(len(Vec3(-2, -1, 0.5), Vec3(-0.5, 0.5, 0.5)), 0);  // stops short
-  EXPECT_EQ(len(in_a, in_a), 0);                               // point
-  EXPECT_EQ(lsc::segment_box_length(in_a, in_b, hi, lo), 0);   // empty box
+  EXPECT_EQ(len(Vec3(-1, 0.5, 0), Vec3(0.5, 2, 0)), 0);                   // misses the corner region
+  EXPECT_EQ(len(Vec3(2, 0, 1), Vec3(0, 2, 1)), 0);                        // touches the edge only
+  EXPECT_EQ(len(Vec3(-2, -1, 0.5), Vec3(-0.5, 0.5, 0.5)), 0);             // stops short
+  EXPECT_EQ(len(in_a, in_a), 0);                                          // point
+  EXPECT_EQ(lsc::segment_box_length(in_a, in_b, hi, lo), 0);              // empty box
   EXPECT_EQ(lsc::segment_box_length(in_a, in_b, Vec3(0, 0, 0.45), Vec3(1, 1, 0.45)), 0);
 }
 
@@ -539,8 +533,7 @@ TEST(SegmentBoxLength, GridCellsSumToTheSegment) {
         }
       }
     }
-    const double expect =
-        margin == 0 ? (b - a).norm() : lsc::segment_box_length(a, b, grid_lo, grid_hi);
+    const double expect = margin == 0 ? (b - a).norm() : lsc::segment_box_length(a, b, grid_lo, grid_hi);
     if (margin > 0) {  // the clipped length itself, by sampling along the segment
       int inside = 0;
       const int samples = 100000;

@@ -23,8 +23,7 @@ class Schema : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path("/tmp") /
-           ("lsc_test_schema_" + std::to_string(::getpid()) + "_" + info->name());
+    dir_ = fs::path("/tmp") / ("lsc_test_schema_" + std::to_string(::getpid()) + "_" + info->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -63,8 +62,8 @@ State make_state() {
   s.step = 123456789012LL;
   const Scalar r = 1e-3;
   const Quat q(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()));
-  add_body(s, Vec3(0.02, 0.01, 0.03), q, {Vec3(0, 0, -2 * r), Vec3::Zero(), Vec3(0, 0, 2 * r)},
-           {r, r, r}, 1100);
+  add_body(s, Vec3(0.02, 0.01, 0.03), q, {Vec3(0, 0, -2 * r), Vec3::Zero(), Vec3(0, 0, 2 * r)}, {r, r, r},
+           1100);
   add_body(s, Vec3(0.05, 0.02, 0.04), Quat::Identity(), {Vec3::Zero()}, {1.5 * r}, 1100);
   add_wall_sphere(s, Vec3(0.03, 0.0, 0.003), 2 * r, Vec3(0.1, 0, 0));
   s.bodies.v[0] = Vec3(0.1, -0.2, 0.3);
@@ -119,8 +118,12 @@ std::vector<Contact> make_contacts(int k, int n, int n_spheres, int n_bodies) {
   std::vector<Contact> c(n);
   for (int i = 0; i < n; ++i) {
     const double f = k * 1000.0 + i;
-    c[i] = Contact{i % n_spheres, (i + 1 + k) % n_spheres, i % n_bodies, (i + k) % n_bodies,
-                   Vec3(1e-4 * f, -2e-4, 3e-7 * i), Vec3(std::sin(f), std::cos(f), 1e-3 * f),
+    c[i] = Contact{i % n_spheres,
+                   (i + 1 + k) % n_spheres,
+                   i % n_bodies,
+                   (i + k) % n_bodies,
+                   Vec3(1e-4 * f, -2e-4, 3e-7 * i),
+                   Vec3(std::sin(f), std::cos(f), 1e-3 * f),
                    Vec3(i % 3 == 0 ? 0.11 : 0.0, 0, 0)};
   }
   return c;
@@ -130,8 +133,8 @@ std::vector<Contact> make_contacts(int k, int n, int n_spheres, int n_bodies) {
 
 TEST_F(Schema, StateRoundTripWithRodWallAndHistory) {
   const State s = make_state();
-  ASSERT_EQ(s.bodies.count[0], 3);                 // the rod
-  ASSERT_TRUE(std::isinf(s.bodies.mass[2]));       // the wall sphere
+  ASSERT_EQ(s.bodies.count[0], 3);            // the rod
+  ASSERT_TRUE(std::isinf(s.bodies.mass[2]));  // the wall sphere
   {
     h5::File f = h5::File::create(file("state.h5"));
     write_provenance(f, "state", {"lsc-test", "lsc-test --x 1", "[scene]\nname = \"t\"\n"});
@@ -322,8 +325,7 @@ TEST_F(Schema, SnapshotWriterContinuesAnExistingSeries) {
   EXPECT_EQ(rd.times()[1], 9);
   EXPECT_EQ(rd.read_contacts(0).size(), 5u);
   EXPECT_EQ(rd.read_contacts(1).size(), 2u);
-  EXPECT_EQ(rd.read_contacts(1)[1].sj,
-            make_contacts(1, 2, int(s.num_spheres()), int(s.num_bodies()))[1].sj);
+  EXPECT_EQ(rd.read_contacts(1)[1].sj, make_contacts(1, 2, int(s.num_spheres()), int(s.num_bodies()))[1].sj);
   const Series se = rd.series();
   ASSERT_EQ(se.size(), 3u);
   EXPECT_EQ(se.time[2], 1.0);
@@ -441,8 +443,7 @@ TEST_F(Schema, ReadStateRejectsNaNPosition) {
   const std::string path = file("nan.h5");
   write_state(h5::File::create(path).create_group("state"), s);
   h5::File f = h5::File::open(path);
-  expect_error([&] { read_state(f.open_group("state")); },
-               {path, "/state/bodies/x", "non-finite", "row 1"});
+  expect_error([&] { read_state(f.open_group("state")); }, {path, "/state/bodies/x", "non-finite", "row 1"});
 }
 
 TEST_F(Schema, ReadStateRejectsBodyIndexOutOfRange) {

@@ -37,7 +37,8 @@ TEST(Voronoi, PeriodicCrystalsHaveTheCrystalCell) {
   // FCC: four spheres of radius a/(2 sqrt 2) per cube a^3.
   const auto fcc = lattice(3, a, kFcc, a * Vec3(0.11, 0.23, 0.37));
   const Scalar r = a / (2 * std::sqrt(2.0));
-  const auto v = lsc::laguerre_cell_volumes(fcc, std::vector<Scalar>(fcc.size(), r), lo, hi, {true, true, true});
+  const auto v =
+      lsc::laguerre_cell_volumes(fcc, std::vector<Scalar>(fcc.size(), r), lo, hi, {true, true, true});
   ASSERT_EQ(v.size(), 108u);
   for (Scalar x : v) {
     EXPECT_NEAR(x, a * a * a / 4, 1e-12);
@@ -45,7 +46,8 @@ TEST(Voronoi, PeriodicCrystalsHaveTheCrystalCell) {
   }
   // Simple cubic: one sphere of radius a/2 per cube a^3.
   const auto sc = lattice(3, a, kSc, a * Vec3(0.5, 0.2, 0.9));
-  const auto w = lsc::laguerre_cell_volumes(sc, std::vector<Scalar>(sc.size(), a / 2), lo, hi, {true, true, true});
+  const auto w =
+      lsc::laguerre_cell_volumes(sc, std::vector<Scalar>(sc.size(), a / 2), lo, hi, {true, true, true});
   for (Scalar x : w) EXPECT_NEAR(x, a * a * a, 1e-12);
 }
 
@@ -55,7 +57,8 @@ TEST(Voronoi, CrystalsPeriodicInXOnly) {
   const Scalar L = n * a;
   const Vec3 lo = Vec3::Zero(), hi = Vec3::Constant(L);
   const auto fcc = lattice(n, a, kFcc, Vec3::Constant(a / 4));
-  const auto v = lsc::laguerre_cell_volumes(fcc, std::vector<Scalar>(fcc.size(), 0.3), lo, hi, {true, false, false});
+  const auto v =
+      lsc::laguerre_cell_volumes(fcc, std::vector<Scalar>(fcc.size(), 0.3), lo, hi, {true, false, false});
   EXPECT_NEAR(sum(v), L * L * L, 1e-12 * L * L * L);
   // A rhombic dodecahedron reaches a/2 along each axis: cells that far from
   // the y and z faces are whole crystal cells.
@@ -69,7 +72,8 @@ TEST(Voronoi, CrystalsPeriodicInXOnly) {
   EXPECT_GT(interior, 100);
   // Simple cubic centred in its cubes: the box faces are cell faces, every cell is a^3.
   const auto sc = lattice(n, a, kSc, Vec3::Constant(a / 2));
-  const auto w = lsc::laguerre_cell_volumes(sc, std::vector<Scalar>(sc.size(), 0.5), lo, hi, {true, false, false});
+  const auto w =
+      lsc::laguerre_cell_volumes(sc, std::vector<Scalar>(sc.size(), 0.5), lo, hi, {true, false, false});
   for (Scalar x : w) EXPECT_NEAR(x, a * a * a, 1e-12);
 }
 
@@ -107,7 +111,8 @@ TEST(Voronoi, RandomPolydisperseFillsTheBoxAndIsTranslationInvariant) {
   for (std::size_t i = 0; i < v.size(); ++i) EXPECT_NEAR(w[i], v[i], 1e-9 * v[i]);
 
   // Other sets of periodic axes partition the box too.
-  for (const std::array<bool, 3> per : {std::array<bool, 3>{false, false, false}, {true, true, true}, {false, true, true}}) {
+  for (const std::array<bool, 3> per :
+       {std::array<bool, 3>{false, false, false}, {true, true, true}, {false, true, true}}) {
     const auto x = lsc::laguerre_cell_volumes(c, r, lo, hi, per);
     EXPECT_NEAR(sum(x), box, 1e-9 * box);
   }
@@ -145,8 +150,10 @@ TEST(Voronoi, HiddenSphereHasNoCell) {
 
 TEST(Voronoi, PeriodicCentresAreWrapped) {
   const Vec3 lo = Vec3::Zero(), hi(4, 1, 1);
-  const auto v = lsc::laguerre_cell_volumes({{-0.5, 0.5, 0.5}, {2, 0.5, 0.5}}, {0.3, 0.1}, lo, hi, {true, false, false});
-  const auto w = lsc::laguerre_cell_volumes({{3.5, 0.5, 0.5}, {2, 0.5, 0.5}}, {0.3, 0.1}, lo, hi, {true, false, false});
+  const auto v =
+      lsc::laguerre_cell_volumes({{-0.5, 0.5, 0.5}, {2, 0.5, 0.5}}, {0.3, 0.1}, lo, hi, {true, false, false});
+  const auto w =
+      lsc::laguerre_cell_volumes({{3.5, 0.5, 0.5}, {2, 0.5, 0.5}}, {0.3, 0.1}, lo, hi, {true, false, false});
   EXPECT_NEAR(v[0], w[0], 1e-12);
   EXPECT_NEAR(v[1], w[1], 1e-12);
 }
