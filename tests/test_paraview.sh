@@ -21,8 +21,14 @@ $b/lsc-vtk --fields "$work/fields.h5" --output-dir "$work/vtk" >/dev/null
 
 export LSC_PARAVIEW_DIR=${LSC_PARAVIEW_DIR:-$build/paraview}
 shot() {  # $1 vtk folder, $2 png
-  xvfb-run -a scripts/paraview.sh pvbatch pipelines/paraview_state.py "$1" "$2" > "$work/pv.log" 2>&1 ||
-    { cat "$work/pv.log"; fail "pvbatch on the state script failed"; }
+  # Its own display number range: other tests start xvfb-run -a at :99 at the
+  # same time (ctest -j), and two servers racing for one number lose the
+  # connection; a second try covers what is left of that race.
+  for try in 1 2; do
+    xvfb-run -a -n $((200 + RANDOM % 600)) scripts/paraview.sh pvbatch pipelines/paraview_state.py "$1" "$2" \
+      > "$work/pv.log" 2>&1 && break
+    [ "$try" = 2 ] && { cat "$work/pv.log"; fail "pvbatch on the state script failed"; }
+  done
   [ -s "$2" ] || fail "no screenshot"
 }
 shot "$work/vtk" "$work/shot.png"
