@@ -107,6 +107,11 @@ min_time = 0.1
                                "test");
   c.aspect_ratio = aspect_ratio;
   c.material.friction = mu;
+  // Twice the default rule's steps per contact: the accounting here is a
+  // trapezoidal quadrature of the rates (error second order in dt), which at
+  // the default step leaves ~7e-4 of the work at mu = 0.01 (measured over
+  // seeds), too near the limit to tell the engine's error from the test's.
+  c.step_rule.steps_per_contact = 40;
   return c;
 }
 
