@@ -159,6 +159,16 @@ void set_wall_velocities(State& s, Scalar v0) {
     if (s.bodies.kinematic[b]) s.bodies.v[b] = Vec3(0.5 * v0 * wall_side(s, static_cast<int32_t>(b)), 0, 0);
 }
 
+WallForces wall_forces(const State& s, const std::vector<Vec3>& sphere_forces) {
+  WallForces w;
+  for (std::size_t k = 0; k < s.num_spheres(); ++k) {
+    const int side = wall_side(s, s.spheres.body[k]);
+    if (side > 0) w.lower += sphere_forces[k];
+    if (side < 0) w.upper += sphere_forces[k];
+  }
+  return w;
+}
+
 void apply_physics(State& s, const SceneConfig& c) {
   const Scalar scale = c.material.density / s.material.density;
   for (std::size_t k = 0; k < s.num_bodies(); ++k)

@@ -39,6 +39,12 @@ void set_wall_velocities(State& s, Scalar v0);
 // +1 for the wall at y < 0, -1 for the wall at y > 0, 0 for particles.
 int wall_side(const State& s, int32_t body);
 
+// The total force on each wall (lower: y < 0) from per-sphere forces.
+struct WallForces {
+  Vec3 lower = Vec3::Zero(), upper = Vec3::Zero();
+};
+WallForces wall_forces(const State& s, const std::vector<Vec3>& sphere_forces);
+
 // The smallest constituent-sphere radius of the particles.
 Scalar min_particle_radius(const State& s);
 

@@ -339,8 +339,7 @@ Scalar Simulation::elastic_energy() const {
   Scalar e = 0;
   for (const Contact& c : contacts()) {
     const Scalar ri = s_.spheres.r[c.si], rj = s_.spheres.r[c.sj];
-    const Vec3 d = s_.spheres.x[c.si] - s_.spheres.x[c.sj] - c.shift;
-    const Scalar xi = ri + rj - d.norm();
+    const Scalar xi = overlap(s_, c);
     const Scalar k = 4.0 / 3.0 * pm_.e_star * std::sqrt(ri * rj / (ri + rj));
     e += 0.4 * k * std::pow(xi, 2.5);  // Hertz potential: 2/5 k xi^(5/2)
   }

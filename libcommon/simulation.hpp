@@ -67,6 +67,11 @@ struct Contact {
   Vec3 shift;      // periodic image of j used: x_j + shift is near x_i
 };
 
+// The overlap R_i + R_j - |x_i - x_j - shift| of a contact in state s [m].
+inline Scalar overlap(const State& s, const Contact& c) {
+  return s.spheres.r[c.si] + s.spheres.r[c.sj] - (s.spheres.x[c.si] - s.spheres.x[c.sj] - c.shift).norm();
+}
+
 class Simulation {
  public:
   // The kernel is chosen by effects_of(state) (material and gravity of the state).

@@ -106,17 +106,12 @@ void append_series(SnapshotWriter& w, const Simulation& sim) {
   row.kinetic_energy = sim.kinetic_energy();
   const std::vector<Contact> cs = sim.contacts();
   row.contacts = static_cast<int64_t>(cs.size());
-  Scalar overlap = 0;
-  for (const Contact& k : cs)
-    overlap +=
-        s.spheres.r[k.si] + s.spheres.r[k.sj] - (s.spheres.x[k.si] - s.spheres.x[k.sj] - k.shift).norm();
-  row.mean_overlap = cs.empty() ? 0 : overlap / cs.size();
-  const auto& f = sim.sphere_forces();
-  for (std::size_t k = 0; k < s.num_spheres(); ++k) {
-    const int side = wall_side(s, s.spheres.body[k]);
-    if (side > 0) row.wall_force_lower += f[k];
-    if (side < 0) row.wall_force_upper += f[k];
-  }
+  Scalar sum = 0;
+  for (const Contact& k : cs) sum += overlap(s, k);
+  row.mean_overlap = cs.empty() ? 0 : sum / cs.size();
+  const WallForces wf = wall_forces(s, sim.sphere_forces());
+  row.wall_force_lower = wf.lower;
+  row.wall_force_upper = wf.upper;
   w.append_series(row);
 }
 

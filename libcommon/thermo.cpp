@@ -23,21 +23,14 @@ ThermoRow thermo_row(const Simulation& sim, const SceneConfig& c, Scalar v0) {
   const std::vector<Contact> cs = sim.contacts();
   r.contacts_per_particle = particles ? Scalar(cs.size()) / Scalar(particles) : 0;
   for (const Contact& k : cs) {
-    const Scalar ri = s.spheres.r[k.si], rj = s.spheres.r[k.sj];
-    const Scalar xi = ri + rj - (s.spheres.x[k.si] - s.spheres.x[k.sj] - k.shift).norm();
-    const Scalar rel = xi / (2 * std::min(ri, rj));
+    const Scalar rel = overlap(s, k) / (2 * std::min(s.spheres.r[k.si], s.spheres.r[k.sj]));
     r.mean_overlap += rel;
     r.max_overlap = std::max(r.max_overlap, rel);
   }
   if (!cs.empty()) r.mean_overlap /= Scalar(cs.size());
-  Vec3 lower = Vec3::Zero(), upper = Vec3::Zero();
-  const auto& f = sim.sphere_forces();
-  for (std::size_t k = 0; k < s.num_spheres(); ++k) {
-    const int side = wall_side(s, s.spheres.body[k]);
-    (side > 0 ? lower : upper) += side != 0 ? f[k] : Vec3::Zero();
-  }
-  r.wall_shear = wall_shear_force(lower, upper);
-  r.wall_normal = -(lower.z() + upper.z());
+  const WallForces w = wall_forces(s, sim.sphere_forces());
+  r.wall_shear = wall_shear_force(w.lower, w.upper);
+  r.wall_normal = -(w.lower.z() + w.upper.z());
   return r;
 }
 
