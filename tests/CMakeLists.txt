@@ -30,7 +30,7 @@ endif()
 add_dependencies(test_profiles lsc-profiles)
 # The tiny study through Makefile.runs (needs every tool built).
 add_test(NAME study_makefile COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_study.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-set_tests_properties(study_makefile PROPERTIES TIMEOUT 600)
+set_tests_properties(study_makefile PROPERTIES TIMEOUT 600 RESOURCE_LOCK makefile_build)
 # The ParaView state script in Debian's ParaView, fetched and unpacked (scripts/paraview.sh).
 if(TARGET lscvtk)
   add_test(NAME paraview_state COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_paraview.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
@@ -45,5 +45,10 @@ file(GLOB_RECURSE FORMAT_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/libcommon/*.[ch]pp ${CMAKE_SOURCE_DIR}/tools/*.[ch]pp ${CMAKE_SOURCE_DIR}/tests/*.[ch]pp
      ${CMAKE_SOURCE_DIR}/bench/*.[ch]pp ${CMAKE_SOURCE_DIR}/fuzz/*.[ch]pp)
 add_test(NAME format_check COMMAND clang-format --dry-run --Werror ${FORMAT_SOURCES})
+# The error measures of the accuracy sweeps, and the sweep machinery on the tiny scene.
+add_test(NAME accuracy_measures COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_accuracy.py)
+add_test(NAME accuracy_quick COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_accuracy_quick.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(accuracy_quick PROPERTIES TIMEOUT 600 RESOURCE_LOCK makefile_build)
+
 # The report's verdict rules and the seed combination (Python, Debian's python3).
 add_test(NAME report_claims COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py)

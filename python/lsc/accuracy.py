@@ -1,0 +1,239 @@
+"""Error measures of the accuracy sweeps (docs/accuracy.md): what one point
+of a sweep gives for the study's observables, its error against the sweep's
+reference with the standard error of that error, the drift of a series, and
+the Pareto front of error against cost.
+
+    import lsc.accuracy as acc
+    p = acc.read_point("runs/accuracy/base/AR1_mu0.4")   # every seed of one point
+    e = acc.error(p, ref, "p_A")                          # dict: error, se, rel, rel_se, z, paired
+    acc.pareto_front(cost, err)                           # indices, cheapest first
+    acc.drift(t, y)                                       # slope and its standard error
+"""
+import glob
+import json
+import math
+import os
+
+import numpy as np
+
+import lsc
+
+# The observables of the study, from each seed's summary.json (lsc-profiles)
+# and from sheared.h5 (the rest): key -> label. delta_p_mid is the middle
+# slice of the middle layer (j = 2).
+OBSERVABLES = {
+    "delta_p_mid": "ΔP_2 (middle slice) [Pa]",
+    "p_A": "⟨P⟩_z at A [Pa]",
+    "p_B": "⟨P⟩_z at B [Pa]",
+    "delta_phi": "φ_A − φ_B",
+    "theta_x_A_deg": "⟨θ_x⟩ at A [deg]",
+    "theta_x_B_deg": "⟨θ_x⟩ at B [deg]",
+    "sigma_xx_A": "σ_xx at A [Pa]",
+    "sigma_yy_A": "σ_yy at A [Pa]",
+    "sigma_zz_A": "σ_zz at A [Pa]",
+    "band_width": "band width W [m]",
+    "kinetic_energy": "E_kin per particle [J]",
+    "contacts_per_particle": "contacts per particle",
+    "mean_overlap": "mean overlap / d",
+    "max_overlap": "max overlap / d",
+}
+# Errors relative to the reference's value, except these, relative to the
+# reference's p_A (a difference of pressures) and phi_A (of packings).
+RELATIVE_TO = {"delta_p_mid": "p_A", "delta_phi": "phi_A"}
+
+
+def mean_se(y, batches=10):
+    """Mean of a correlated series and its standard error by batch means
+    (the series cut into `batches` consecutive blocks)."""
+    y = np.asarray(y, dtype=float)
+    if len(y) < 2 * batches:
+        return float(np.mean(y)), float("nan")
+    blocks = np.array([b.mean() for b in np.array_split(y, batches)])
+    return float(y.mean()), float(blocks.std(ddof=1) / math.sqrt(batches))
+
+
+def drift(t, y):
+    """Least-squares slope of y(t) and its standard error, corrected for
+    lag-1 autocorrelation of the residuals (an AR(1) noise: the variance of
+    the slope grows by (1 + rho) / (1 - rho))."""
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    if len(t) < 4:
+        raise ValueError("drift: needs at least 4 points")
+    tc = t - t.mean()
+    slope = float(np.dot(tc, y - y.mean()) / np.dot(tc, tc))
+    res = y - y.mean() - slope * tc
+    var = np.dot(res, res) / (len(t) - 2)
+    rho = float(np.dot(res[1:], res[:-1]) / np.dot(res, res)) if np.dot(res, res) > 0 else 0.0
+    rho = min(max(rho, 0.0), 0.99)
+    return slope, float(math.sqrt(var / np.dot(tc, tc) * (1 + rho) / (1 - rho)))
+
+
+def pareto_front(cost, error):
+    """Indices of the points that no other point beats in both cost and
+    error (lower is better; ties in both keep the first), cheapest first."""
+    cost, error = np.asarray(cost, dtype=float), np.asarray(error, dtype=float)
+    order = np.lexsort((error, cost))
+    front, best = [], math.inf
+    for i in order:
+        if error[i] < best:
+            front.append(int(i))
+            best = error[i]
+    return front
+
+
+def combine(values, ses):
+    """Mean over seeds and its standard error, the rule of lsc-summary:
+    se^2 = s_between^2 / k + sum(se_i^2) / k^2 over k seeds."""
+    v, s = np.asarray(values, dtype=float), np.asarray(ses, dtype=float)
+    k = len(v)
+    within = float(np.sum(s * s)) / k**2
+    between = float(np.var(v, ddof=1)) / k if k > 1 else 0.0
+    return float(v.mean()), math.sqrt(within + between)
+
+
+def _series_observables(sheared, window, n_particles):
+    s = lsc.Snapshots(sheared).series()
+    sel = (s["time"] >= window[0]) & (s["time"] <= window[1])
+    out = {}
+    for key, y in (("kinetic_energy", s["kinetic_energy"] / n_particles),
+                   ("contacts_per_particle", s["contacts"] / n_particles)):
+        out[key] = mean_se(y[sel])
+    return out
+
+
+def _snapshot_overlaps(sheared, window):
+    """Overlaps (relative to the smaller sphere's diameter) and normal
+    relative speeds of every contact of the snapshots in the window."""
+    run = lsc.Snapshots(sheared)
+    overlaps, speeds, means = [], [], []
+    for k in np.flatnonzero((run.times >= window[0]) & (run.times <= window[1])):
+        s, c = run.frame(k), run.contacts(k)
+        d = s.sphere_x[c["si"]] - s.sphere_x[c["sj"]] - c["shift"]
+        dist = np.linalg.norm(d, axis=1)
+        ri, rj = s.sphere_r[c["si"]], s.sphere_r[c["sj"]]
+        rel = (ri + rj - dist) / (2 * np.minimum(ri, rj))
+        overlaps.append(rel)
+        means.append(rel.mean())
+        bi, bj = c["bi"], c["bj"]
+        vi = s.v[bi] + np.cross(s.w[bi], s.sphere_x[c["si"]] - s.x[bi])
+        vj = s.v[bj] + np.cross(s.w[bj], s.sphere_x[c["sj"]] - s.x[bj])
+        speeds.append(np.abs(np.einsum("ij,ij->i", vi - vj, d / dist[:, None])))
+    if not overlaps:
+        raise lsc.LscFileError(f"{sheared}: no snapshot in the window {window}")
+    overlaps, speeds = np.concatenate(overlaps), np.concatenate(speeds)
+    m = mean_se(means, batches=min(5, len(means) // 2)) if len(means) >= 4 else (float(np.mean(means)), math.nan)
+    return {"mean_overlap": m, "max_overlap": (float(overlaps.max()), math.nan),
+            "normal_speed_p999": float(np.quantile(speeds, 0.999)), "normal_speed_max": float(speeds.max())}
+
+
+def _timing(seed_dir):
+    out = {}
+    for stage in ("generate", "fill", "shear", "coarsegrain", "profiles"):
+        f = os.path.join(seed_dir, "timing", stage)
+        if os.path.isfile(f):
+            out[stage] = float(open(f).read())
+    return out
+
+
+def read_seed(seed_dir):
+    """One fill of a point: the observables (value, se), what it used, its cost."""
+    summary = lsc.read_summary(os.path.join(seed_dir, "summary.json"))
+    sheared = os.path.join(seed_dir, "sheared.h5")
+    cfg = lsc.config(sheared)
+    window = summary["window"]
+    final = lsc.read_state(sheared)
+    n = int(np.count_nonzero(~final.kinematic))
+    obs = {}
+    for key in OBSERVABLES:
+        if key in summary and summary[key] is not None:
+            obs[key] = (summary[key], summary.get(key + "_se") or math.nan)
+    obs["delta_p_mid"] = (summary["delta_p"][1], summary["delta_p_se"][1])
+    obs["phi_A"] = (summary["phi_A"], summary["phi_A_se"])
+    obs.update(_series_observables(sheared, window, n))
+    snap = _snapshot_overlaps(sheared, window)
+    obs["mean_overlap"], obs["max_overlap"] = snap.pop("mean_overlap"), snap.pop("max_overlap")
+    with lsc._open(os.path.join(seed_dir, "filled.h5"), "state") as f:
+        fill_x = f["state/bodies/x"][()]
+    threads = int(cfg["run"]["threads"]) or os.cpu_count()
+    return {"dir": seed_dir, "seed": int(cfg["particles"]["seed"]), "config": cfg, "window": window,
+            "dt": _used_dt(sheared), "particles": n, "obs": obs, "speeds": snap, "timing": _timing(seed_dir),
+            "threads": threads, "fill_x": fill_x}
+
+
+def _used_dt(sheared):
+    with lsc._open(sheared, "snapshots") as f:
+        t, steps = f["snapshots/time"][()], f["snapshots/step"][()]
+    return float((t[-1] - t[0]) / (steps[-1] - steps[0]))
+
+
+def read_point(case_dir):
+    """Every seed<k>/ of one case folder of a sweep point."""
+    seeds = sorted(glob.glob(os.path.join(case_dir, "seed*")), key=lambda d: int(d.rsplit("seed", 1)[1]))
+    if not seeds:
+        raise lsc.LscFileError(f"{case_dir}: no seed folder")
+    out = [read_seed(d) for d in seeds]
+    ends = {(s["config"]["shear"]["end_time"], tuple(s["window"])) for s in out}
+    if len(ends) != 1:
+        raise ValueError(f"{case_dir}: seeds with different end times or windows {sorted(ends)}")
+    return {"dir": case_dir, "seeds": out}
+
+
+def value(point, key):
+    """Mean over the point's seeds and its standard error."""
+    have = [s["obs"][key] for s in point["seeds"] if key in s["obs"]]
+    if not have:
+        return math.nan, math.nan
+    return combine([v for v, _ in have], [0.0 if math.isnan(e) else e for _, e in have])
+
+
+def core_hours(point):
+    """Core-hours of fill and shear, per seed."""
+    t = [(s["timing"].get("fill", 0) + s["timing"].get("shear", 0)) * s["threads"] for s in point["seeds"]]
+    return float(np.mean(t)) / 3600
+
+
+def error(point, ref, key):
+    """Error of `key` at `point` against `ref`: the mean difference over
+    seeds, paired seed by seed where both sheared the same fill (then the
+    fill-to-fill spread cancels), else the difference of the two means;
+    with its standard error, relative to the reference (RELATIVE_TO) and as
+    z = error / se."""
+    ref_by_seed = {s["seed"]: s for s in ref["seeds"]}
+    pairs = [(s, ref_by_seed.get(s["seed"])) for s in point["seeds"]]
+    paired = all(r is not None and r["fill_x"].shape == s["fill_x"].shape and np.array_equal(r["fill_x"], s["fill_x"])
+                 for s, r in pairs) and key in ref["seeds"][0]["obs"]
+    if paired:
+        d = [(s["obs"][key][0] - r["obs"][key][0], math.hypot(_z(s["obs"][key][1]), _z(r["obs"][key][1])))
+             for s, r in pairs if key in s["obs"] and key in r["obs"]]
+        err, se = combine([a for a, _ in d], [b for _, b in d]) if d else (math.nan, math.nan)
+    else:
+        (v, sv), (r, sr) = value(point, key), value(ref, key)
+        err, se = v - r, math.hypot(sv, sr)
+    scale = abs(value(ref, RELATIVE_TO.get(key, key))[0])
+    rel = err / scale if scale > 0 else math.nan
+    return {"error": err, "se": se, "rel": rel, "rel_se": se / scale if scale > 0 else math.nan,
+            "z": err / se if se > 0 else math.nan, "paired": paired}
+
+
+def _z(x):
+    return 0.0 if x is None or math.isnan(x) else x
+
+
+def to_json(obj):
+    """NaN -> None, numpy -> Python, for json.dump."""
+    if isinstance(obj, dict):
+        return {k: to_json(v) for k, v in obj.items() if k != "fill_x"}
+    if isinstance(obj, (list, tuple)):
+        return [to_json(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        return None if math.isnan(obj) else float(obj)
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj
+
+
+def write_json(path, obj):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(to_json(obj), f, indent=1)
+    os.replace(tmp, path)
