@@ -31,12 +31,159 @@ void image_range(bool periodic, Scalar length, Scalar lo, Scalar hi, Scalar a, S
 // Block [begin, end) of n items split into kBlocks parts.
 std::size_t block_begin(std::size_t n, int b) { return n * std::size_t(b) / kBlocks; }
 
-// One sphere's volume inside one cell.
+// One sphere's volume inside one cell (the "exact" method; for the others
+// the volume the method gives the cell).
 struct Share {
   int32_t cell;
   int32_t sphere;  // index into the particle-sphere list
   Scalar volume;
 };
+
+// One cell's weight of a branch piece: the fraction of the piece's f (x) l
+// that the cell receives, times its volume over Lx hy hz.
+struct Piece {
+  int32_t cell;
+  Scalar frac;
+};
+
+// The 2-D Lucy kernel of radius c in the y-z plane, normalised to 1 over the
+// plane: W(rho) = 5 / (pi c^2) (1 + 3 q) (1 - q)^3, q = rho / c < 1 (Lucy
+// 1977, Astron. J. 82, 1013; as a coarse-graining function: Weinhart et al.
+// 2012, Granular Matter 14, 289, Eq. (4), here integrated over x).
+Scalar lucy(Scalar rho, Scalar c) {
+  const Scalar q = rho / c;
+  return q >= 1 ? 0 : 5 / (kPi * c * c) * (1 + 3 * q) * (1 - q) * (1 - q) * (1 - q);
+}
+
+// The cells [i0, i1] along one axis whose centres lie in [lo, hi], clamped to the grid.
+void centre_range(Scalar lo, Scalar hi, Scalar origin, Scalar h, int n, int& i0, int& i1) {
+  i0 = std::max(0, static_cast<int>(std::ceil((lo - origin) / h - 0.5)));
+  i1 = std::min(n - 1, static_cast<int>(std::floor((hi - origin) / h - 0.5)));
+}
+
+// "exact": V(sphere ∩ cell) of the ball at y-z centre (cy, cz), radius r;
+// x spans the whole ball (all x images of the cell). Returns the sum.
+Scalar exact_shares(const Grid& g, Scalar cy, Scalar cz, Scalar r, int32_t i, std::vector<Share>& out) {
+  const Scalar vs_ball = ball_volume(r);
+  const int iy0 = std::max(0, static_cast<int>(std::floor((cy - r - g.y0) / g.hy)));
+  const int iy1 = std::min(g.ny - 1, static_cast<int>(std::floor((cy + r - g.y0) / g.hy)));
+  const int iz0 = std::max(0, static_cast<int>(std::floor((cz - r - g.z0) / g.hz)));
+  const int iz1 = std::min(g.nz - 1, static_cast<int>(std::floor((cz + r - g.z0) / g.hz)));
+  // Whole sphere inside one cell (in y and z): no geometry needed.
+  const bool single = iy0 == iy1 && iz0 == iz1 && cy - r >= g.y0 + iy0 * g.hy &&
+                      cy + r <= g.y0 + (iy0 + 1) * g.hy && cz - r >= g.z0 + iz0 * g.hz &&
+                      cz + r <= g.z0 + (iz0 + 1) * g.hz;
+  Scalar inside = 0;
+  for (int iy = iy0; iy <= iy1; ++iy)
+    for (int iz = iz0; iz <= iz1; ++iz) {
+      // Exact sphere-box overlap (Strobl et al. 2016, overlap.hpp).
+      const Scalar vol =
+          single ? vs_ball
+                 : sphere_box_volume(Vec3(0, cy, cz), r, Vec3(-2 * r, g.y0 + iy * g.hy, g.z0 + iz * g.hz),
+                                     Vec3(2 * r, g.y0 + (iy + 1) * g.hy, g.z0 + (iz + 1) * g.hz));
+      if (vol <= 0) continue;
+      out.push_back({iy * g.nz + iz, i, vol});
+      inside += vol;
+    }
+  return inside;
+}
+
+// "centre": the whole ball to the cell that holds its centre.
+Scalar centre_shares(const Grid& g, Scalar cy, Scalar cz, Scalar r, int32_t i, std::vector<Share>& out) {
+  const int iy = static_cast<int>(std::floor((cy - g.y0) / g.hy)),
+            iz = static_cast<int>(std::floor((cz - g.z0) / g.hz));
+  if (iy < 0 || iy >= g.ny || iz < 0 || iz >= g.nz) return 0;
+  out.push_back({iy * g.nz + iz, i, ball_volume(r)});
+  return ball_volume(r);
+}
+
+// "lucy": V_s W(|r_c - x_s|) hy hz to every cell centre r_c within the
+// kernel radius c (phi_c = sum_s V_s W / Lx).
+Scalar lucy_shares(const Grid& g, Scalar cy, Scalar cz, Scalar r, Scalar c, int32_t i,
+                   std::vector<Share>& out) {
+  int iy0, iy1, iz0, iz1;
+  centre_range(cy - c, cy + c, g.y0, g.hy, g.ny, iy0, iy1);
+  centre_range(cz - c, cz + c, g.z0, g.hz, g.nz, iz0, iz1);
+  Scalar inside = 0;
+  for (int iy = iy0; iy <= iy1; ++iy)
+    for (int iz = iz0; iz <= iz1; ++iz) {
+      const Scalar dy = g.y0 + (iy + 0.5) * g.hy - cy, dz = g.z0 + (iz + 0.5) * g.hz - cz;
+      const Scalar vol = ball_volume(r) * lucy(std::hypot(dy, dz), c) * g.hy * g.hz;
+      if (vol <= 0) continue;
+      out.push_back({iy * g.nz + iz, i, vol});
+      inside += vol;
+    }
+  return inside;
+}
+
+// "exact": the piece a0 -> a0 + d split over the cells it crosses by length:
+// the parameters t in (0, 1) where it crosses a cell face, then one piece
+// per sub-segment, in the cell of its midpoint.
+void exact_pieces(const Grid& g, const Vec3& a0, const Vec3& d, std::vector<Scalar>& ts,
+                  std::vector<Piece>& out) {
+  ts.clear();
+  ts.push_back(0);
+  ts.push_back(1);
+  if (d.y() != 0) {
+    const Scalar lo = std::min(a0.y(), a0.y() + d.y()), hi = std::max(a0.y(), a0.y() + d.y());
+    const int m0 = std::max(0, static_cast<int>(std::ceil((lo - g.y0) / g.hy)));
+    const int m1 = std::min(g.ny, static_cast<int>(std::floor((hi - g.y0) / g.hy)));
+    for (int m = m0; m <= m1; ++m) {
+      const Scalar t = (g.y0 + m * g.hy - a0.y()) / d.y();
+      if (t > 0 && t < 1) ts.push_back(t);
+    }
+  }
+  if (d.z() != 0) {
+    const Scalar lo = std::min(a0.z(), a0.z() + d.z()), hi = std::max(a0.z(), a0.z() + d.z());
+    const int m0 = std::max(0, static_cast<int>(std::ceil((lo - g.z0) / g.hz)));
+    const int m1 = std::min(g.nz, static_cast<int>(std::floor((hi - g.z0) / g.hz)));
+    for (int m = m0; m <= m1; ++m) {
+      const Scalar t = (g.z0 + m * g.hz - a0.z()) / d.z();
+      if (t > 0 && t < 1) ts.push_back(t);
+    }
+  }
+  std::sort(ts.begin(), ts.end());
+  for (std::size_t k = 0; k + 1 < ts.size(); ++k) {
+    const Scalar frac = ts[k + 1] - ts[k];  // length fraction of this sub-segment
+    if (frac <= 0) continue;
+    const Scalar tm = 0.5 * (ts[k] + ts[k + 1]);
+    const Scalar ym = a0.y() + tm * d.y(), zm = a0.z() + tm * d.z();
+    const int iy = static_cast<int>(std::floor((ym - g.y0) / g.hy));
+    const int iz = static_cast<int>(std::floor((zm - g.z0) / g.hz));
+    if (iy < 0 || iy >= g.ny || iz < 0 || iz >= g.nz) continue;
+    out.push_back({iy * g.nz + iz, frac});
+  }
+}
+
+// "centre": the whole piece to the cell of the body centre a0.
+void centre_pieces(const Grid& g, const Vec3& a0, std::vector<Piece>& out) {
+  const int iy = static_cast<int>(std::floor((a0.y() - g.y0) / g.hy));
+  const int iz = static_cast<int>(std::floor((a0.z() - g.z0) / g.hz));
+  if (iy >= 0 && iy < g.ny && iz >= 0 && iz < g.nz) out.push_back({iy * g.nz + iz, 1});
+}
+
+// "lucy": hy hz int_0^1 W(|r_c - (a0 + t d)|) dt for every cell centre r_c
+// within c of the piece (Weinhart et al. 2012, Eq. (6)), by 5-point
+// Gauss-Legendre quadrature.
+void lucy_pieces(const Grid& g, const Vec3& a0, const Vec3& d, Scalar c, std::vector<Piece>& out) {
+  static constexpr Scalar t[5] = {0.046910077030668, 0.230765344947158, 0.5, 0.769234655052842,
+                                  0.953089922969332};
+  static constexpr Scalar w[5] = {0.118463442528095, 0.239314335249683, 0.284444444444444, 0.239314335249683,
+                                  0.118463442528095};
+  int iy0, iy1, iz0, iz1;
+  centre_range(std::min(a0.y(), a0.y() + d.y()) - c, std::max(a0.y(), a0.y() + d.y()) + c, g.y0, g.hy, g.ny,
+               iy0, iy1);
+  centre_range(std::min(a0.z(), a0.z() + d.z()) - c, std::max(a0.z(), a0.z() + d.z()) + c, g.z0, g.hz, g.nz,
+               iz0, iz1);
+  for (int iy = iy0; iy <= iy1; ++iy)
+    for (int iz = iz0; iz <= iz1; ++iz) {
+      const Scalar yc = g.y0 + (iy + 0.5) * g.hy, zc = g.z0 + (iz + 0.5) * g.hz;
+      Scalar sum = 0;
+      for (int k = 0; k < 5; ++k)
+        sum += w[k] * lucy(std::hypot(yc - a0.y() - t[k] * d.y(), zc - a0.z() - t[k] * d.z()), c);
+      if (sum > 0) out.push_back({iy * g.nz + iz, sum * g.hy * g.hz});
+    }
+}
 
 }  // namespace
 
@@ -96,8 +243,22 @@ Grid default_grid(const State& s, const SceneConfig& cfg, Scalar cell_size) {
 
 // ---- CoarseGrainer ----
 
-CoarseGrainer::CoarseGrainer(const State& st, const Grid& grid)
+CgMethod cg_method(const SceneConfig& cfg) {
+  if (cfg.cg_method == "exact") return CgMethod::kExact;
+  if (cfg.cg_method == "centre") return CgMethod::kCentre;
+  if (cfg.cg_method == "lucy") return CgMethod::kLucy;
+  throw UsageError("coarsegrain.method = \"" + cfg.cg_method +
+                   "\": must be \"exact\", \"centre\" or \"lucy\"");
+}
+
+Scalar cg_kernel_radius(const SceneConfig& cfg) {
+  return cfg.cg_kernel_radius > 0 ? cfg.cg_kernel_radius : cfg.mean_diameter;
+}
+
+CoarseGrainer::CoarseGrainer(const State& st, const Grid& grid, CgMethod method, Scalar kernel_radius)
     : grid_(grid),
+      method_(method),
+      kernel_radius_(kernel_radius),
       domain_(st.domain),
       radius_(st.spheres.r),
       body_(st.spheres.body),
@@ -106,6 +267,8 @@ CoarseGrainer::CoarseGrainer(const State& st, const Grid& grid)
   if (!(grid.ny > 0 && grid.nz > 0 && grid.hy > 0 && grid.hz > 0 && grid.x_length > 0 &&
         std::isfinite(grid.y0) && std::isfinite(grid.z0)))
     throw Error("coarse-graining grid: cell counts and sizes must be positive");
+  if (method == CgMethod::kLucy && !(kernel_radius > 0))
+    throw Error("coarse-graining: the Lucy kernel needs a positive radius");
   const std::size_t nb = st.num_bodies(), ns = st.num_spheres();
   std::vector<Scalar> body_volume(nb, 0);
   for (std::size_t k = 0; k < ns; ++k) body_volume[body_[k]] += ball_volume(radius_[k]);
@@ -154,41 +317,29 @@ Fields CoarseGrainer::compute(const std::vector<Vec3>& x, const std::vector<Vec3
       const int32_t s = particle_spheres_[i];
       const Scalar r = radius_[s], vs_ball = ball_volume(r);
       const Scalar rho = sphere_mass_[s] / vs_ball;
+      const Scalar reach = method_ == CgMethod::kLucy ? kernel_radius_ : r;
+      const std::size_t first = sh.size();
       Scalar inside = 0;
       int ky0, ky1, kz0, kz1;
-      image_range(py, ly, xs[i].y() - r, xs[i].y() + r, g.y0, ytop, ky0, ky1);
-      image_range(pz, lz, xs[i].z() - r, xs[i].z() + r, g.z0, ztop, kz0, kz1);
+      image_range(py, ly, xs[i].y() - reach, xs[i].y() + reach, g.y0, ytop, ky0, ky1);
+      image_range(pz, lz, xs[i].z() - reach, xs[i].z() + reach, g.z0, ztop, kz0, kz1);
       for (int ky = ky0; ky <= ky1; ++ky)
         for (int kz = kz0; kz <= kz1; ++kz) {
           const Scalar cy = xs[i].y() + ky * ly, cz = xs[i].z() + kz * lz;
-          const int iy0 = std::max(0, static_cast<int>(std::floor((cy - r - g.y0) / g.hy)));
-          const int iy1 = std::min(g.ny - 1, static_cast<int>(std::floor((cy + r - g.y0) / g.hy)));
-          const int iz0 = std::max(0, static_cast<int>(std::floor((cz - r - g.z0) / g.hz)));
-          const int iz1 = std::min(g.nz - 1, static_cast<int>(std::floor((cz + r - g.z0) / g.hz)));
-          // Whole sphere inside one cell (in y and z): no geometry needed.
-          const bool single = iy0 == iy1 && iz0 == iz1 && cy - r >= g.y0 + iy0 * g.hy &&
-                              cy + r <= g.y0 + (iy0 + 1) * g.hy && cz - r >= g.z0 + iz0 * g.hz &&
-                              cz + r <= g.z0 + (iz0 + 1) * g.hz;
-          for (int iy = iy0; iy <= iy1; ++iy)
-            for (int iz = iz0; iz <= iz1; ++iz) {
-              // V(sphere ∩ cell): x spans the whole ball (all x images of the cell).
-              const Scalar vol =
-                  single ? vs_ball
-                         : sphere_box_volume(Vec3(0, cy, cz), r,
-                                             Vec3(-2 * r, g.y0 + iy * g.hy, g.z0 + iz * g.hz),
-                                             Vec3(2 * r, g.y0 + (iy + 1) * g.hy, g.z0 + (iz + 1) * g.hz));
-              if (vol <= 0) continue;
-              const int32_t c = iy * g.nz + iz;
-              sh.push_back({c, static_cast<int32_t>(i), vol});
-              const Scalar m = rho * vol;  // m_sc = m_s V_sc / V_s
-              a[5 * c] += vol;
-              a[5 * c + 1] += m;
-              a[5 * c + 2] += m * vs[i].x();
-              a[5 * c + 3] += m * vs[i].y();
-              a[5 * c + 4] += m * vs[i].z();
-              inside += vol;
-            }
+          const int32_t id = static_cast<int32_t>(i);
+          inside += method_ == CgMethod::kExact    ? exact_shares(g, cy, cz, r, id, sh)
+                    : method_ == CgMethod::kCentre ? centre_shares(g, cy, cz, r, id, sh)
+                                                   : lucy_shares(g, cy, cz, r, kernel_radius_, id, sh);
         }
+      for (std::size_t k = first; k < sh.size(); ++k) {
+        const int32_t c = sh[k].cell;
+        const Scalar vol = sh[k].volume, m = rho * vol;  // m_sc = m_s V_sc / V_s
+        a[5 * c] += vol;
+        a[5 * c + 1] += m;
+        a[5 * c + 2] += m * vs[i].x();
+        a[5 * c + 3] += m * vs[i].y();
+        a[5 * c + 4] += m * vs[i].z();
+      }
       outside[blk] += std::max(Scalar(0), vs_ball - inside);
     }
   }
@@ -243,50 +394,32 @@ Fields CoarseGrainer::compute(const std::vector<Vec3>& x, const std::vector<Vec3
     std::vector<Scalar>& a = con[blk];
     a.assign(nc * 9, 0);
     std::vector<Scalar> ts;
+    std::vector<Piece> pieces;
+    // sigma_c += f_b (x) l L_c / V for the piece x_b -> p (SPEC §3; Weinhart et al. 2012, Eq. (6)).
     auto piece = [&](const Vec3& xb, const Vec3& p, const Vec3& fb) {
       const Vec3 l = xb - p;  // branch piece from the contact point to the centre
       if (l.squaredNorm() == 0) return;
       const Vec3 d = p - xb;
+      const Scalar reach = method_ == CgMethod::kLucy ? kernel_radius_ : 0;
       int ky0, ky1, kz0, kz1;
-      image_range(py, ly, std::min(xb.y(), p.y()), std::max(xb.y(), p.y()), g.y0, ytop, ky0, ky1);
-      image_range(pz, lz, std::min(xb.z(), p.z()), std::max(xb.z(), p.z()), g.z0, ztop, kz0, kz1);
+      image_range(py, ly, std::min(xb.y(), p.y()) - reach, std::max(xb.y(), p.y()) + reach, g.y0, ytop, ky0,
+                  ky1);
+      image_range(pz, lz, std::min(xb.z(), p.z()) - reach, std::max(xb.z(), p.z()) + reach, g.z0, ztop, kz0,
+                  kz1);
       for (int ky = ky0; ky <= ky1; ++ky)
         for (int kz = kz0; kz <= kz1; ++kz) {
           const Vec3 a0 = xb + Vec3(0, ky * ly, kz * lz);
-          // Parameters t in (0, 1) where the segment a0 + t d crosses a cell face.
-          ts.clear();
-          ts.push_back(0);
-          ts.push_back(1);
-          if (d.y() != 0) {
-            const Scalar lo = std::min(a0.y(), a0.y() + d.y()), hi = std::max(a0.y(), a0.y() + d.y());
-            const int m0 = std::max(0, static_cast<int>(std::ceil((lo - g.y0) / g.hy)));
-            const int m1 = std::min(g.ny, static_cast<int>(std::floor((hi - g.y0) / g.hy)));
-            for (int m = m0; m <= m1; ++m) {
-              const Scalar t = (g.y0 + m * g.hy - a0.y()) / d.y();
-              if (t > 0 && t < 1) ts.push_back(t);
-            }
-          }
-          if (d.z() != 0) {
-            const Scalar lo = std::min(a0.z(), a0.z() + d.z()), hi = std::max(a0.z(), a0.z() + d.z());
-            const int m0 = std::max(0, static_cast<int>(std::ceil((lo - g.z0) / g.hz)));
-            const int m1 = std::min(g.nz, static_cast<int>(std::floor((hi - g.z0) / g.hz)));
-            for (int m = m0; m <= m1; ++m) {
-              const Scalar t = (g.z0 + m * g.hz - a0.z()) / d.z();
-              if (t > 0 && t < 1) ts.push_back(t);
-            }
-          }
-          std::sort(ts.begin(), ts.end());
-          for (std::size_t k = 0; k + 1 < ts.size(); ++k) {
-            const Scalar frac = ts[k + 1] - ts[k];  // length fraction of this sub-segment
-            if (frac <= 0) continue;
-            const Scalar tm = 0.5 * (ts[k] + ts[k + 1]);
-            const Scalar ym = a0.y() + tm * d.y(), zm = a0.z() + tm * d.z();
-            const int iy = static_cast<int>(std::floor((ym - g.y0) / g.hy));
-            const int iz = static_cast<int>(std::floor((zm - g.z0) / g.hz));
-            if (iy < 0 || iy >= g.ny || iz < 0 || iz >= g.nz) continue;
-            Scalar* t = &a[9 * (std::size_t(iy) * g.nz + iz)];
+          pieces.clear();
+          if (method_ == CgMethod::kExact)
+            exact_pieces(g, a0, d, ts, pieces);
+          else if (method_ == CgMethod::kCentre)
+            centre_pieces(g, a0, pieces);
+          else
+            lucy_pieces(g, a0, d, kernel_radius_, pieces);
+          for (const Piece& e : pieces) {
+            Scalar* t = &a[9 * std::size_t(e.cell)];
             for (int r = 0; r < 3; ++r)
-              for (int c = 0; c < 3; ++c) t[3 * r + c] += frac * fb[r] * l[c];  // f_a l_b L_c
+              for (int c = 0; c < 3; ++c) t[3 * r + c] += e.frac * fb[r] * l[c];  // f_a l_b L_c
           }
         }
     };
@@ -598,7 +731,7 @@ FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, c
   const Grid& g = setup.grid;
   const std::vector<int64_t>& in_window = setup.in_window;
   State st = setup.statics;
-  const CoarseGrainer cg(st, g);
+  const CoarseGrainer cg(st, g, cg_method(cfg), cg_kernel_radius(cfg));
   const std::size_t n = reader.size();
   const hsize_t ny = hsize_t(g.ny), nz = hsize_t(g.nz), hn = hsize_t(n);
   const std::vector<Scalar> yc = g.y_centres(), zc = g.z_centres();
@@ -612,6 +745,8 @@ FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, c
   grid.set_attr("x_length", g.x_length, "m");
   grid.set_attr("cell_volume", g.cell_volume(), "m^3");
   grid.set_attr("cell_size", setup.cell_size, "m");
+  grid.set_attr("method", cfg.cg_method);  // what shares a sphere and a branch among the cells
+  grid.set_attr("kernel_radius", cfg.cg_method == "lucy" ? cg_kernel_radius(cfg) : 0.0, "m");
 
   const h5::Group snap = out.create_group("snapshots");
   snap.write("time", reader.times(), "s");

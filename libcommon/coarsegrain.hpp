@@ -72,6 +72,16 @@ struct Fields {
   Scalar particle_volume = 0;          // total particle-sphere volume [m^3]
 };
 
+// How a sphere's volume and a branch piece are shared among the cells
+// (coarsegrain.method): kExact (overlap volumes and crossing lengths, SPEC
+// §3), kCentre (point binning: all to the cell of the sphere centre, the
+// branch piece to the cell of the body centre), kLucy (a 2-D Lucy kernel of
+// radius kernel_radius sampled at the cell centres).
+enum class CgMethod { kExact, kCentre, kLucy };
+CgMethod cg_method(const SceneConfig& cfg);
+// coarsegrain.kernel_radius, or when 0 the mean diameter <d>.
+Scalar cg_kernel_radius(const SceneConfig& cfg);
+
 // Coarse-grains snapshots of one system. The static parts (radii, sphere ->
 // body map, offsets, masses, which bodies are walls, the domain) come from
 // `statics`; the motion and contacts are passed per call. Periodic axes of
@@ -80,7 +90,8 @@ struct Fields {
 // contacts: the result does not depend on the thread count.
 class CoarseGrainer {
  public:
-  CoarseGrainer(const State& statics, const Grid& grid);
+  CoarseGrainer(const State& statics, const Grid& grid, CgMethod method = CgMethod::kExact,
+                Scalar kernel_radius = 0);
 
   const Grid& grid() const { return grid_; }
 
@@ -93,6 +104,8 @@ class CoarseGrainer {
 
  private:
   Grid grid_;
+  CgMethod method_;
+  Scalar kernel_radius_;
   Domain domain_;
   std::vector<Scalar> radius_, sphere_mass_;  // per sphere; mass share m_b V_s / V_b
   std::vector<int32_t> body_;

@@ -18,7 +18,7 @@ namespace lsc {
 namespace {
 
 // One TOML key bound to a field: the single table of what a scene can set.
-using Target = std::variant<Scalar*, int*, int64_t*, std::vector<Scalar*>>;
+using Target = std::variant<Scalar*, int*, int64_t*, std::string*, std::vector<Scalar*>>;
 struct Field {
   const char* section;
   const char* key;
@@ -58,6 +58,8 @@ std::vector<Field> fields(SceneConfig& c) {
       {"shear", "checkpoint_interval", &c.checkpoint_interval},
       {"shear", "stop_steady_strain", &c.stop_steady_strain},
       {"coarsegrain", "cell_size", &c.cg_cell_size},
+      {"coarsegrain", "method", &c.cg_method},
+      {"coarsegrain", "kernel_radius", &c.cg_kernel_radius},
       {"coarsegrain", "window", std::vector<Scalar*>{&c.window_begin, &c.window_end}},
       {"profiles", "position_a", &c.position_a},
       {"profiles", "position_b", &c.position_b},
@@ -115,7 +117,10 @@ SceneConfig parse_unchecked(const std::string& text, const std::string& origin) 
               *p = small_integer(v, where);
             else if constexpr (std::is_same_v<T, int64_t*>)
               *p = integer(v, where);
-            else {
+            else if constexpr (std::is_same_v<T, std::string*>) {
+              if (!v.is_string()) throw UsageError(where + " must be a string");
+              *p = *v.value<std::string>();
+            } else {
               const toml::array* a = v.as_array();
               if (!a || a->size() != p.size())
                 throw UsageError(where + " must be an array of " + std::to_string(p.size()) + " numbers");
@@ -158,9 +163,14 @@ void set_value(SceneConfig& c, const std::string& dotted, const std::string& val
   if (at != std::string::npos && next != std::string::npos && at > next) at = std::string::npos;
   if (at == std::string::npos) throw UsageError("--set " + dotted + ": not a known setting");
   const auto eol = text.find('\n', at + 1);
-  text.replace(at + 1, eol - at - 1, key + value);
-  c = parse_unchecked(text, "--set " + dotted);
-  c.validate(false);  // the time-step bound once all overrides are in (SceneFlags::resolve)
+  // A string setting given as a bare word (--set coarsegrain.method=lucy) is quoted.
+  const char current = text[at + 1 + key.size()];
+  const bool string_setting = current == '"' || current == '\'';
+  const bool bare = !value.empty() && value.front() != '"' && value.front() != '\'';
+  text.replace(at + 1, eol - at - 1, key + (string_setting && bare ? "\"" + value + "\"" : value));
+  SceneConfig changed = parse_unchecked(text, "--set " + dotted);
+  changed.validate(false);  // the time-step bound once all overrides are in (SceneFlags::resolve)
+  c = std::move(changed);   // a refused value leaves c as it was
 }
 
 namespace {
@@ -224,7 +234,9 @@ std::string SceneConfig::to_toml() const {
             out << "[";
             for (std::size_t k = 0; k < p.size(); ++k) out << (k ? ", " : "") << toml::value<double>(*p[k]);
             out << "]";
-          } else
+          } else if constexpr (std::is_same_v<T, std::string*>)
+            out << toml::value<std::string>(*p);
+          else
             out << *p;
         },
         f.target);
@@ -293,6 +305,11 @@ void SceneConfig::validate(bool step_bound) const {
   require_positive("shear.series_interval", series_interval);
   require_positive("shear.checkpoint_interval", checkpoint_interval);
   require_nonnegative("coarsegrain.cell_size", cg_cell_size);
+  if (cg_method != "exact" && cg_method != "centre" && cg_method != "lucy")
+    throw UsageError("coarsegrain.method = \"" + cg_method + "\": must be \"exact\", \"centre\" or \"lucy\"");
+  require_nonnegative("coarsegrain.kernel_radius", cg_kernel_radius);
+  require(cg_kernel_radius == 0 || cg_method == "lucy", "coarsegrain.kernel_radius",
+          "applies only to coarsegrain.method = \"lucy\"", cg_kernel_radius);
   require(std::isfinite(window_begin) && std::isfinite(window_end) && window_begin < window_end,
           "coarsegrain.window", "must be [begin, end] with begin < end", window_begin);
   require(std::isfinite(position_a) && std::isfinite(position_b), "profiles.position_a/b", "must be finite",

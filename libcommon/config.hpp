@@ -38,6 +38,12 @@ struct SceneConfig {
   Scalar stop_steady_strain = 0;
   // [coarsegrain]
   Scalar cg_cell_size = 0;
+  // How a sphere and a branch vector are shared among the cells: "exact"
+  // (overlap volumes and lengths, SPEC §3), "centre" (all to the cell of the
+  // centre) or "lucy" (a 2-D Lucy kernel of radius cg_kernel_radius in y-z,
+  // sampled at the cell centres; 0: the mean diameter).
+  std::string cg_method = "exact";
+  Scalar cg_kernel_radius = 0;
   Scalar window_begin = 400, window_end = 500;
   // [profiles]
   Scalar position_a = 0, position_b = 0.08;  // A at y_a, B at -+y_b [m]

@@ -17,6 +17,7 @@
 #include <random>
 #include <vector>
 
+#include "libcommon/cli.hpp"
 #include "libcommon/coarsegrain.hpp"
 #include "libcommon/material.hpp"
 #include "libcommon/neighbor.hpp"
@@ -767,4 +768,97 @@ TEST_F(Tool, BadInputLeavesExistingOutputUntouched) {
   EXPECT_EQ(run("--input " + file("sheared.h5") + " --output " + file("fields.h5") + " --window 4 2"), 2);
   std::ifstream in(file("fields.h5"));
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "keep me");
+}
+
+// ---- the other sharing methods (coarsegrain.method) ----
+
+// Centre binning: each sphere's whole volume and mass in the cell of its
+// centre, a pressed pair's f (x) l in the cells of the two centres.
+TEST(CoarseGrainMethods, CentreBinsWholeSpheresAndBranches) {
+  State s;
+  s.domain.lo = Vec3(0, -3, -1);
+  s.domain.hi = Vec3(3, 3, 2);
+  const Scalar F = 2.5, yi = 1.1, yj = -0.75;
+  add_sphere(s, Vec3(0.37, yi, 0.5), 1);
+  add_sphere(s, Vec3(0.37, yj, 0.5), 1);
+  const Vec3 p(0.37, yi - 0.925, 0.5);
+  const std::vector<Contact> contacts = {{0, 1, 0, 1, p, Vec3(0, F, 0), Vec3::Zero()}};
+  Grid g;
+  g.x_length = 3;
+  g.y0 = -2;
+  g.hy = 0.6;
+  g.ny = 7;
+  g.z0 = 0;
+  g.hz = 1;
+  g.nz = 1;
+  const Fields f = CoarseGrainer(s, g, CgMethod::kCentre).compute(s, contacts);
+  const int ci = int(std::floor((yi - g.y0) / g.hy)), cj = int(std::floor((yj - g.y0) / g.hy));
+  const Scalar V = g.cell_volume(), m = s.bodies.mass[0];
+  for (int iy = 0; iy < g.ny; ++iy) {
+    const int n = (iy == ci) + (iy == cj);
+    EXPECT_NEAR(f.phi[iy], n * ball(1) / V, 1e-14) << iy;
+    EXPECT_NEAR(f.mass[iy], n * m, 1e-14 * m) << iy;
+    // Piece of i: f (x) (x_i - p); of j: (-f) (x) (x_j - p).
+    const Scalar yy = (iy == ci ? F * (yi - p.y()) : 0) + (iy == cj ? -F * (yj - p.y()) : 0);
+    EXPECT_NEAR(f.stress_contact[9 * iy + 4], yy / V, 1e-14) << iy;
+  }
+}
+
+// Lucy: the kernel integrates to 1 over the plane, so a sphere far from the
+// grid's edges keeps its volume and mass (to the quadrature of the cell-centre
+// sum), the field is centred on the sphere, and the branch pieces of a pair
+// sum to f (x) l.
+TEST(CoarseGrainMethods, LucyKernelConservesVolumeMassAndVirial) {
+  State s;
+  s.domain.lo = Vec3(0, -1, -1);
+  s.domain.hi = Vec3(1, 1, 1);
+  const Scalar r = 0.1;
+  const Vec3 xa(0.5, 0.013, 0.027), dir = Vec3(0.3, -0.5, 0.8).normalized();
+  const Vec3 xb = xa - (2 * r - 0.01) * dir;
+  add_sphere(s, xa, r);
+  add_sphere(s, xb, r);
+  const Vec3 p = xa - (r - 0.005) * dir, fab = 3.0 * dir + Vec3(0.2, 0.1, -0.05);
+  const std::vector<Contact> contacts = {{0, 1, 0, 1, p, fab, Vec3::Zero()}};
+  Grid g;
+  g.x_length = 1;
+  g.y0 = g.z0 = -0.6;
+  g.hy = g.hz = 0.01;
+  g.ny = g.nz = 120;
+  const Scalar c = 0.15;
+  const Fields f = CoarseGrainer(s, g, CgMethod::kLucy, c).compute(s, contacts);
+  const Scalar V = g.cell_volume();
+  EXPECT_NEAR(sum(f.phi) * V, 2 * ball(r), 1e-4 * 2 * ball(r));
+  EXPECT_NEAR(sum(f.mass), s.bodies.mass[0] + s.bodies.mass[1], 1e-4 * 2 * s.bodies.mass[0]);
+  // The mass-weighted centre of the field is the pair's centre.
+  Scalar my = 0, mz = 0;
+  for (int iy = 0; iy < g.ny; ++iy)
+    for (int iz = 0; iz < g.nz; ++iz) {
+      my += f.mass[iy * g.nz + iz] * (g.y0 + (iy + 0.5) * g.hy);
+      mz += f.mass[iy * g.nz + iz] * (g.z0 + (iz + 0.5) * g.hz);
+    }
+  EXPECT_NEAR(my / sum(f.mass), 0.5 * (xa.y() + xb.y()), 1e-5);
+  EXPECT_NEAR(mz / sum(f.mass), 0.5 * (xa.z() + xb.z()), 1e-5);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      Scalar got = 0;
+      for (std::size_t k = 0; k < g.size(); ++k) got += f.stress_contact[9 * k + 3 * a + b] * V;
+      EXPECT_NEAR(got, fab[a] * (xa - xb)[b], 1e-4 * fab.norm() * (xa - xb).norm()) << a << b;
+    }
+  EXPECT_THROW(CoarseGrainer(s, g, CgMethod::kLucy, 0), Error);
+}
+
+// The method is chosen by name in the scene and a wrong one is refused.
+TEST(CoarseGrainMethods, SceneNamesTheMethod) {
+  SceneConfig c = default_config();
+  EXPECT_EQ(cg_method(c), CgMethod::kExact);
+  set_value(c, "coarsegrain.method", "lucy");
+  EXPECT_EQ(cg_method(c), CgMethod::kLucy);
+  EXPECT_EQ(cg_kernel_radius(c), c.mean_diameter);
+  set_value(c, "coarsegrain.kernel_radius", "0.004");
+  EXPECT_EQ(cg_kernel_radius(c), 0.004);
+  EXPECT_THROW(set_value(c, "coarsegrain.method", "gauss"), UsageError);
+  SceneConfig d = default_config();
+  EXPECT_THROW(set_value(d, "coarsegrain.kernel_radius", "0.004"), UsageError);  // only with lucy
+  set_value(d, "coarsegrain.method", "\"centre\"");
+  EXPECT_EQ(cg_method(d), CgMethod::kCentre);
 }

@@ -16,6 +16,7 @@
 #include "libcommon/output_claim.hpp"
 #include "libcommon/schema.hpp"
 #include "parse_flags.hpp"
+#include "scene_flags.hpp"
 
 namespace {
 
@@ -29,7 +30,6 @@ int run(int argc, char** argv) {
   std::string input, output;
   double cell_size = 0;
   std::vector<double> window;
-  int threads = 0;
   app.add_option("--input", input, "snapshot series, e.g. sheared.h5")->required();
   app.add_option("--output", output, "fields file to write, e.g. fields.h5")->required();
   app.add_option("--cell-size", cell_size,
@@ -37,7 +37,8 @@ int run(int argc, char** argv) {
                  "half the rods' sphere diameter)");
   app.add_option("--window", window, "averaging window BEGIN END [s] (default: [coarsegrain] window)")
       ->expected(2);
-  app.add_option("--threads", threads, "OpenMP threads (default: [run] threads or all cores)");
+  SceneFlags flags;
+  flags.add_to(app, SceneFlags::kThreads);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
   if (app.count("--cell-size")) require_positive("--cell-size", cell_size);
   if (!window.empty()) {
@@ -45,23 +46,22 @@ int run(int argc, char** argv) {
     require(std::isfinite(window[1]) && window[1] > window[0], "--window END", "must be finite and > BEGIN",
             window[1]);
   }
-  if (app.count("--threads")) require(threads >= 1, "--threads", "must be >= 1", threads);
 
   const OutputClaim claim(output, {input});
   const double t_start = omp_get_wtime();
   h5::File in = open_checked(input, "snapshots");
   const Provenance prov = read_provenance(in);
-  SceneConfig cfg = parse_config(prov.config_toml, input + ": /config");
+  // Only the coarse-graining (and the profiles' settings, carried on) may
+  // differ from the run's scene; the rest is what the run used.
+  SceneConfig cfg = flags.resolve(prov.config_toml, input + ": /config");
+  refuse_changes(parse_config(prov.config_toml, input + ": /config"), cfg, {""}, input,
+                 "only coarsegrain.*, profiles.* and run.threads apply to coarse-graining",
+                 {"coarsegrain.", "profiles.", "run.threads"});
   if (app.count("--cell-size")) cfg.cg_cell_size = cell_size;
   if (!window.empty()) {
     cfg.window_begin = window[0];
     cfg.window_end = window[1];
   }
-  if (threads > 0)
-    omp_set_num_threads(threads);
-  else if (cfg.threads > 0)
-    omp_set_num_threads(cfg.threads);
-
   const SnapshotReader reader(in);
   const FieldsSetup setup = setup_fields(reader, cfg, input);
 

@@ -22,6 +22,7 @@
 #include "libcommon/voronoi.hpp"
 #endif
 #include "parse_flags.hpp"
+#include "scene_flags.hpp"
 
 namespace {
 
@@ -34,7 +35,7 @@ int run(int argc, char** argv) {
   app.set_version_flag("--version", LSC_VERSION);
   std::string fields_path, snaps_path, output, summary;
   std::vector<double> window;
-  int threads = 0, voronoi_snapshots = 5;
+  int voronoi_snapshots = 5;
   app.add_option("--fields", fields_path, "coarse-grained fields, e.g. fields.h5")->required();
   app.add_option("--snapshots", snaps_path, "the snapshot series coarse-grained, e.g. sheared.h5")
       ->required();
@@ -47,7 +48,8 @@ int run(int argc, char** argv) {
   app.add_option("--voronoi-snapshots", voronoi_snapshots,
                  "window snapshots (evenly spaced) for the Laguerre packing fraction; 0 = none "
                  "(default 5)");
-  app.add_option("--threads", threads, "OpenMP threads (default: [run] threads or all cores)");
+  SceneFlags flags;
+  flags.add_to(app, SceneFlags::kThreads);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
   if (summary.empty()) summary = (std::filesystem::path(output).parent_path() / "summary.json").string();
   if (!window.empty()) {
@@ -56,7 +58,6 @@ int run(int argc, char** argv) {
             window[1]);
   }
   require(voronoi_snapshots >= 0, "--voronoi-snapshots", "must be >= 0", voronoi_snapshots);
-  if (app.count("--threads")) require(threads >= 1, "--threads", "must be >= 1", threads);
   const OutputClaim claim(output, {fields_path, snaps_path}),
       claim_summary(summary, {fields_path, snaps_path, output});
   const double t_start = omp_get_wtime();
@@ -65,16 +66,16 @@ int run(int argc, char** argv) {
   h5::File ff = open_checked(fields_path, "fields");
   h5::File sf = open_checked(snaps_path, "snapshots");
   const Provenance prov = read_provenance(ff);
-  SceneConfig cfg = parse_config(prov.config_toml, fields_path + ": /config");
+  // Only the profiles' settings (and the window) may differ from the scene
+  // of the fields file; the rest is what the run and the coarse-graining used.
+  SceneConfig cfg = flags.resolve(prov.config_toml, fields_path + ": /config");
+  refuse_changes(parse_config(prov.config_toml, fields_path + ": /config"), cfg, {""}, fields_path,
+                 "only profiles.*, coarsegrain.window and run.threads apply to the profiles",
+                 {"profiles.", "coarsegrain.window", "run.threads"});
   if (!window.empty()) {
     cfg.window_begin = window[0];
     cfg.window_end = window[1];
   }
-  if (threads > 0)
-    omp_set_num_threads(threads);
-  else if (cfg.threads > 0)
-    omp_set_num_threads(cfg.threads);
-
   ProfilesOptions opt;
   opt.voronoi_snapshots = voronoi_snapshots;
 #ifndef LSC_NO_CGAL
