@@ -45,6 +45,7 @@ std::vector<Field> fields(SceneConfig& c) {
       {"run", "dt", &c.dt},
       {"run", "reference_speed", &c.step_rule.reference_speed},
       {"run", "steps_per_contact", &c.step_rule.steps_per_contact},
+      {"run", "damping_velocity", &c.damping_velocity},
       {"run", "skin", &c.skin},
       {"run", "threads", &c.threads},
       {"run", "thermo_interval", &c.thermo_interval},
@@ -293,6 +294,9 @@ void SceneConfig::validate(bool step_bound) const {
   require(std::isfinite(step_rule.steps_per_contact) && step_rule.steps_per_contact >= 5,
           "run.steps_per_contact", "must be >= 5 (the step must resolve a contact)",
           step_rule.steps_per_contact);
+  if (damping_velocity != "predicted" && damping_velocity != "half_step")
+    throw UsageError("run.damping_velocity = \"" + damping_velocity +
+                     "\": must be \"predicted\" or \"half_step\"");
   require_positive("run.skin", skin);
   require(threads >= 0, "run.threads", "must be >= 0", threads);
   require_positive("run.thermo_interval", thermo_interval);

@@ -26,6 +26,9 @@ struct SceneConfig {
   Scalar gravity = 9.81;
   Scalar dt = 0;
   TimeStepRule step_rule;
+  // Velocities the damping and friction forces see at a step's end:
+  // "predicted" or "half_step" (Simulation::set_predicted_velocities).
+  std::string damping_velocity = "predicted";
   Scalar skin = 0.2;
   int threads = 0;
   Scalar thermo_interval = 0.1;  // simulated time between lines of the thermo log [s]

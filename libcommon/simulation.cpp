@@ -235,19 +235,21 @@ void Simulation::run_kernel(int64_t steps) {
       b.v[k] += h * a;
       b.x[k] += dt * b.v[k];
       // Velocities at the end of the step, predicted with the old forces
-      // for the velocity-dependent forces (keeps damping second order).
-      vp_[k] = b.v[k] + h * a;
+      // for the velocity-dependent forces (keeps damping second order), or
+      // the half-step ones (set_predicted_velocities).
+      vp_[k] = predict_ ? Vec3(b.v[k] + h * a) : b.v[k];
       if constexpr (Rigid) {
         // Angular momentum in the body frame, half kick, then the DLM split.
         const Vec3 tb = h * (b.q[k].conjugate() * BT[k]);
         Vec3 pi = b.inertia[k].cwiseProduct(b.q[k].conjugate() * b.w[k]) + tb;
         rotate_free(b.q[k], pi, b.inertia[k], dt);
         b.w[k] = b.q[k] * pi.cwiseQuotient(b.inertia[k]);
-        wp_[k] = b.q[k] * (pi + b.q[k].conjugate() * (h * BT[k])).cwiseQuotient(b.inertia[k]);
+        wp_[k] = predict_ ? Vec3(b.q[k] * (pi + b.q[k].conjugate() * (h * BT[k])).cwiseQuotient(b.inertia[k]))
+                          : b.w[k];
       } else if constexpr (kRotate) {
         const Vec3 dw = h * BT[k] / b.inertia[k][0];
         b.w[k] += dw;
-        wp_[k] = b.w[k] + dw;
+        wp_[k] = predict_ ? Vec3(b.w[k] + dw) : b.w[k];
       }
     }
     // The work the walls do on the bed over the step (force at its start).

@@ -100,6 +100,12 @@ class Simulation {
   // Copies the live Mindlin springs into state().history (for output).
   void store_history();
 
+  // Velocities the velocity-dependent forces (damping, the tangential
+  // spring's increment) see at the end of a step: predicted with the old
+  // forces, v(n+1/2) + dt/2 a(n) (true, the default), or the half-step
+  // velocity v(n+1/2) itself (false; what LAMMPS and LIGGGHTS use).
+  void set_predicted_velocities(bool on) { predict_ = on; }
+
   // Run guards (checked inside run()); off by default.
   void set_guards(const Guards& g) { guards_ = g; }
   // Runs the guards now; throws GuardError on the first fault.
@@ -142,6 +148,7 @@ class Simulation {
   int64_t energy_checks_ = 0;
   static constexpr int kEnergyWindow = 10;  // checks between moves of the reference
   bool forces_valid_ = false;
+  bool predict_ = true;
   Scalar t0_ = 0;  // time and step at construction
   int64_t step0_ = 0;
 };

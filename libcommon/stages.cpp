@@ -61,6 +61,7 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
   for (;;) {
     Simulation sim(s, dt, scene_skin(c, s));
     sim.set_guards(scene_guards(c));
+    sim.set_predicted_velocities(c.damping_velocity == "predicted");
     const Scalar pour_end = s.time + pour_time;
     for (;;) {
       sim.run(chunk);
@@ -241,6 +242,7 @@ void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, cons
   try {
     Simulation sim(state, p.dt, p.skin);
     sim.set_guards(scene_guards(c));
+    sim.set_predicted_velocities(c.damping_velocity == "predicted");
     SnapshotWriter w(file.file(), state);
     if (state.step == p.first_step && o.extend.empty()) {
       sim.run(0);  // forces of the initial state

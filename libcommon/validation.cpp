@@ -66,6 +66,7 @@ CollisionResult simulate_collision(const CollisionSetup& c) {
   const int64_t limit = check_collision(c, dt, gap);
   s.gravity = Vec3::Zero();
   Simulation sim(s, dt, 0.5 * R);
+  sim.set_predicted_velocities(c.predicted_velocities);
 
   CollisionResult out{};
   out.dt = dt;

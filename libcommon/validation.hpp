@@ -10,7 +10,8 @@ struct CollisionSetup {
   Scalar speed = 2.0;      // relative impact speed [m/s]
   Scalar angle_deg = 0;    // impact angle from the line of centres (oblique impact)
   bool friction = false;
-  Scalar dt = 0;  // 0: the engine's default time step
+  Scalar dt = 0;                     // 0: the engine's default time step
+  bool predicted_velocities = true;  // Simulation::set_predicted_velocities
 };
 
 struct CollisionResult {

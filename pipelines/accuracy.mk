@@ -50,7 +50,48 @@ size/x25.ars := 1
 size/x25.seeds := 1 2
 size/x25.set := --set cell.size=[25,25,20] --set particles.count=4500
 
-ACC_SWEEPS := stiffness size dt dt_rods
+# Time-step rule from the collision speeds measured in the sheared bed: the
+# fastest normal relative speed of a contact in base's window snapshots is
+# 0.025-0.042 m/s (rods at mu = 0.8: 0.046 m/s); twice it, 0.1 m/s, as the
+# rule's reference speed (t_c ~ v^(-1/5): dt 1.58x the 1 m/s rule's). The
+# fill keeps the 1 m/s rule (particles fall at up to ~2 m/s).
+dt.points += dt/v0.1
+dt/v0.1.ars := 1
+dt/v0.1.seeds := 1 2
+dt/v0.1.shear := --set run.reference_speed=0.1
+dt_rods.points += dt_rods/v0.1
+dt_rods/v0.1.ars := 5
+dt_rods/v0.1.seeds := 1
+dt_rods/v0.1.set := $(ROD_SHORT)
+dt_rods/v0.1.shear := --set run.reference_speed=0.1
+
+# Integrator: velocity Verlet whose damping and friction forces see the
+# velocities predicted for the step's end (the default) against the same
+# scheme with the half-step velocities (LAMMPS's and LIGGGHTS's), at equal
+# cost (the same steps) and at 40 steps per contact.
+integrator.reference := dt/spc80
+integrator.points := base dt/half_spc20 dt/spc40 dt/half_spc40 dt/spc80
+$(foreach n,20 40,$(eval dt/half_spc$(n).ars := 1)$(eval dt/half_spc$(n).seeds := 1 2)\
+  $(eval dt/half_spc$(n).shear := --set run.steps_per_contact=$(n) --set run.damping_velocity=half_step))
+
+# Coarse-graining of base's runs: exact overlaps, centre binning and the
+# Lucy kernel (radius <d>) at cell sizes <d>/4, <d>/2 (the default) and <d>,
+# against the finest exact grid; and the width of the A and B columns.
+CG_POINTS := exact_h1.9 exact_h7.6 centre_h1.9 centre_h3.8 centre_h7.6 lucy_h1.9 lucy_h3.8
+cg.reference := cg/exact_h1.9
+cg.points := cg/exact_h1.9 base cg/exact_h7.6 cg/centre_h1.9 cg/centre_h3.8 cg/centre_h7.6 cg/lucy_h1.9 cg/lucy_h3.8
+$(foreach p,$(CG_POINTS) column5 column20,$(eval cg/$(p).ars := 1)$(eval cg/$(p).seeds := 1 2 3)$(eval cg/$(p).from := base))
+cg_h = --set coarsegrain.cell_size=$(1)e-3
+cg/exact_h1.9.cg := $(call cg_h,1.9)
+cg/exact_h7.6.cg := $(call cg_h,7.6)
+$(foreach h,1.9 3.8 7.6,$(eval cg/centre_h$(h).cg := --set coarsegrain.method=centre $(call cg_h,$(h))))
+$(foreach h,1.9 3.8,$(eval cg/lucy_h$(h).cg := --set coarsegrain.method=lucy $(call cg_h,$(h))))
+columns.reference := cg/column5
+columns.points := cg/column5 base cg/column20
+cg/column5.cg := --set profiles.column_width=0.005
+cg/column20.cg := --set profiles.column_width=0.02
+
+ACC_SWEEPS := stiffness size dt dt_rods cg columns integrator
 # Each point once, in the order of the sweeps.
 acc_uniq = $(if $(1),$(firstword $(1)) $(call acc_uniq,$(filter-out $(firstword $(1)),$(1))))
 ACC_POINTS := $(call acc_uniq,$(foreach w,$(ACC_SWEEPS),$($(w).points)))

@@ -12,6 +12,14 @@ import numpy as np
 SKIP_ROOT = {"created", "command_line"}
 
 
+def same(a, b):
+    """Equal values, NaN equal to NaN (attributes)."""
+    a, b = np.asarray(a), np.asarray(b)
+    if a.dtype.kind == "f" and b.dtype.kind == "f":
+        return a.shape == b.shape and a.tobytes() == b.tobytes()
+    return np.array_equal(a, b)
+
+
 def items(f):
     out = {}
     f.visititems(lambda n, o: out.__setitem__(n, o))
@@ -25,7 +33,7 @@ def main(a_path, b_path):
             if k not in SKIP_ROOT:
                 diffs.append(f"/ attribute {k} in one file only")
         for k in set(a.attrs) & set(b.attrs) - SKIP_ROOT:
-            if not np.array_equal(np.asarray(a.attrs[k]), np.asarray(b.attrs[k])):
+            if not same(a.attrs[k], b.attrs[k]):
                 diffs.append(f"/ attribute {k}: {a.attrs[k]!r} != {b.attrs[k]!r}")
         ia, ib = items(a), items(b)
         for n in sorted(set(ia) ^ set(ib)):
@@ -33,8 +41,7 @@ def main(a_path, b_path):
         for n in sorted(set(ia) & set(ib)):
             x, y = ia[n], ib[n]
             for k in set(x.attrs) | set(y.attrs):
-                if k not in x.attrs or k not in y.attrs or not np.array_equal(np.asarray(x.attrs[k]),
-                                                                              np.asarray(y.attrs[k])):
+                if k not in x.attrs or k not in y.attrs or not same(x.attrs[k], y.attrs[k]):
                     diffs.append(f"/{n} attribute {k} differs")
             if not isinstance(x, h5py.Dataset):
                 continue

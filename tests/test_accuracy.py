@@ -106,6 +106,18 @@ class Errors(unittest.TestCase):
         self.assertGreater(e["se"], 70)  # each mean carries the between-fill se of 50
         self.assertLess(abs(e["z"]), 0.1)
 
+    def test_same_run_errors_come_from_the_spread_over_seeds(self):
+        # Two analyses of the same runs: the runs' own noise (se 5) is common
+        # to both and cancels; the error's se is that of the differences.
+        ref = point([(100.0, 5.0), (200.0, 5.0), (150.0, 5.0)], True)
+        p = point([(101.0, 5.0), (203.0, 5.0), (152.0, 5.0)], True)
+        for a, b in zip(p["seeds"], ref["seeds"]):
+            a["run"] = b["run"] = f"/runs/seed{a['seed']}/sheared.h5"
+        e = acc.error(p, ref, "p_A")
+        self.assertEqual(e["paired"], "same run")
+        self.assertAlmostEqual(e["error"], 2.0)
+        self.assertAlmostEqual(e["se"], 1.0 / math.sqrt(3))  # std of (1, 3, 2) / sqrt(3)
+
     def test_relative_to_another_observable(self):
         ref = point([(10.0, 1.0)], True, "delta_p_mid")
         ref["seeds"][0]["obs"]["p_A"] = (200.0, 1.0)

@@ -766,6 +766,17 @@ TEST_F(Tool, BadInputLeavesExistingOutputUntouched) {
   EXPECT_NE(run("--input " + file("fields.h5") + " --output " + file("fields.h5")), 0);
   EXPECT_EQ(run("--input " + file("sheared.h5") + " --output " + file("fields.h5") + " --cell-size -1"), 2);
   EXPECT_EQ(run("--input " + file("sheared.h5") + " --output " + file("fields.h5") + " --window 4 2"), 2);
+  // A setting that coarse-graining cannot apply (the run's friction) is
+  // refused, named in one line; an unknown method too.
+  EXPECT_EQ(run("--input " + file("sheared.h5") + " --output " + file("fields.h5") +
+                " --set material.friction=0.1"),
+            2);
+  const std::string refused = err();
+  EXPECT_NE(refused.find("material.friction"), std::string::npos) << refused;
+  EXPECT_EQ(std::count(refused.begin(), refused.end(), '\n'), 1) << refused;
+  EXPECT_EQ(run("--input " + file("sheared.h5") + " --output " + file("fields.h5") +
+                " --set coarsegrain.method=gauss"),
+            2);
   std::ifstream in(file("fields.h5"));
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "keep me");
 }

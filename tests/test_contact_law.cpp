@@ -198,3 +198,25 @@ TEST(TangentialLaw, ObliqueSlidingImpactMatchesImpulseBalance) {
   const double jn = 0.5 * m * (1 + r.restitution) * 0.05;
   EXPECT_NEAR(r.spin / (0.1 * jn * 2.5e-3 / (0.4 * m * 2.5e-3 * 2.5e-3)), 1.0, 1e-2);
 }
+
+// The velocities the damping sees at a step's end: predicted with the old
+// forces (the default) against the half-step ones. Against the independent
+// ODE, the half-step scheme's contact-time error falls only as dt (about 2x
+// per halving of the step), and the predicted one's is several times smaller
+// at every step. (The restitution converges irregularly in both: its error
+// is dominated by where in a step the contact begins.)
+TEST(NormalLaw, PredictedDampingVelocityResolvesTheContactTime) {
+  CollisionSetup c = setup(2.5e-3, 6e-5, 0.5);
+  const OdeResult ode = integrate_normal_ode(effective_mass(c), stiffness(c), 6e-5, 0.5);
+  auto error = [&](bool predicted, double steps) {
+    c.predicted_velocities = predicted;
+    c.dt = ode.contact_time / steps;
+    return std::abs(simulate_collision(c).contact_time / ode.contact_time - 1);
+  };
+  for (double n : {20.0, 40.0, 80.0}) {
+    const double h = error(false, n), h2 = error(false, 2 * n), p = error(true, n);
+    EXPECT_GT(h / h2, 1.6) << n << " steps";
+    EXPECT_LT(h / h2, 2.6) << n << " steps";
+    EXPECT_LT(3 * p, h) << n << " steps";
+  }
+}

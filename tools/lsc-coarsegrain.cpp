@@ -53,7 +53,7 @@ int run(int argc, char** argv) {
   const Provenance prov = read_provenance(in);
   // Only the coarse-graining (and the profiles' settings, carried on) may
   // differ from the run's scene; the rest is what the run used.
-  SceneConfig cfg = flags.resolve(prov.config_toml, input + ": /config");
+  SceneConfig cfg = flags.resolve(prov.config_toml, input + ": /config", false);
   refuse_changes(parse_config(prov.config_toml, input + ": /config"), cfg, {""}, input,
                  "only coarsegrain.*, profiles.* and run.threads apply to coarse-graining",
                  {"coarsegrain.", "profiles.", "run.threads"});

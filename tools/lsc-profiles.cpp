@@ -68,7 +68,7 @@ int run(int argc, char** argv) {
   const Provenance prov = read_provenance(ff);
   // Only the profiles' settings (and the window) may differ from the scene
   // of the fields file; the rest is what the run and the coarse-graining used.
-  SceneConfig cfg = flags.resolve(prov.config_toml, fields_path + ": /config");
+  SceneConfig cfg = flags.resolve(prov.config_toml, fields_path + ": /config", false);
   refuse_changes(parse_config(prov.config_toml, fields_path + ": /config"), cfg, {""}, fields_path,
                  "only profiles.*, coarsegrain.window and run.threads apply to the profiles",
                  {"profiles.", "coarsegrain.window", "run.threads"});

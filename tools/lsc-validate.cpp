@@ -31,6 +31,10 @@ int run(int argc, char** argv) {
                   "Coulomb friction mu [1] (enables the Mindlin tangential law; -1: none, frictionless)");
   col->add_option("--angle", c.angle_deg, "angle of the relative velocity to the line of centres [deg]");
   col->add_option("--dt", c.dt, "time step [s] (default: the engine's rule, contact time / 20 at 1 m/s)");
+  std::string damping_velocity = "predicted";
+  col->add_option("--damping-velocity", damping_velocity,
+                  "velocities the damping and friction forces see: predicted (end of the step) or half_step")
+      ->check(CLI::IsMember({"predicted", "half_step"}));
 
   std::array<double, 3> centre{}, lo{}, hi{};
   double radius = 0;
@@ -58,6 +62,7 @@ int run(int argc, char** argv) {
       c.friction = true;
       c.material.friction = mu;
     }
+    c.predicted_velocities = damping_velocity == "predicted";
     const CollisionResult r = simulate_collision(c);
     std::printf(
         "{\"case\": \"collision\", \"restitution\": %.17g, \"contact_time\": %.17g, "

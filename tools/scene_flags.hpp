@@ -55,8 +55,10 @@ struct SceneFlags {
   }
 
   // The scene: --config, else `stored` (from the input file), else the
-  // built-in default; then the overrides in order.
-  SceneConfig resolve(const std::string& stored = "", const std::string& origin = "") const {
+  // built-in default; then the overrides in order. The time-step bound is
+  // checked for the stages that integrate (not for the analysis stages).
+  SceneConfig resolve(const std::string& stored = "", const std::string& origin = "",
+                      bool integrates = true) const {
     SceneConfig c = !config_path.empty() ? load_config(config_path)
                     : !stored.empty()    ? parse_config(stored, origin)
                                          : default_config();
@@ -80,7 +82,7 @@ struct SceneFlags {
     if (count) set_value(c, "particles.count", std::to_string(*count));
     if (seed) set_value(c, "particles.seed", std::to_string(*seed));
     if (threads) set_value(c, "run.threads", std::to_string(*threads));
-    c.validate();
+    c.validate(integrates);
     if (c.threads > 0) omp_set_num_threads(c.threads);
     return c;
   }

@@ -156,6 +156,7 @@ def read_seed(seed_dir):
         fill_x = f["state/bodies/x"][()]
     threads = int(cfg["run"]["threads"]) or os.cpu_count()
     return {"dir": seed_dir, "seed": int(cfg["particles"]["seed"]), "config": cfg, "window": window,
+            "run": os.path.realpath(sheared),
             "dt": _used_dt(sheared), "particles": n, "obs": obs, "speeds": snap, "timing": _timing(seed_dir),
             "threads": threads, "fill_x": fill_x}
 
@@ -187,32 +188,39 @@ def value(point, key):
 
 
 def core_hours(point):
-    """Core-hours of fill and shear, per seed."""
-    t = [(s["timing"].get("fill", 0) + s["timing"].get("shear", 0)) * s["threads"] for s in point["seeds"]]
+    """Core-hours of the stages the point ran itself (a point that analyses
+    another's runs: coarse-graining and profiles only), per seed."""
+    t = [sum(s["timing"].values()) * s["threads"] for s in point["seeds"]]
     return float(np.mean(t)) / 3600
 
 
 def error(point, ref, key):
     """Error of `key` at `point` against `ref`: the mean difference over
-    seeds, paired seed by seed where both sheared the same fill (then the
-    fill-to-fill spread cancels), else the difference of the two means;
-    with its standard error, relative to the reference (RELATIVE_TO) and as
-    z = error / se."""
+    seeds, with its standard error, relative to the reference (RELATIVE_TO)
+    and as z = error / se. Seed by seed where both sheared the same fill
+    (the fill-to-fill spread cancels; the two runs' window errors add), or
+    analysed the same run (the run's noise is common to both: the error
+    comes from the spread of the differences over seeds alone); else the
+    difference of the two means."""
     ref_by_seed = {s["seed"]: s for s in ref["seeds"]}
     pairs = [(s, ref_by_seed.get(s["seed"])) for s in point["seeds"]]
-    paired = all(r is not None and r["fill_x"].shape == s["fill_x"].shape and np.array_equal(r["fill_x"], s["fill_x"])
-                 for s, r in pairs) and key in ref["seeds"][0]["obs"]
-    if paired:
-        d = [(s["obs"][key][0] - r["obs"][key][0], math.hypot(_z(s["obs"][key][1]), _z(r["obs"][key][1])))
-             for s, r in pairs if key in s["obs"] and key in r["obs"]]
-        err, se = combine([a for a, _ in d], [b for _, b in d]) if d else (math.nan, math.nan)
+    have = [(s, r) for s, r in pairs if r is not None and key in s["obs"] and key in r["obs"]]
+    same_fill = len(have) == len(pairs) and all(
+        r["fill_x"].shape == s["fill_x"].shape and np.array_equal(r["fill_x"], s["fill_x"]) for s, r in have)
+    same_run = same_fill and all(s.get("run") is not None and s.get("run") == r.get("run") for s, r in have)
+    if same_fill and have:
+        d = [s["obs"][key][0] - r["obs"][key][0] for s, r in have]
+        se_i = [0.0 if same_run else math.hypot(_z(s["obs"][key][1]), _z(r["obs"][key][1])) for s, r in have]
+        err, se = combine(d, se_i)
+        if same_run and len(d) < 2:
+            se = math.nan  # one seed of the same run: no estimate of the spread
     else:
         (v, sv), (r, sr) = value(point, key), value(ref, key)
         err, se = v - r, math.hypot(sv, sr)
     scale = abs(value(ref, RELATIVE_TO.get(key, key))[0])
     rel = err / scale if scale > 0 else math.nan
     return {"error": err, "se": se, "rel": rel, "rel_se": se / scale if scale > 0 else math.nan,
-            "z": err / se if se > 0 else math.nan, "paired": paired}
+            "z": err / se if se > 0 else math.nan, "paired": "same run" if same_run else bool(same_fill)}
 
 
 def _z(x):
