@@ -227,6 +227,39 @@ def _z(x):
     return 0.0 if x is None or math.isnan(x) else x
 
 
+def duration(profiles_path, blocks=4):
+    """How the middle-slice pressure difference Delta P_2 = P_A - P_B and
+    <theta_x> at A converge with strain: the snapshot series after the
+    first quarter cut into `blocks` equal windows of strain, each window's
+    mean with its batch-means se, and the drift (slope per strain) over the
+    second half with its se. The strain is lambda = V0 t / d_p."""
+    p = lsc.read_profiles(profiles_path)
+    cfg = p["config"]
+    lam = p["time_series/time"] * cfg["cell"]["shear_speed"] / cfg["cell"]["wall_diameter"]
+    series = {"delta_p_mid": p["time_series/slice_pressure_A"][:, 1] - p["time_series/slice_pressure_B"][:, 1],
+              "p_A": p["time_series/pressure_A"], "theta_x_A_deg": p["time_series/theta_x_A"]}
+    out = {"strain": lam.tolist(), "series": {}, "steady_from": dict(p["attrs"].get("steady", {})),
+           "youngs": cfg["material"]["youngs"], "end_time": cfg["shear"]["end_time"],
+           "x_length_dp": cfg["cell"]["size"][0]}
+    start = len(lam) // 4
+    edges = np.linspace(lam[start], lam[-1], blocks + 1)
+    for key, y in series.items():
+        y = np.asarray(y, dtype=float)
+        if not np.isfinite(y).any():
+            continue
+        rows = []
+        for a, b in zip(edges[:-1], edges[1:]):
+            sel = (lam >= a) & (lam <= b) & np.isfinite(y)
+            m, se = mean_se(y[sel], batches=min(5, max(2, int(sel.sum()) // 3))) if sel.sum() >= 4 else (math.nan,
+                                                                                                           math.nan)
+            rows.append({"from": float(a), "to": float(b), "mean": m, "se": se})
+        half = (lam >= lam[len(lam) // 2]) & np.isfinite(y)
+        slope, slope_se = drift(lam[half], y[half]) if half.sum() >= 4 else (math.nan, math.nan)
+        out["series"][key] = {"values": y.tolist(), "blocks": rows, "drift_per_strain": slope,
+                              "drift_se": slope_se}
+    return out
+
+
 def to_json(obj):
     """NaN -> None, numpy -> Python, for json.dump."""
     if isinstance(obj, dict):
