@@ -10,7 +10,6 @@ namespace lsc {
 
 namespace {
 
-constexpr Scalar kNaN = std::numeric_limits<Scalar>::quiet_NaN();
 
 // Sum of squared residuals r_i = u_i + 1/2 erf((y_i - yc) / W).
 Scalar cost(const std::vector<Scalar>& y, const std::vector<Scalar>& u, Scalar yc, Scalar w) {

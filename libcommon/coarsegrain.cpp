@@ -13,7 +13,6 @@ namespace lsc {
 
 namespace {
 
-constexpr Scalar kNaN = std::numeric_limits<Scalar>::quiet_NaN();
 constexpr int kBlocks = 32;  // fixed work split: results independent of the thread count
 
 Scalar ball_volume(Scalar r) { return 4.0 / 3.0 * kPi * r * r * r; }  // (4/3) pi r^3

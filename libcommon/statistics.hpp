@@ -12,7 +12,6 @@
 
 namespace lsc {
 
-inline constexpr Scalar kNaN = std::numeric_limits<Scalar>::quiet_NaN();
 
 // A window average and its uncertainty. se_time: standard error of the
 // time average, sqrt(2 tau_int s^2 / n) (s^2 the sample variance, tau_int

@@ -2,6 +2,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -18,5 +19,7 @@ struct Error : std::runtime_error {
 };
 
 inline constexpr Scalar kPi = 3.14159265358979323846;
+// "No value" in results (an empty cell's velocity, a series never steady).
+inline constexpr Scalar kNaN = std::numeric_limits<Scalar>::quiet_NaN();
 
 }  // namespace lsc
