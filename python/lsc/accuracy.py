@@ -22,7 +22,9 @@ import lsc
 # and from sheared.h5 (the rest): key -> label. delta_p_mid is the middle
 # slice of the middle layer (j = 2).
 OBSERVABLES = {
+    "delta_p_1": "ΔP_1 (lowest slice of the middle layer) [Pa]",
     "delta_p_mid": "ΔP_2 (middle slice) [Pa]",
+    "delta_p_3": "ΔP_3 (highest slice) [Pa]",
     "p_A": "⟨P⟩_z at A [Pa]",
     "p_B": "⟨P⟩_z at B [Pa]",
     "delta_phi": "φ_A − φ_B",
@@ -39,7 +41,7 @@ OBSERVABLES = {
 }
 # Errors relative to the reference's value, except these, relative to the
 # reference's p_A (a difference of pressures) and phi_A (of packings).
-RELATIVE_TO = {"delta_p_mid": "p_A", "delta_phi": "phi_A"}
+RELATIVE_TO = {"delta_p_1": "p_A", "delta_p_mid": "p_A", "delta_p_3": "p_A", "delta_phi": "phi_A"}
 
 
 def mean_se(y, batches=10):
@@ -147,7 +149,8 @@ def read_seed(seed_dir):
     for key in OBSERVABLES:
         if key in summary and summary[key] is not None:
             obs[key] = (summary[key], summary.get(key + "_se") or math.nan)
-    obs["delta_p_mid"] = (summary["delta_p"][1], summary["delta_p_se"][1])
+    for j, key in enumerate(("delta_p_1", "delta_p_mid", "delta_p_3")):
+        obs[key] = (summary["delta_p"][j], summary["delta_p_se"][j])
     obs["phi_A"] = (summary["phi_A"], summary["phi_A_se"])
     obs.update(_series_observables(sheared, window, n))
     snap = _snapshot_overlaps(sheared, window)
