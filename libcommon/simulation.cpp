@@ -285,27 +285,10 @@ void Simulation::run_kernel(int64_t steps) {
 }
 
 void Simulation::run(int64_t steps) {
-  // One compiled kernel per enabled set of effects.
-  const bool f = fx_.friction, d = fx_.damping;
-  if (rigid_) {
-    if (f && d)
-      run_kernel<true, true, true>(steps);
-    else if (f)
-      run_kernel<true, false, true>(steps);
-    else if (d)
-      run_kernel<false, true, true>(steps);
-    else
-      run_kernel<false, false, true>(steps);
-  } else {
-    if (f && d)
-      run_kernel<true, true, false>(steps);
-    else if (f)
-      run_kernel<true, false, false>(steps);
-    else if (d)
-      run_kernel<false, true, false>(steps);
-    else
-      run_kernel<false, false, false>(steps);
-  }
+  // One compiled kernel per enabled set of effects: nothing is paid for an
+  // effect the scene does not use.
+  with_flags([&](auto friction, auto damping, auto rigid) { run_kernel<friction, damping, rigid>(steps); },
+             fx_.friction, fx_.damping, rigid_);
 }
 
 std::vector<Contact> Simulation::contacts() const {

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace lsc {
 
@@ -21,5 +22,20 @@ struct Error : std::runtime_error {
 inline constexpr Scalar kPi = 3.14159265358979323846;
 // "No value" in results (an empty cell's velocity, a series never steady).
 inline constexpr Scalar kNaN = std::numeric_limits<Scalar>::quiet_NaN();
+
+// Calls f(std::bool_constant<b>...) for the run-time flags b: the one
+// template instance of f for this set of flags (a kernel per set of
+// effects, without a hand-written ladder that doubles with each flag).
+template <class F, class... Known>
+void with_flags(F&& f) {
+  f(Known{}...);
+}
+template <class F, class... Known, class... Rest>
+void with_flags(F&& f, bool b, Rest... rest) {
+  if (b)
+    with_flags<F, Known..., std::true_type>(std::forward<F>(f), rest...);
+  else
+    with_flags<F, Known..., std::false_type>(std::forward<F>(f), rest...);
+}
 
 }  // namespace lsc

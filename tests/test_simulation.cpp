@@ -92,3 +92,18 @@ TEST(Simulation, ResultsDoNotDependOnThreadCount) {
     EXPECT_EQ(a.bodies.w[k], b.bodies.w[k]);
   }
 }
+
+// with_flags hands each combination of run-time flags to the matching
+// compile-time instance, in order.
+TEST(Dispatch, EveryCombinationReachesItsInstance) {
+  for (int m = 0; m < 8; ++m) {
+    const bool a = m & 1, b = m & 2, c = m & 4;
+    int got = -1;
+    lsc::with_flags(
+        [&](auto x, auto y, auto z) {
+          got = int(decltype(x)::value) + 2 * decltype(y)::value + 4 * decltype(z)::value;
+        },
+        a, b, c);
+    EXPECT_EQ(got, m);
+  }
+}
