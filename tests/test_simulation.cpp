@@ -82,15 +82,25 @@ TEST(Simulation, ResultsDoNotDependOnThreadCount) {
   State a = dense_frictional_gas(), b = a;
   const int before = omp_get_max_threads();
   omp_set_num_threads(1);
-  run_state(a, 0.2e-3, 5000);
+  Simulation sa(a, 2e-7, 0.2e-3);
+  sa.run(5000);
+  sa.store_history();
   omp_set_num_threads(2);
-  run_state(b, 0.2e-3, 5000);
+  Simulation sb(b, 2e-7, 0.2e-3);
+  sb.run(5000);
+  sb.store_history();
   omp_set_num_threads(before);
+  // The compared state has contacts with live tangential springs.
+  ASSERT_GT(sa.contacts().size(), 10u);
+  ASSERT_GT(a.history.i.size(), 10u);
   // Pair forces are gathered per sphere in a fixed order: bitwise identical.
   for (std::size_t k = 0; k < a.num_bodies(); ++k) {
     EXPECT_EQ(a.bodies.x[k], b.bodies.x[k]);
     EXPECT_EQ(a.bodies.w[k], b.bodies.w[k]);
   }
+  ASSERT_EQ(a.history.i, b.history.i);
+  ASSERT_EQ(a.history.j, b.history.j);
+  for (std::size_t k = 0; k < a.history.i.size(); ++k) EXPECT_EQ(a.history.spring[k], b.history.spring[k]);
 }
 
 // with_flags hands each combination of run-time flags to the matching

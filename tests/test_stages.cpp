@@ -315,6 +315,21 @@ TEST(Shear, ExtendContinuesAPreviousRun) {
   const State fin = read_state(a.open_group("final"));
   EXPECT_EQ(fin.time, ra.times().back());
   EXPECT_GT(read_state(b.open_group("final")).time, fin.time);
+  // And equals one straight run to the same end (its checkpoint where the
+  // first run ended: a fresh engine there as in the extension).
+  const std::string straight = at("extend_straight.h5");
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + straight +
+               " --end-time 0.4 --set shear.output_interval=0.1 --set shear.checkpoint_interval=0.2"),
+            0)
+      << last_stderr();
+  const h5::File c = open_checked(straight, "snapshots");
+  const State se = read_state(b.open_group("final")), ss = read_state(c.open_group("final"));
+  ASSERT_EQ(se.num_bodies(), ss.num_bodies());
+  EXPECT_EQ(se.step, ss.step);
+  for (std::size_t k = 0; k < se.num_bodies(); ++k) {
+    EXPECT_EQ(se.bodies.x[k], ss.bodies.x[k]) << "body " << k;
+    EXPECT_EQ(se.bodies.v[k], ss.bodies.v[k]) << "body " << k;
+  }
 }
 
 TEST(Shear, ResumeAfterAKillEqualsAnUninterruptedRun) {
