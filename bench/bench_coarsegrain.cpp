@@ -16,12 +16,12 @@
 #include <filesystem>
 #include <random>
 
-#include "libcommon/band_fit.hpp"
-#include "libcommon/coarsegrain.hpp"
-#include "libcommon/neighbor.hpp"
-#include "libcommon/rigid_body.hpp"
-#include "libcommon/schema.hpp"
-#include "libcommon/shear_cell.hpp"
+#include "libcommon/analysis/band_fit.hpp"
+#include "libcommon/analysis/coarsegrain.hpp"
+#include "libcommon/engine/neighbor.hpp"
+#include "libcommon/engine/rigid_body.hpp"
+#include "libcommon/io/schema.hpp"
+#include "libcommon/scene/shear_cell.hpp"
 
 using namespace lsc;
 

@@ -9,10 +9,10 @@
 #include <cstdlib>
 #include <map>
 
-#include "libcommon/h5.hpp"
-#include "libcommon/schema.hpp"
-#include "libcommon/shear_cell.hpp"
-#include "libcommon/stages.hpp"
+#include "libcommon/io/h5.hpp"
+#include "libcommon/io/schema.hpp"
+#include "libcommon/scene/shear_cell.hpp"
+#include "libcommon/scene/stages.hpp"
 
 using namespace lsc;
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "libcommon/config.hpp"
+#include "libcommon/scene/config.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

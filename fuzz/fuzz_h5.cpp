@@ -11,10 +11,10 @@
 #include <cstdio>
 #include <string>
 
-#include "libcommon/config.hpp"
-#include "libcommon/h5.hpp"
-#include "libcommon/profiles.hpp"
-#include "libcommon/schema.hpp"
+#include "libcommon/analysis/profiles.hpp"
+#include "libcommon/io/h5.hpp"
+#include "libcommon/io/schema.hpp"
+#include "libcommon/scene/config.hpp"
 
 namespace {
 

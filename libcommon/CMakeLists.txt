@@ -1,28 +1,40 @@
-# Every .cpp in this folder is part of the engine library; optional modules
-# that need VTK or CGAL live in their own libraries below.
-file(GLOB LIBCOMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER LIBCOMMON_SOURCES EXCLUDE REGEX ".*/(vtk_|voronoi).*\\.cpp$")
-add_library(lsccommon STATIC ${LIBCOMMON_SOURCES})
-target_include_directories(lsccommon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(lsccommon PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt
-                      PkgConfig::TOMLPP ${HDF5_C_LIBRARIES})
-target_include_directories(lsccommon PUBLIC ${HDF5_C_INCLUDE_DIRS})
-target_compile_definitions(lsccommon PUBLIC LSC_VERSION="${PROJECT_VERSION}")
+# libcommon: one static library per part, each linking only the parts below
+# it (docs/architecture.md; scripts/check_layers.py checks the includes):
+#   base <- engine <- io <- scene <- analysis,   vtk on base, engine and io.
+# Optional parts that need CGAL (analysis/voronoi) or VTK (vtk/) are their
+# own libraries. lsccommon is every part without the optional ones.
+function(lsc_part name dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  list(FILTER sources EXCLUDE REGEX ".*/voronoi\\.cpp$")
+  add_library(${name} STATIC ${sources})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  target_link_libraries(${name} PUBLIC ${ARGN})
+endfunction()
+
+lsc_part(lscbase base Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt)
+target_compile_definitions(lscbase PUBLIC LSC_VERSION="${PROJECT_VERSION}")
+lsc_part(lscengine engine lscbase)
+lsc_part(lscio io lscengine ${HDF5_C_LIBRARIES})
+target_include_directories(lscio PUBLIC ${HDF5_C_INCLUDE_DIRS})
+lsc_part(lscscene scene lscio PkgConfig::TOMLPP)
+lsc_part(lscanalysis analysis lscscene)
+add_library(lsccommon INTERFACE)
+target_link_libraries(lsccommon INTERFACE lscanalysis)
 
 # Laguerre (radical Voronoi) cell volumes via CGAL's regular triangulation.
 if(LSC_WITH_CGAL)
   find_package(CGAL REQUIRED)
-  add_library(lscvoronoi STATIC ${CMAKE_CURRENT_SOURCE_DIR}/voronoi.cpp)
-  target_link_libraries(lscvoronoi PUBLIC lsccommon CGAL::CGAL)
+  add_library(lscvoronoi STATIC ${CMAKE_CURRENT_SOURCE_DIR}/analysis/voronoi.cpp)
+  target_link_libraries(lscvoronoi PUBLIC lscbase CGAL::CGAL)
 endif()
 
-# VTK export (XML files for ParaView) and off-screen rendering: libcommon/vtk_*.cpp.
+# VTK export (XML files for ParaView) and off-screen rendering: libcommon/vtk/.
 if(LSC_WITH_VTK)
   find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML FiltersSources
                RenderingCore RenderingOpenGL2 RenderingAnnotation RenderingFreeType IOImage)
   find_package(X11 REQUIRED)
-  file(GLOB LSCVTK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vtk_*.cpp)
+  file(GLOB LSCVTK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vtk/*.cpp)
   add_library(lscvtk STATIC ${LSCVTK_SOURCES})
-  target_link_libraries(lscvtk PUBLIC lsccommon ${VTK_LIBRARIES} PRIVATE X11::X11)
+  target_link_libraries(lscvtk PUBLIC lscio ${VTK_LIBRARIES} PRIVATE X11::X11)
   vtk_module_autoinit(TARGETS lscvtk MODULES ${VTK_LIBRARIES})
 endif()

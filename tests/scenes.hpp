@@ -2,9 +2,9 @@
 #pragma once
 #include <random>
 
-#include "libcommon/neighbor.hpp"
-#include "libcommon/rigid_body.hpp"
-#include "libcommon/state.hpp"
+#include "libcommon/engine/neighbor.hpp"
+#include "libcommon/engine/rigid_body.hpp"
+#include "libcommon/engine/state.hpp"
 
 namespace lsc::test {
 

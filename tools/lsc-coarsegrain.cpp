@@ -10,11 +10,11 @@
 #include <cstdio>
 #include <vector>
 
-#include "libcommon/cli.hpp"
-#include "libcommon/coarsegrain.hpp"
-#include "libcommon/config.hpp"
-#include "libcommon/output_claim.hpp"
-#include "libcommon/schema.hpp"
+#include "libcommon/analysis/coarsegrain.hpp"
+#include "libcommon/base/cli.hpp"
+#include "libcommon/base/output_claim.hpp"
+#include "libcommon/io/schema.hpp"
+#include "libcommon/scene/config.hpp"
 #include "parse_flags.hpp"
 #include "scene_flags.hpp"
 

@@ -3,11 +3,11 @@
 #include <memory>
 #include <sstream>
 
-#include "libcommon/cli.hpp"
-#include "libcommon/lammps.hpp"
-#include "libcommon/output_claim.hpp"
-#include "libcommon/schema.hpp"
-#include "libcommon/text_file.hpp"
+#include "libcommon/base/cli.hpp"
+#include "libcommon/base/output_claim.hpp"
+#include "libcommon/base/text_file.hpp"
+#include "libcommon/io/lammps.hpp"
+#include "libcommon/io/schema.hpp"
 #include "parse_flags.hpp"
 
 namespace {

@@ -1,12 +1,12 @@
 // lsc-fill: build the cell, place the particles, settle them -> filled.h5.
 #include <cstdio>
 
-#include "libcommon/cli.hpp"
-#include "libcommon/h5.hpp"
-#include "libcommon/output_claim.hpp"
-#include "libcommon/schema.hpp"
-#include "libcommon/shear_cell.hpp"
-#include "libcommon/stages.hpp"
+#include "libcommon/base/cli.hpp"
+#include "libcommon/base/output_claim.hpp"
+#include "libcommon/io/h5.hpp"
+#include "libcommon/io/schema.hpp"
+#include "libcommon/scene/shear_cell.hpp"
+#include "libcommon/scene/stages.hpp"
 #include "scene_flags.hpp"
 
 namespace {

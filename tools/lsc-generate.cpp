@@ -1,9 +1,9 @@
 // lsc-generate: particle sizes and shape of a scene -> particles.h5.
-#include "libcommon/cli.hpp"
-#include "libcommon/h5.hpp"
-#include "libcommon/output_claim.hpp"
-#include "libcommon/schema.hpp"
-#include "libcommon/shear_cell.hpp"
+#include "libcommon/base/cli.hpp"
+#include "libcommon/base/output_claim.hpp"
+#include "libcommon/io/h5.hpp"
+#include "libcommon/io/schema.hpp"
+#include "libcommon/scene/shear_cell.hpp"
 #include "scene_flags.hpp"
 
 namespace {

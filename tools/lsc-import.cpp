@@ -3,11 +3,11 @@
 #include <cmath>
 #include <fstream>
 
-#include "libcommon/cli.hpp"
-#include "libcommon/lammps.hpp"
-#include "libcommon/output_claim.hpp"
-#include "libcommon/schema.hpp"
-#include "libcommon/shear_cell.hpp"
+#include "libcommon/base/cli.hpp"
+#include "libcommon/base/output_claim.hpp"
+#include "libcommon/io/lammps.hpp"
+#include "libcommon/io/schema.hpp"
+#include "libcommon/scene/shear_cell.hpp"
 #include "scene_flags.hpp"
 
 namespace {

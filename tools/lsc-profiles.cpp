@@ -12,14 +12,14 @@
 #include <string>
 #include <vector>
 
-#include "libcommon/cli.hpp"
-#include "libcommon/config.hpp"
-#include "libcommon/output_claim.hpp"
-#include "libcommon/profiles.hpp"
-#include "libcommon/schema.hpp"
-#include "libcommon/text_file.hpp"
+#include "libcommon/analysis/profiles.hpp"
+#include "libcommon/base/cli.hpp"
+#include "libcommon/base/output_claim.hpp"
+#include "libcommon/base/text_file.hpp"
+#include "libcommon/io/schema.hpp"
+#include "libcommon/scene/config.hpp"
 #ifndef LSC_NO_CGAL
-#include "libcommon/voronoi.hpp"
+#include "libcommon/analysis/voronoi.hpp"
 #endif
 #include "parse_flags.hpp"
 #include "scene_flags.hpp"

@@ -1,12 +1,12 @@
 // lsc-shear: move the walls at +-V0/2 and run to the end time -> sheared.h5.
 #include <fmt/core.h>
 
-#include "libcommon/cli.hpp"
-#include "libcommon/h5.hpp"
-#include "libcommon/output_claim.hpp"
-#include "libcommon/schema.hpp"
-#include "libcommon/shear_cell.hpp"
-#include "libcommon/stages.hpp"
+#include "libcommon/base/cli.hpp"
+#include "libcommon/base/output_claim.hpp"
+#include "libcommon/io/h5.hpp"
+#include "libcommon/io/schema.hpp"
+#include "libcommon/scene/shear_cell.hpp"
+#include "libcommon/scene/stages.hpp"
 #include "scene_flags.hpp"
 
 namespace {

@@ -3,9 +3,9 @@
 #include <array>
 #include <cstdio>
 
-#include "libcommon/cli.hpp"
-#include "libcommon/overlap.hpp"
-#include "libcommon/validation.hpp"
+#include "libcommon/base/cli.hpp"
+#include "libcommon/base/overlap.hpp"
+#include "libcommon/engine/validation.hpp"
 #include "parse_flags.hpp"
 
 namespace {

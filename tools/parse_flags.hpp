@@ -3,7 +3,7 @@
 #pragma once
 #include <CLI/CLI.hpp>
 
-#include "libcommon/cli.hpp"
+#include "libcommon/base/cli.hpp"
 
 namespace lsc {
 

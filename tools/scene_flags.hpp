@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "libcommon/cli.hpp"
-#include "libcommon/config.hpp"
+#include "libcommon/base/cli.hpp"
+#include "libcommon/scene/config.hpp"
 #include "parse_flags.hpp"
 
 namespace lsc {

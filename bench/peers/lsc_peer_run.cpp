@@ -8,11 +8,11 @@
 #include <cstdlib>
 #include <string>
 
-#include "libcommon/h5.hpp"
-#include "libcommon/schema.hpp"
-#include "libcommon/shear_cell.hpp"
-#include "libcommon/simulation.hpp"
-#include "libcommon/stages.hpp"
+#include "libcommon/engine/simulation.hpp"
+#include "libcommon/io/h5.hpp"
+#include "libcommon/io/schema.hpp"
+#include "libcommon/scene/shear_cell.hpp"
+#include "libcommon/scene/stages.hpp"
 
 int main(int argc, char** argv) {
   using namespace lsc;

@@ -4,9 +4,9 @@
 #include <vector>
 
 #include "../parse_flags.hpp"
-#include "libcommon/cli.hpp"
-#include "libcommon/output_claim.hpp"
-#include "libcommon/vtk_render.hpp"
+#include "libcommon/base/cli.hpp"
+#include "libcommon/base/output_claim.hpp"
+#include "libcommon/vtk/vtk_render.hpp"
 
 namespace {
 

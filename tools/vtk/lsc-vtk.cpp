@@ -3,8 +3,8 @@
 #include <cstdio>
 
 #include "../parse_flags.hpp"
-#include "libcommon/cli.hpp"
-#include "libcommon/vtk_export.hpp"
+#include "libcommon/base/cli.hpp"
+#include "libcommon/vtk/vtk_export.hpp"
 
 namespace {
 

@@ -1,0 +1,847 @@
+#include "libcommon/analysis/coarsegrain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "libcommon/base/cli.hpp"
+#include "libcommon/base/overlap.hpp"
+#include "libcommon/scene/shear_cell.hpp"
+
+namespace lsc {
+
+namespace {
+
+constexpr int kBlocks = 32;  // fixed work split: results independent of the thread count
+
+Scalar ball_volume(Scalar r) { return 4.0 / 3.0 * kPi * r * r * r; }  // (4/3) pi r^3
+
+// Integer image range k (shift k * L) for which [lo + kL, hi + kL] meets [a, b].
+void image_range(bool periodic, Scalar length, Scalar lo, Scalar hi, Scalar a, Scalar b, int& k0, int& k1) {
+  if (!periodic) {
+    k0 = k1 = 0;
+    return;
+  }
+  k0 = static_cast<int>(std::ceil((a - hi) / length));
+  k1 = static_cast<int>(std::floor((b - lo) / length));
+}
+
+// Block [begin, end) of n items split into kBlocks parts.
+std::size_t block_begin(std::size_t n, int b) { return n * std::size_t(b) / kBlocks; }
+
+// One sphere's volume inside one cell (the "exact" method; for the others
+// the volume the method gives the cell).
+struct Share {
+  int32_t cell;
+  int32_t sphere;  // index into the particle-sphere list
+  Scalar volume;
+};
+
+// One cell's weight of a branch piece: the fraction of the piece's f (x) l
+// that the cell receives, times its volume over Lx hy hz.
+struct Piece {
+  int32_t cell;
+  Scalar frac;
+};
+
+// The 2-D Lucy kernel of radius c in the y-z plane, normalised to 1 over the
+// plane: W(rho) = 5 / (pi c^2) (1 + 3 q) (1 - q)^3, q = rho / c < 1 (Lucy
+// 1977, Astron. J. 82, 1013; as a coarse-graining function: Weinhart et al.
+// 2012, Granular Matter 14, 289, Eq. (4), here integrated over x).
+Scalar lucy(Scalar rho, Scalar c) {
+  const Scalar q = rho / c;
+  return q >= 1 ? 0 : 5 / (kPi * c * c) * (1 + 3 * q) * (1 - q) * (1 - q) * (1 - q);
+}
+
+// The cells [i0, i1] along one axis whose centres lie in [lo, hi], clamped to the grid.
+void centre_range(Scalar lo, Scalar hi, Scalar origin, Scalar h, int n, int& i0, int& i1) {
+  i0 = std::max(0, static_cast<int>(std::ceil((lo - origin) / h - 0.5)));
+  i1 = std::min(n - 1, static_cast<int>(std::floor((hi - origin) / h - 0.5)));
+}
+
+// "exact": V(sphere ∩ cell) of the ball at y-z centre (cy, cz), radius r;
+// x spans the whole ball (all x images of the cell). Returns the sum.
+Scalar exact_shares(const Grid& g, Scalar cy, Scalar cz, Scalar r, int32_t i, std::vector<Share>& out) {
+  const Scalar vs_ball = ball_volume(r);
+  const int iy0 = std::max(0, static_cast<int>(std::floor((cy - r - g.y0) / g.hy)));
+  const int iy1 = std::min(g.ny - 1, static_cast<int>(std::floor((cy + r - g.y0) / g.hy)));
+  const int iz0 = std::max(0, static_cast<int>(std::floor((cz - r - g.z0) / g.hz)));
+  const int iz1 = std::min(g.nz - 1, static_cast<int>(std::floor((cz + r - g.z0) / g.hz)));
+  // Whole sphere inside one cell (in y and z): no geometry needed.
+  const bool single = iy0 == iy1 && iz0 == iz1 && cy - r >= g.y0 + iy0 * g.hy &&
+                      cy + r <= g.y0 + (iy0 + 1) * g.hy && cz - r >= g.z0 + iz0 * g.hz &&
+                      cz + r <= g.z0 + (iz0 + 1) * g.hz;
+  Scalar inside = 0;
+  for (int iy = iy0; iy <= iy1; ++iy)
+    for (int iz = iz0; iz <= iz1; ++iz) {
+      // Exact sphere-box overlap (Strobl et al. 2016, overlap.hpp).
+      const Scalar vol =
+          single ? vs_ball
+                 : sphere_box_volume(Vec3(0, cy, cz), r, Vec3(-2 * r, g.y0 + iy * g.hy, g.z0 + iz * g.hz),
+                                     Vec3(2 * r, g.y0 + (iy + 1) * g.hy, g.z0 + (iz + 1) * g.hz));
+      if (vol <= 0) continue;
+      out.push_back({iy * g.nz + iz, i, vol});
+      inside += vol;
+    }
+  return inside;
+}
+
+// "centre": the whole ball to the cell that holds its centre.
+Scalar centre_shares(const Grid& g, Scalar cy, Scalar cz, Scalar r, int32_t i, std::vector<Share>& out) {
+  const int iy = static_cast<int>(std::floor((cy - g.y0) / g.hy)),
+            iz = static_cast<int>(std::floor((cz - g.z0) / g.hz));
+  if (iy < 0 || iy >= g.ny || iz < 0 || iz >= g.nz) return 0;
+  out.push_back({iy * g.nz + iz, i, ball_volume(r)});
+  return ball_volume(r);
+}
+
+// "lucy": V_s W(|r_c - x_s|) hy hz to every cell centre r_c within the
+// kernel radius c (phi_c = sum_s V_s W / Lx).
+Scalar lucy_shares(const Grid& g, Scalar cy, Scalar cz, Scalar r, Scalar c, int32_t i,
+                   std::vector<Share>& out) {
+  int iy0, iy1, iz0, iz1;
+  centre_range(cy - c, cy + c, g.y0, g.hy, g.ny, iy0, iy1);
+  centre_range(cz - c, cz + c, g.z0, g.hz, g.nz, iz0, iz1);
+  Scalar inside = 0;
+  for (int iy = iy0; iy <= iy1; ++iy)
+    for (int iz = iz0; iz <= iz1; ++iz) {
+      const Scalar dy = g.y0 + (iy + 0.5) * g.hy - cy, dz = g.z0 + (iz + 0.5) * g.hz - cz;
+      const Scalar vol = ball_volume(r) * lucy(std::hypot(dy, dz), c) * g.hy * g.hz;
+      if (vol <= 0) continue;
+      out.push_back({iy * g.nz + iz, i, vol});
+      inside += vol;
+    }
+  return inside;
+}
+
+// "exact": the piece a0 -> a0 + d split over the cells it crosses by length:
+// the parameters t in (0, 1) where it crosses a cell face, then one piece
+// per sub-segment, in the cell of its midpoint.
+void exact_pieces(const Grid& g, const Vec3& a0, const Vec3& d, std::vector<Scalar>& ts,
+                  std::vector<Piece>& out) {
+  ts.clear();
+  ts.push_back(0);
+  ts.push_back(1);
+  if (d.y() != 0) {
+    const Scalar lo = std::min(a0.y(), a0.y() + d.y()), hi = std::max(a0.y(), a0.y() + d.y());
+    const int m0 = std::max(0, static_cast<int>(std::ceil((lo - g.y0) / g.hy)));
+    const int m1 = std::min(g.ny, static_cast<int>(std::floor((hi - g.y0) / g.hy)));
+    for (int m = m0; m <= m1; ++m) {
+      const Scalar t = (g.y0 + m * g.hy - a0.y()) / d.y();
+      if (t > 0 && t < 1) ts.push_back(t);
+    }
+  }
+  if (d.z() != 0) {
+    const Scalar lo = std::min(a0.z(), a0.z() + d.z()), hi = std::max(a0.z(), a0.z() + d.z());
+    const int m0 = std::max(0, static_cast<int>(std::ceil((lo - g.z0) / g.hz)));
+    const int m1 = std::min(g.nz, static_cast<int>(std::floor((hi - g.z0) / g.hz)));
+    for (int m = m0; m <= m1; ++m) {
+      const Scalar t = (g.z0 + m * g.hz - a0.z()) / d.z();
+      if (t > 0 && t < 1) ts.push_back(t);
+    }
+  }
+  std::sort(ts.begin(), ts.end());
+  for (std::size_t k = 0; k + 1 < ts.size(); ++k) {
+    const Scalar frac = ts[k + 1] - ts[k];  // length fraction of this sub-segment
+    if (frac <= 0) continue;
+    const Scalar tm = 0.5 * (ts[k] + ts[k + 1]);
+    const Scalar ym = a0.y() + tm * d.y(), zm = a0.z() + tm * d.z();
+    const int iy = static_cast<int>(std::floor((ym - g.y0) / g.hy));
+    const int iz = static_cast<int>(std::floor((zm - g.z0) / g.hz));
+    if (iy < 0 || iy >= g.ny || iz < 0 || iz >= g.nz) continue;
+    out.push_back({iy * g.nz + iz, frac});
+  }
+}
+
+// "centre": the whole piece to the cell of the body centre a0.
+void centre_pieces(const Grid& g, const Vec3& a0, std::vector<Piece>& out) {
+  const int iy = static_cast<int>(std::floor((a0.y() - g.y0) / g.hy));
+  const int iz = static_cast<int>(std::floor((a0.z() - g.z0) / g.hz));
+  if (iy >= 0 && iy < g.ny && iz >= 0 && iz < g.nz) out.push_back({iy * g.nz + iz, 1});
+}
+
+// "lucy": hy hz int_0^1 W(|r_c - (a0 + t d)|) dt for every cell centre r_c
+// within c of the piece (Weinhart et al. 2012, Eq. (6)), by 5-point
+// Gauss-Legendre quadrature.
+void lucy_pieces(const Grid& g, const Vec3& a0, const Vec3& d, Scalar c, std::vector<Piece>& out) {
+  static constexpr Scalar t[5] = {0.046910077030668, 0.230765344947158, 0.5, 0.769234655052842,
+                                  0.953089922969332};
+  static constexpr Scalar w[5] = {0.118463442528095, 0.239314335249683, 0.284444444444444, 0.239314335249683,
+                                  0.118463442528095};
+  int iy0, iy1, iz0, iz1;
+  centre_range(std::min(a0.y(), a0.y() + d.y()) - c, std::max(a0.y(), a0.y() + d.y()) + c, g.y0, g.hy, g.ny,
+               iy0, iy1);
+  centre_range(std::min(a0.z(), a0.z() + d.z()) - c, std::max(a0.z(), a0.z() + d.z()) + c, g.z0, g.hz, g.nz,
+               iz0, iz1);
+  for (int iy = iy0; iy <= iy1; ++iy)
+    for (int iz = iz0; iz <= iz1; ++iz) {
+      const Scalar yc = g.y0 + (iy + 0.5) * g.hy, zc = g.z0 + (iz + 0.5) * g.hz;
+      Scalar sum = 0;
+      for (int k = 0; k < 5; ++k)
+        sum += w[k] * lucy(std::hypot(yc - a0.y() - t[k] * d.y(), zc - a0.z() - t[k] * d.z()), c);
+      if (sum > 0) out.push_back({iy * g.nz + iz, sum * g.hy * g.hz});
+    }
+}
+
+}  // namespace
+
+// ---- Grid ----
+
+std::vector<Scalar> Grid::y_edges() const {
+  std::vector<Scalar> e(ny + 1);
+  for (int i = 0; i <= ny; ++i) e[i] = y0 + i * hy;
+  return e;
+}
+std::vector<Scalar> Grid::z_edges() const {
+  std::vector<Scalar> e(nz + 1);
+  for (int i = 0; i <= nz; ++i) e[i] = z0 + i * hz;
+  return e;
+}
+std::vector<Scalar> Grid::y_centres() const {
+  std::vector<Scalar> e(ny);
+  for (int i = 0; i < ny; ++i) e[i] = y0 + (i + 0.5) * hy;
+  return e;
+}
+std::vector<Scalar> Grid::z_centres() const {
+  std::vector<Scalar> e(nz);
+  for (int i = 0; i < nz; ++i) e[i] = z0 + (i + 0.5) * hz;
+  return e;
+}
+
+Scalar default_cell_size(const SceneConfig& cfg) {
+  if (cfg.cg_cell_size > 0) return cfg.cg_cell_size;
+  // Half the constituent-sphere diameter d / AR^(1/3) (d for AR = 1): the
+  // middle layer of the LSC bed (H/3 ~ 2 <d>) then spans several rows, and
+  // each of its three slices at least one row of its own.
+  return 0.5 * cfg.mean_diameter / std::cbrt(Scalar(std::max(1, cfg.aspect_ratio)));
+}
+
+Grid default_grid(const State& s, const SceneConfig& cfg, Scalar cell_size) {
+  if (!(std::isfinite(cell_size) && cell_size > 0))
+    throw UsageError("cell size must be a positive finite number (got " + std::to_string(cell_size) + ")");
+  Grid g;
+  g.x_length = s.domain.length().x();
+  const Scalar ly = cfg.cell_length().y();
+  g.ny = static_cast<int>(std::ceil(ly / cell_size * (1 - 1e-12)));
+  if (g.ny % 2 == 0) ++g.ny;  // odd: a column centred on y = 0
+  g.hy = ly / g.ny;
+  g.y0 = -0.5 * ly;
+  Scalar zlo = 0, zhi = std::max(s.domain.hi.z(), cfg.cell_length().z());
+  for (std::size_t k = 0; k < s.num_spheres(); ++k) {
+    if (s.bodies.kinematic[s.spheres.body[k]]) continue;
+    zlo = std::min(zlo, s.spheres.x[k].z() - s.spheres.r[k]);
+    zhi = std::max(zhi, s.spheres.x[k].z() + s.spheres.r[k]);
+  }
+  if (zlo < 0) zlo = -cell_size * std::ceil(-zlo / cell_size);  // whole cells below 0
+  g.nz = std::max(1, static_cast<int>(std::ceil((zhi - zlo) / cell_size * (1 - 1e-12))));
+  g.hz = (zhi - zlo) / g.nz;
+  g.z0 = zlo;
+  return g;
+}
+
+// ---- CoarseGrainer ----
+
+CgMethod cg_method(const SceneConfig& cfg) {
+  if (cfg.cg_method == "exact") return CgMethod::kExact;
+  if (cfg.cg_method == "centre") return CgMethod::kCentre;
+  if (cfg.cg_method == "lucy") return CgMethod::kLucy;
+  throw UsageError("coarsegrain.method = \"" + cfg.cg_method +
+                   "\": must be \"exact\", \"centre\" or \"lucy\"");
+}
+
+Scalar cg_kernel_radius(const SceneConfig& cfg) {
+  return cfg.cg_kernel_radius > 0 ? cfg.cg_kernel_radius : cfg.mean_diameter;
+}
+
+CoarseGrainer::CoarseGrainer(const State& st, const Grid& grid, CgMethod method, Scalar kernel_radius)
+    : grid_(grid),
+      method_(method),
+      kernel_radius_(kernel_radius),
+      domain_(st.domain),
+      radius_(st.spheres.r),
+      body_(st.spheres.body),
+      offset_(st.spheres.offset),
+      wall_(st.bodies.kinematic) {
+  if (!(grid.ny > 0 && grid.nz > 0 && grid.hy > 0 && grid.hz > 0 && grid.x_length > 0 &&
+        std::isfinite(grid.y0) && std::isfinite(grid.z0)))
+    throw Error("coarse-graining grid: cell counts and sizes must be positive");
+  if (method == CgMethod::kLucy && !(kernel_radius > 0))
+    throw Error("coarse-graining: the Lucy kernel needs a positive radius");
+  const std::size_t nb = st.num_bodies(), ns = st.num_spheres();
+  std::vector<Scalar> body_volume(nb, 0);
+  for (std::size_t k = 0; k < ns; ++k) body_volume[body_[k]] += ball_volume(radius_[k]);
+  sphere_mass_.assign(ns, 0);
+  for (std::size_t k = 0; k < ns; ++k) {
+    const int32_t b = body_[k];
+    if (wall_[b]) continue;
+    sphere_mass_[k] = st.bodies.mass[b] * ball_volume(radius_[k]) / body_volume[b];  // m_b V_s / V_b
+    particle_spheres_.push_back(static_cast<int32_t>(k));
+  }
+}
+
+Fields CoarseGrainer::compute(const std::vector<Vec3>& x, const std::vector<Vec3>& v,
+                              const std::vector<Vec3>& w, const std::vector<Quat>& q,
+                              const std::vector<Contact>& contacts) const {
+  const Grid& g = grid_;
+  const std::size_t nc = g.size();
+  const std::size_t np = particle_spheres_.size();
+  const Scalar vcell = g.cell_volume();
+  const Scalar ytop = g.y0 + g.ny * g.hy, ztop = g.z0 + g.nz * g.hz;
+  const bool py = domain_.periodic[1], pz = domain_.periodic[2];
+  const Scalar ly = domain_.length().y(), lz = domain_.length().z();
+  if (x.size() != wall_.size() || v.size() != x.size() || w.size() != x.size() || q.size() != x.size())
+    throw Error("coarse-graining: body arrays do not match the static state");
+
+  // Sphere positions and velocities: x_s = x_b + q_b o_s, v_s = v_b + w_b x (x_s - x_b).
+  std::vector<Vec3> xs(np), vs(np);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < np; ++i) {
+    const int32_t s = particle_spheres_[i], b = body_[s];
+    const Vec3 arm = q[b] * offset_[s];
+    xs[i] = x[b] + arm;
+    vs[i] = v[b] + w[b].cross(arm);
+  }
+
+  // Pass 1: exact sphere-cell volumes; per block volume, mass and momentum per cell.
+  std::vector<std::vector<Share>> shares(kBlocks);
+  std::vector<std::vector<Scalar>> acc(kBlocks);  // per cell: V, m, m v (5)
+  std::vector<Scalar> outside(kBlocks, 0);
+#pragma omp parallel for schedule(dynamic)
+  for (int blk = 0; blk < kBlocks; ++blk) {
+    std::vector<Share>& sh = shares[blk];
+    std::vector<Scalar>& a = acc[blk];
+    a.assign(nc * 5, 0);
+    for (std::size_t i = block_begin(np, blk); i < block_begin(np, blk + 1); ++i) {
+      const int32_t s = particle_spheres_[i];
+      const Scalar r = radius_[s], vs_ball = ball_volume(r);
+      const Scalar rho = sphere_mass_[s] / vs_ball;
+      const Scalar reach = method_ == CgMethod::kLucy ? kernel_radius_ : r;
+      const std::size_t first = sh.size();
+      Scalar inside = 0;
+      int ky0, ky1, kz0, kz1;
+      image_range(py, ly, xs[i].y() - reach, xs[i].y() + reach, g.y0, ytop, ky0, ky1);
+      image_range(pz, lz, xs[i].z() - reach, xs[i].z() + reach, g.z0, ztop, kz0, kz1);
+      for (int ky = ky0; ky <= ky1; ++ky)
+        for (int kz = kz0; kz <= kz1; ++kz) {
+          const Scalar cy = xs[i].y() + ky * ly, cz = xs[i].z() + kz * lz;
+          const int32_t id = static_cast<int32_t>(i);
+          inside += method_ == CgMethod::kExact    ? exact_shares(g, cy, cz, r, id, sh)
+                    : method_ == CgMethod::kCentre ? centre_shares(g, cy, cz, r, id, sh)
+                                                   : lucy_shares(g, cy, cz, r, kernel_radius_, id, sh);
+        }
+      for (std::size_t k = first; k < sh.size(); ++k) {
+        const int32_t c = sh[k].cell;
+        const Scalar vol = sh[k].volume, m = rho * vol;  // m_sc = m_s V_sc / V_s
+        a[5 * c] += vol;
+        a[5 * c + 1] += m;
+        a[5 * c + 2] += m * vs[i].x();
+        a[5 * c + 3] += m * vs[i].y();
+        a[5 * c + 4] += m * vs[i].z();
+      }
+      outside[blk] += std::max(Scalar(0), vs_ball - inside);
+    }
+  }
+
+  Fields f;
+  f.phi.assign(nc, 0);
+  f.mass.assign(nc, 0);
+  f.v.assign(nc * 3, 0);
+  std::vector<Scalar> mom(nc * 3, 0);
+  for (int blk = 0; blk < kBlocks; ++blk) {
+    const std::vector<Scalar>& a = acc[blk];
+    for (std::size_t c = 0; c < nc; ++c) {
+      f.phi[c] += a[5 * c];
+      f.mass[c] += a[5 * c + 1];
+      for (int d = 0; d < 3; ++d) mom[3 * c + d] += a[5 * c + 2 + d];
+    }
+    f.outside_volume += outside[blk];
+  }
+  for (std::size_t i = 0; i < np; ++i) f.particle_volume += ball_volume(radius_[particle_spheres_[i]]);
+  for (std::size_t c = 0; c < nc; ++c) {
+    f.phi[c] /= vcell;  // phi = sum V_sc / V
+    for (int d = 0; d < 3; ++d)
+      f.v[3 * c + d] = f.mass[c] > 0 ? mom[3 * c + d] / f.mass[c] : kNaN;  // v = sum m v / sum m
+  }
+
+  // Pass 2: kinetic stress sum m_sc dv (x) dv / V (6 independent components per block).
+  std::vector<std::vector<Scalar>> kin(kBlocks);
+#pragma omp parallel for schedule(dynamic)
+  for (int blk = 0; blk < kBlocks; ++blk) {
+    std::vector<Scalar>& a = kin[blk];
+    a.assign(nc * 6, 0);
+    for (const Share& e : shares[blk]) {
+      const int32_t s = particle_spheres_[e.sphere];
+      const Scalar m = sphere_mass_[s] / ball_volume(radius_[s]) * e.volume;
+      const Scalar* vc = &f.v[3 * e.cell];
+      const Vec3 dv(vs[e.sphere].x() - vc[0], vs[e.sphere].y() - vc[1], vs[e.sphere].z() - vc[2]);
+      Scalar* t = &a[6 * e.cell];
+      t[0] += m * dv.x() * dv.x();
+      t[1] += m * dv.y() * dv.y();
+      t[2] += m * dv.z() * dv.z();
+      t[3] += m * dv.x() * dv.y();
+      t[4] += m * dv.x() * dv.z();
+      t[5] += m * dv.y() * dv.z();
+    }
+  }
+
+  // Contact stress: pieces x_b -> p with force f_b on body b, split over cells by length.
+  const std::size_t nk = contacts.size();
+  std::vector<std::vector<Scalar>> con(kBlocks);
+#pragma omp parallel for schedule(dynamic)
+  for (int blk = 0; blk < kBlocks; ++blk) {
+    std::vector<Scalar>& a = con[blk];
+    a.assign(nc * 9, 0);
+    std::vector<Scalar> ts;
+    std::vector<Piece> pieces;
+    // sigma_c += f_b (x) l L_c / V for the piece x_b -> p (SPEC §3; Weinhart et al. 2012, Eq. (6)).
+    auto piece = [&](const Vec3& xb, const Vec3& p, const Vec3& fb) {
+      const Vec3 l = xb - p;  // branch piece from the contact point to the centre
+      if (l.squaredNorm() == 0) return;
+      const Vec3 d = p - xb;
+      const Scalar reach = method_ == CgMethod::kLucy ? kernel_radius_ : 0;
+      int ky0, ky1, kz0, kz1;
+      image_range(py, ly, std::min(xb.y(), p.y()) - reach, std::max(xb.y(), p.y()) + reach, g.y0, ytop, ky0,
+                  ky1);
+      image_range(pz, lz, std::min(xb.z(), p.z()) - reach, std::max(xb.z(), p.z()) + reach, g.z0, ztop, kz0,
+                  kz1);
+      for (int ky = ky0; ky <= ky1; ++ky)
+        for (int kz = kz0; kz <= kz1; ++kz) {
+          const Vec3 a0 = xb + Vec3(0, ky * ly, kz * lz);
+          pieces.clear();
+          if (method_ == CgMethod::kExact)
+            exact_pieces(g, a0, d, ts, pieces);
+          else if (method_ == CgMethod::kCentre)
+            centre_pieces(g, a0, pieces);
+          else
+            lucy_pieces(g, a0, d, kernel_radius_, pieces);
+          for (const Piece& e : pieces) {
+            Scalar* t = &a[9 * std::size_t(e.cell)];
+            for (int r = 0; r < 3; ++r)
+              for (int c = 0; c < 3; ++c) t[3 * r + c] += e.frac * fb[r] * l[c];  // f_a l_b L_c
+          }
+        }
+    };
+    for (std::size_t k = block_begin(nk, blk); k < block_begin(nk, blk + 1); ++k) {
+      const Contact& c = contacts[k];
+      if (!wall_[c.bi]) piece(x[c.bi], c.point, c.force);
+      if (!wall_[c.bj]) piece(x[c.bj] + c.shift, c.point, -c.force);
+    }
+  }
+
+  f.stress_kinetic.assign(nc * 9, 0);
+  f.stress_contact.assign(nc * 9, 0);
+  for (int blk = 0; blk < kBlocks; ++blk)
+    for (std::size_t c = 0; c < nc; ++c) {
+      const Scalar* t = &kin[blk][6 * c];
+      Scalar* s = &f.stress_kinetic[9 * c];
+      s[0] += t[0];
+      s[4] += t[1];
+      s[8] += t[2];
+      s[1] += t[3];
+      s[3] += t[3];
+      s[2] += t[4];
+      s[6] += t[4];
+      s[5] += t[5];
+      s[7] += t[5];
+      for (int e = 0; e < 9; ++e) f.stress_contact[9 * c + e] += con[blk][9 * c + e];
+    }
+  f.stress.resize(nc * 9);
+  f.pressure.resize(nc);
+  for (std::size_t c = 0; c < nc; ++c) {
+    for (int e = 0; e < 9; ++e) {
+      f.stress_kinetic[9 * c + e] /= vcell;
+      f.stress_contact[9 * c + e] /= vcell;
+      f.stress[9 * c + e] = f.stress_kinetic[9 * c + e] + f.stress_contact[9 * c + e];
+    }
+    const Scalar* s = &f.stress[9 * c];
+    f.pressure[c] = (s[0] + s[4] + s[8]) / 3;  // P = tr(sigma) / 3
+  }
+  return f;
+}
+
+// ---- FieldsAccumulator ----
+
+void FieldsAccumulator::Stat::add(const std::vector<Scalar>& a) {
+  if (mean.empty()) {
+    mean.assign(a.size(), 0);
+    m2.assign(a.size(), 0);
+    n.assign(a.size(), 0);
+  }
+  if (a.size() != mean.size()) throw Error("FieldsAccumulator: fields of different grids");
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::isnan(a[i])) continue;
+    // Welford: mean += d / n, M2 += d (x - mean).
+    const Scalar d = a[i] - mean[i];
+    mean[i] += d / Scalar(++n[i]);
+    m2[i] += d * (a[i] - mean[i]);
+  }
+}
+
+std::vector<Scalar> FieldsAccumulator::Stat::get_mean() const {
+  std::vector<Scalar> r(mean.size());
+  for (std::size_t i = 0; i < r.size(); ++i) r[i] = n[i] > 0 ? mean[i] : kNaN;
+  return r;
+}
+
+std::vector<Scalar> FieldsAccumulator::Stat::get_std() const {
+  std::vector<Scalar> r(mean.size());
+  for (std::size_t i = 0; i < r.size(); ++i) r[i] = n[i] > 0 ? std::sqrt(m2[i] / n[i]) : kNaN;
+  return r;
+}
+
+void FieldsAccumulator::add(const Fields& f) {
+  phi_.add(f.phi);
+  mass_.add(f.mass);
+  v_.add(f.v);
+  sk_.add(f.stress_kinetic);
+  sc_.add(f.stress_contact);
+  s_.add(f.stress);
+  p_.add(f.pressure);
+  ++n_;
+}
+
+Fields FieldsAccumulator::mean() const {
+  Fields f;
+  f.phi = phi_.get_mean();
+  f.mass = mass_.get_mean();
+  f.v = v_.get_mean();
+  f.stress_kinetic = sk_.get_mean();
+  f.stress_contact = sc_.get_mean();
+  f.stress = s_.get_mean();
+  f.pressure = p_.get_mean();
+  return f;
+}
+
+Fields FieldsAccumulator::stddev() const {
+  Fields f;
+  f.phi = phi_.get_std();
+  f.mass = mass_.get_std();
+  f.v = v_.get_std();
+  f.stress_kinetic = sk_.get_std();
+  f.stress_contact = sc_.get_std();
+  f.stress = s_.get_std();
+  f.pressure = p_.get_std();
+  return f;
+}
+
+// ---- bed height ----
+
+std::vector<Scalar> row_mean_phi(const Grid& g, const std::vector<Scalar>& phi) {
+  std::vector<Scalar> r(g.nz, 0);
+  for (int iy = 0; iy < g.ny; ++iy)
+    for (int iz = 0; iz < g.nz; ++iz) r[iz] += phi[std::size_t(iy) * g.nz + iz] / g.ny;
+  return r;
+}
+
+Scalar bed_height(const std::vector<Scalar>& z, const std::vector<Scalar>& phi) {
+  const std::size_t n = std::min(z.size(), phi.size());
+  Scalar total = 0;
+  for (std::size_t i = 0; i < n; ++i) total += std::max(Scalar(0), phi[i]);
+  if (!(total > 0)) return kNaN;
+  // Bulk: rows between 10 % and 50 % of the material from the bottom.
+  Scalar cum = 0, bulk = 0;
+  int rows = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Scalar p = std::max(Scalar(0), phi[i]);
+    cum += p;
+    if (cum >= 0.1 * total && cum - p <= 0.5 * total) {
+      bulk += p;
+      ++rows;
+    }
+  }
+  bulk /= std::max(rows, 1);
+  const Scalar half = 0.5 * bulk;
+  // Highest row with phi >= bulk / 2, then interpolate to the crossing above it.
+  for (std::size_t i = n; i-- > 0;)
+    if (phi[i] >= half) {
+      if (i + 1 >= n) return z[i];
+      const Scalar t = (phi[i] - half) / (phi[i] - phi[i + 1]);  // linear interpolation
+      return z[i] + t * (z[i + 1] - z[i]);
+    }
+  return kNaN;
+}
+
+// ---- HDF5 helpers ----
+
+namespace {
+
+void h5check(herr_t status, const std::string& where, const char* what) {
+  if (status < 0) throw Error(where + ": " + what);
+}
+hid_t h5check_id(hid_t id, const std::string& where, const char* what) {
+  if (id < 0) throw Error(where + ": " + what);
+  return id;
+}
+
+h5::Handle create_dataset(const h5::Group& g, const std::string& name, hid_t ftype,
+                          const std::vector<hsize_t>& dims, bool compress) {
+  const std::string w = g.where(name);
+  if (g.exists(name)) g.remove(name);
+  h5::Handle sp(
+      h5check_id(H5Screate_simple(int(dims.size()), dims.data(), nullptr), w, "cannot create dataspace"));
+  h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
+  hsize_t n = 1;
+  for (hsize_t d : dims) n *= d;
+  if (compress && n > 0 && !dims.empty()) {
+    std::vector<hsize_t> ch = dims;
+    ch[0] = 1;  // one leading row per chunk
+    h5check(H5Pset_chunk(dcpl.id(), int(ch.size()), ch.data()), w, "cannot set chunks");
+    H5Pset_shuffle(dcpl.id());
+    H5Pset_deflate(dcpl.id(), 4);
+  }
+  h5::Handle lcpl(H5Pcreate(H5P_LINK_CREATE));
+  H5Pset_create_intermediate_group(lcpl.id(), 1);
+  return h5::Handle(
+      h5check_id(H5Dcreate2(g.id(), name.c_str(), ftype, sp.id(), lcpl.id(), dcpl.id(), H5P_DEFAULT), w,
+                 "cannot create dataset"));
+}
+
+}  // namespace
+
+RowDataset::RowDataset(const h5::Group& g, const std::string& name, hsize_t rows,
+                       const std::vector<hsize_t>& row_dims, const std::string& units)
+    : where_(g.where(name)) {
+  dims_ = {rows};
+  dims_.insert(dims_.end(), row_dims.begin(), row_dims.end());
+  d_ = create_dataset(g, name, H5T_IEEE_F64LE, dims_, true);
+  g.set_units(name, units);
+}
+
+RowDataset RowDataset::int32(const h5::Group& g, const std::string& name, hsize_t rows,
+                             const std::vector<hsize_t>& row_dims) {
+  RowDataset r;
+  r.where_ = g.where(name);
+  r.dims_ = {rows};
+  r.dims_.insert(r.dims_.end(), row_dims.begin(), row_dims.end());
+  r.d_ = create_dataset(g, name, H5T_STD_I32LE, r.dims_, true);
+  return r;
+}
+
+void RowDataset::write_raw(hsize_t row, hid_t mtype, const void* data, std::size_t n) const {
+  hsize_t per_row = 1;
+  for (std::size_t i = 1; i < dims_.size(); ++i) per_row *= dims_[i];
+  if (row >= dims_[0] || n != per_row) throw Error(where_ + ": row out of range or wrong size");
+  h5::Handle fs(H5Dget_space(d_.id()));
+  std::vector<hsize_t> start(dims_.size(), 0), count = dims_;
+  start[0] = row;
+  count[0] = 1;
+  h5check(H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), where_,
+          "cannot select row");
+  h5::Handle ms(H5Screate_simple(int(count.size()), count.data(), nullptr));
+  h5check(H5Dwrite(d_.id(), mtype, ms.id(), fs.id(), H5P_DEFAULT, data), where_, "cannot write row");
+}
+
+void RowDataset::write(hsize_t row, const std::vector<Scalar>& data) const {
+  write_raw(row, H5T_NATIVE_DOUBLE, data.data(), data.size());
+}
+void RowDataset::write(hsize_t row, const std::vector<int32_t>& data) const {
+  write_raw(row, H5T_NATIVE_INT32, data.data(), data.size());
+}
+
+void write_array(const h5::Group& g, const std::string& name, const std::vector<Scalar>& a,
+                 const std::vector<hsize_t>& dims, const std::string& units) {
+  hsize_t n = 1;
+  for (hsize_t d : dims) n *= d;
+  if (n != a.size()) throw Error(g.where(name) + ": data size does not match the shape");
+  h5::Handle d = create_dataset(g, name, H5T_IEEE_F64LE, dims, n * 8 >= 64 * 1024);
+  if (n > 0)
+    h5check(H5Dwrite(d.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data()), g.where(name),
+            "cannot write dataset");
+  g.set_units(name, units);
+}
+
+void write_array(const h5::Group& g, const std::string& name, const std::vector<int32_t>& a,
+                 const std::vector<hsize_t>& dims) {
+  hsize_t n = 1;
+  for (hsize_t d : dims) n *= d;
+  if (n != a.size()) throw Error(g.where(name) + ": data size does not match the shape");
+  h5::Handle d = create_dataset(g, name, H5T_STD_I32LE, dims, n * 4 >= 64 * 1024);
+  if (n > 0)
+    h5check(H5Dwrite(d.id(), H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data()), g.where(name),
+            "cannot write dataset");
+}
+
+namespace {
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+// The fit results of one set of rows as flat columns.
+struct BandColumns {
+  std::vector<Scalar> y_c, width, r2, rms;
+  std::vector<int32_t> status;
+};
+BandColumns columns(const std::vector<BandFit>& fits) {
+  BandColumns c;
+  for (const BandFit& f : fits) {
+    c.y_c.push_back(f.y_c);
+    c.width.push_back(f.width);
+    c.r2.push_back(f.r2);
+    c.rms.push_back(f.rms);
+    c.status.push_back(f.status());
+  }
+  return c;
+}
+
+std::vector<Scalar> vx_of(const Fields& f) {
+  std::vector<Scalar> vx(f.pressure.size());
+  for (std::size_t c = 0; c < vx.size(); ++c) vx[c] = f.v[3 * c];
+  return vx;
+}
+
+}  // namespace
+
+std::vector<int64_t> window_snapshots(const std::vector<Scalar>& times, const SceneConfig& cfg,
+                                      const std::string& where) {
+  if (times.empty()) throw Error(where + ": no snapshots");
+  std::vector<int64_t> in_window;
+  for (std::size_t k = 0; k < times.size(); ++k)
+    if (times[k] >= cfg.window_begin && times[k] <= cfg.window_end) in_window.push_back(int64_t(k));
+  if (in_window.empty())
+    throw Error(where + ": no snapshot in the averaging window [" + num(cfg.window_begin) + ", " +
+                num(cfg.window_end) + "] s (the snapshots span " + num(times.front()) + " .. " +
+                num(times.back()) + " s); choose one with --window BEGIN END");
+  return in_window;
+}
+
+FieldsSetup setup_fields(const SnapshotReader& reader, const SceneConfig& cfg, const std::string& input) {
+  if (reader.size() == 0) throw Error(input + ": /snapshots: no snapshots");
+  FieldsSetup s;
+  s.in_window = window_snapshots(reader.times(), cfg, input);
+  // The grid from the first snapshot (the filled state).
+  s.statics = reader.initial();
+  {
+    const Snapshot s0 = reader.read(0);
+    s.statics.bodies.x = s0.x;
+    s.statics.bodies.q = s0.q;
+    update_sphere_positions(s.statics);
+  }
+  s.cell_size = default_cell_size(cfg);
+  s.grid = default_grid(s.statics, cfg, s.cell_size);
+  return s;
+}
+
+FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, const SceneConfig& cfg,
+                           const FieldsSetup& setup) {
+  const Grid& g = setup.grid;
+  const std::vector<int64_t>& in_window = setup.in_window;
+  State st = setup.statics;
+  const CoarseGrainer cg(st, g, cg_method(cfg), cg_kernel_radius(cfg));
+  const std::size_t n = reader.size();
+  const hsize_t ny = hsize_t(g.ny), nz = hsize_t(g.nz), hn = hsize_t(n);
+  const std::vector<Scalar> yc = g.y_centres(), zc = g.z_centres();
+  const Scalar v0 = cfg.shear_speed;
+
+  const h5::Group grid = out.create_group("grid");
+  grid.write("y_edges", g.y_edges(), "m");
+  grid.write("z_edges", g.z_edges(), "m");
+  grid.write("y_centres", yc, "m");
+  grid.write("z_centres", zc, "m");
+  grid.set_attr("x_length", g.x_length, "m");
+  grid.set_attr("cell_volume", g.cell_volume(), "m^3");
+  grid.set_attr("cell_size", setup.cell_size, "m");
+  grid.set_attr("method", cfg.cg_method);  // what shares a sphere and a branch among the cells
+  grid.set_attr("kernel_radius", cfg.cg_method == "lucy" ? cg_kernel_radius(cfg) : 0.0, "m");
+
+  const h5::Group snap = out.create_group("snapshots");
+  snap.write("time", reader.times(), "s");
+  snap.write("step", reader.steps());
+  const RowDataset d_phi(snap, "phi", hn, {ny, nz}, "1");
+  const RowDataset d_v(snap, "v", hn, {ny, nz, 3}, "m/s");
+  const RowDataset d_s(snap, "stress", hn, {ny, nz, 9}, "Pa");
+  const RowDataset d_sc(snap, "stress_contact", hn, {ny, nz, 9}, "Pa");
+  const RowDataset d_sk(snap, "stress_kinetic", hn, {ny, nz, 9}, "Pa");
+  const RowDataset d_p(snap, "pressure", hn, {ny, nz}, "Pa");
+  const RowDataset d_yc(snap, "band/y_c", hn, {nz}, "m");
+  const RowDataset d_w(snap, "band/width", hn, {nz}, "m");
+  const RowDataset d_r2(snap, "band/r2", hn, {nz}, "1");
+  const RowDataset d_rms(snap, "band/rms", hn, {nz}, "1");
+  const RowDataset d_st = RowDataset::int32(snap, "band/status", hn, {nz});
+  std::vector<Scalar> bed(n), outside(n), mean_width(n);
+  Scalar h_sum = 0, h_sum2 = 0;
+
+  FieldsAccumulator acc;
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Snapshot s = reader.read(k);
+    const Fields fk = cg.compute(s.x, s.v, s.w, s.q, s.contacts);
+    d_phi.write(k, fk.phi);
+    d_v.write(k, fk.v);
+    d_s.write(k, fk.stress);
+    d_sc.write(k, fk.stress_contact);
+    d_sk.write(k, fk.stress_kinetic);
+    d_p.write(k, fk.pressure);
+    const std::vector<BandFit> fits = fit_band(yc, g.nz, fk.phi, vx_of(fk), v0);
+    const BandColumns bc = columns(fits);
+    d_yc.write(k, bc.y_c);
+    d_w.write(k, bc.width);
+    d_r2.write(k, bc.r2);
+    d_rms.write(k, bc.rms);
+    d_st.write(k, bc.status);
+    // H with the fill stage's definition (slabs of <d>/4, exact sphere-slab volumes).
+    st.bodies.x = s.x;
+    st.bodies.q = s.q;
+    update_sphere_positions(st);
+    bed[k] = bed_height(st, cfg);
+    outside[k] = fk.particle_volume > 0 ? fk.outside_volume / fk.particle_volume : 0;
+    mean_width[k] = mean_band_width(fits, zc, bed[k] / 3, 2 * bed[k] / 3).mean;
+    if (next < in_window.size() && in_window[next] == int64_t(k)) {
+      acc.add(fk);
+      h_sum += bed[k];
+      h_sum2 += bed[k] * bed[k];
+      ++next;
+    }
+  }
+  snap.write("bed_height", bed, "m");
+  snap.write("outside_fraction", outside, "1");
+  snap.write("band/mean_width", mean_width, "m");
+
+  // Window average and standard deviation.
+  const Fields mean = acc.mean(), sd = acc.stddev();
+  const h5::Group avg = out.create_group("average");
+  avg.set_attr("window_begin", cfg.window_begin, "s");
+  avg.set_attr("window_end", cfg.window_end, "s");
+  avg.set_attr("count", int64_t(acc.count()));
+  avg.write("snapshots", in_window);
+  const std::vector<hsize_t> s2{ny, nz}, s3{ny, nz, 3}, s9{ny, nz, 9};
+  write_array(avg, "phi", mean.phi, s2, "1");
+  write_array(avg, "phi_std", sd.phi, s2, "1");
+  write_array(avg, "v", mean.v, s3, "m/s");
+  write_array(avg, "v_std", sd.v, s3, "m/s");
+  write_array(avg, "stress", mean.stress, s9, "Pa");
+  write_array(avg, "stress_std", sd.stress, s9, "Pa");
+  write_array(avg, "stress_contact", mean.stress_contact, s9, "Pa");
+  write_array(avg, "stress_contact_std", sd.stress_contact, s9, "Pa");
+  write_array(avg, "stress_kinetic", mean.stress_kinetic, s9, "Pa");
+  write_array(avg, "stress_kinetic_std", sd.stress_kinetic, s9, "Pa");
+  write_array(avg, "pressure", mean.pressure, s2, "Pa");
+  write_array(avg, "pressure_std", sd.pressure, s2, "Pa");
+  avg.write("phi_z", row_mean_phi(g, mean.phi), "1");
+  const Scalar nw = Scalar(acc.count());
+  const Scalar H = h_sum / nw;  // window mean of the snapshots' bed heights
+  avg.set_attr("bed_height", H, "m");
+  avg.set_attr("bed_height_std", std::sqrt(std::max(Scalar(0), h_sum2 / nw - H * H)), "m");
+  const std::vector<BandFit> fits = fit_band(yc, g.nz, mean.phi, vx_of(mean), v0);
+  const BandColumns bc = columns(fits);
+  const h5::Group band = avg.create_group("band");
+  band.write("y_c", bc.y_c, "m");
+  band.write("width", bc.width, "m");
+  band.write("r2", bc.r2, "1");
+  band.write("rms", bc.rms, "1");
+  band.write("status", bc.status);
+  const BandWidth mw = mean_band_width(fits, zc, H / 3, 2 * H / 3);
+  band.set_attr("z_lo", H / 3, "m");
+  band.set_attr("z_hi", 2 * H / 3, "m");
+  band.set_attr("mean_width", mw.mean, "m");
+  band.set_attr("mean_width_std", mw.stddev, "m");
+  band.set_attr("rows", int64_t(mw.rows));
+  band.set_attr("phi_min", BandFitOptions{}.phi_min);
+  band.set_attr("v0", v0, "m/s");
+  return {acc.count(), H, mw};
+}
+
+}  // namespace lsc

@@ -1,0 +1,214 @@
+// Coarse-grained continuum fields (SPEC §3) on a y-z grid of cells, each cell
+// spanning the whole x length of the domain (x is periodic in the LSC, so a
+// cell's share of a sphere summed over its x images is its share of the
+// infinite slab R x [y0, y1] x [z0, z1]).
+//
+// Per cell c of volume V = Lx hy hz (all sums over particle spheres s, wall
+// spheres excluded; V_sc = exact volume of sphere s inside cell c):
+//   phi_c   = sum_s V_sc / V
+//   m_sc    = m_b(s) V_sc / V_b(s)         (the body's mass shared by volume)
+//   v_c     = sum_s m_sc v_s / sum_s m_sc  (v_s = v_b + w_b x (x_s - x_b))
+//   sk_c    = sum_s m_sc (v_s - v_c) (x) (v_s - v_c) / V             (kinetic)
+//   sc_c    = sum_b sum_{contacts k of b} f_bk (x) (x_b - p_k) L_c / V  (contact)
+//             f_bk the force on body b at contact point p_k, x_b its centre of
+//             mass, L_c the fraction of the segment x_b -> p_k inside the cell;
+//             a particle-particle contact has two pieces (f on i, -f on j), a
+//             particle-wall contact only the particle's piece
+//   sigma_c = sk_c + sc_c,  P_c = (sigma_xx + sigma_yy + sigma_zz) / 3
+// Compression is positive: two spheres pushed apart along y give sigma_yy > 0.
+// Tensors are stored as 9 components, row-major: T[3a + b] = T_ab, with
+// T_ab = sum f_a l_b (contact part; it is not symmetric in general).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "libcommon/analysis/band_fit.hpp"
+#include "libcommon/engine/simulation.hpp"
+#include "libcommon/engine/state.hpp"
+#include "libcommon/io/h5.hpp"
+#include "libcommon/io/schema.hpp"
+#include "libcommon/scene/config.hpp"
+
+namespace lsc {
+
+// Uniform y-z grid; cell (iy, iz) has flat index c = iy * nz + iz (row-major
+// [ny][nz], as the datasets of fields.h5).
+struct Grid {
+  Scalar x_length = 1;    // Lx: the x extent of every cell [m]
+  Scalar y0 = 0, z0 = 0;  // lower corner [m]
+  Scalar hy = 1, hz = 1;  // cell size [m]
+  int ny = 1, nz = 1;
+  std::size_t size() const { return std::size_t(ny) * std::size_t(nz); }
+  Scalar cell_volume() const { return x_length * hy * hz; }
+  std::vector<Scalar> y_edges() const;    // ny + 1
+  std::vector<Scalar> z_edges() const;    // nz + 1
+  std::vector<Scalar> y_centres() const;  // ny
+  std::vector<Scalar> z_centres() const;  // nz
+};
+
+// The default cell size: cfg.cg_cell_size, or when 0 half the mean
+// diameter (AR = 1) or half the constituent-sphere diameter <d> / AR^(1/3).
+Scalar default_cell_size(const SceneConfig& cfg);
+
+// The default grid for a state of the LSC: y in [-Ly/2, Ly/2] (Ly from the
+// config) cut into the smallest odd number of cells no wider than
+// `cell_size` (odd: one column is centred on the split y = 0); z from 0 up
+// to the top of the domain or of the highest particle sphere, whichever is
+// higher, extended down below 0 if a particle sphere reaches there, cut into
+// cells no taller than `cell_size`. x length: the domain's.
+Grid default_grid(const State& s, const SceneConfig& cfg, Scalar cell_size);
+
+// One snapshot's fields, flat arrays over cells c (tensors: 9 per cell).
+struct Fields {
+  std::vector<Scalar> phi;             // [n]       packing fraction
+  std::vector<Scalar> mass;            // [n]       particle mass in the cell [kg]
+  std::vector<Scalar> v;               // [n * 3]   momentum-weighted velocity; NaN where mass = 0
+  std::vector<Scalar> stress_kinetic;  // [n * 9]   [Pa]
+  std::vector<Scalar> stress_contact;  // [n * 9]
+  std::vector<Scalar> stress;          // [n * 9]   kinetic + contact
+  std::vector<Scalar> pressure;        // [n]       tr(stress) / 3
+  Scalar outside_volume = 0;           // particle volume outside the grid [m^3]
+  Scalar particle_volume = 0;          // total particle-sphere volume [m^3]
+};
+
+// How a sphere's volume and a branch piece are shared among the cells
+// (coarsegrain.method): kExact (overlap volumes and crossing lengths, SPEC
+// §3), kCentre (point binning: all to the cell of the sphere centre, the
+// branch piece to the cell of the body centre), kLucy (a 2-D Lucy kernel of
+// radius kernel_radius sampled at the cell centres).
+enum class CgMethod { kExact, kCentre, kLucy };
+CgMethod cg_method(const SceneConfig& cfg);
+// coarsegrain.kernel_radius, or when 0 the mean diameter <d>.
+Scalar cg_kernel_radius(const SceneConfig& cfg);
+
+// Coarse-grains snapshots of one system. The static parts (radii, sphere ->
+// body map, offsets, masses, which bodies are walls, the domain) come from
+// `statics`; the motion and contacts are passed per call. Periodic axes of
+// the domain other than x (y in tests) are handled by periodic images; along
+// x every cell spans the whole length. OpenMP over fixed blocks of spheres and
+// contacts: the result does not depend on the thread count.
+class CoarseGrainer {
+ public:
+  CoarseGrainer(const State& statics, const Grid& grid, CgMethod method = CgMethod::kExact,
+                Scalar kernel_radius = 0);
+
+  const Grid& grid() const { return grid_; }
+
+  // Body centres, velocities, angular velocities (world frame), orientations.
+  Fields compute(const std::vector<Vec3>& x, const std::vector<Vec3>& v, const std::vector<Vec3>& w,
+                 const std::vector<Quat>& q, const std::vector<Contact>& contacts) const;
+  Fields compute(const State& s, const std::vector<Contact>& contacts) const {
+    return compute(s.bodies.x, s.bodies.v, s.bodies.w, s.bodies.q, contacts);
+  }
+
+ private:
+  Grid grid_;
+  CgMethod method_;
+  Scalar kernel_radius_;
+  Domain domain_;
+  std::vector<Scalar> radius_, sphere_mass_;  // per sphere; mass share m_b V_s / V_b
+  std::vector<int32_t> body_;
+  std::vector<Vec3> offset_;
+  std::vector<int32_t> particle_spheres_;  // spheres of dynamic bodies
+  std::vector<uint8_t> wall_;              // per body
+};
+
+// Window statistics over snapshots: mean and standard deviation (population,
+// 1/n) of every field, element by element; NaN entries (velocity of an empty
+// cell) are left out, and the result is NaN where no snapshot had a value.
+class FieldsAccumulator {
+ public:
+  void add(const Fields& f);
+  std::size_t count() const { return n_; }
+  Fields mean() const;
+  Fields stddev() const;
+
+ private:
+  struct Stat {
+    std::vector<Scalar> mean, m2;
+    std::vector<int64_t> n;
+    void add(const std::vector<Scalar>& a);
+    std::vector<Scalar> get_mean() const;
+    std::vector<Scalar> get_std() const;
+  };
+  Stat phi_, mass_, v_, sk_, sc_, s_, p_;
+  std::size_t n_ = 0;
+};
+
+// x-y averaged packing fraction of each z row: sum_y phi(y, z) hy / (ny hy).
+std::vector<Scalar> row_mean_phi(const Grid& g, const std::vector<Scalar>& phi);
+
+// Bed height from a packing-fraction profile phi(z) sampled at increasing,
+// equally spaced heights z (row centres), with the fill stage's definition
+// (shear_cell.hpp, bed_height(State, SceneConfig)): bulk = mean phi over the
+// rows between 10 % and 50 % of the integral of phi from the bottom (the
+// lower half of the material without the layering at the floor); H = the
+// highest z where phi >= bulk / 2, linearly interpolated between the last row
+// at or above it and the next row. NaN for an empty profile.
+Scalar bed_height(const std::vector<Scalar>& z, const std::vector<Scalar>& phi);
+
+// A float64 dataset of shape [rows, row_dims...] under g, chunked one row per
+// chunk, gzip + shuffle, written one leading row at a time.
+class RowDataset {
+ public:
+  RowDataset(const h5::Group& g, const std::string& name, hsize_t rows, const std::vector<hsize_t>& row_dims,
+             const std::string& units);
+  void write(hsize_t row, const std::vector<Scalar>& data) const;   // data: one row
+  void write(hsize_t row, const std::vector<int32_t>& data) const;  // int32 dataset
+
+  // int32 variant: units "" and integer storage.
+  static RowDataset int32(const h5::Group& g, const std::string& name, hsize_t rows,
+                          const std::vector<hsize_t>& row_dims);
+
+ private:
+  RowDataset() = default;
+  void write_raw(hsize_t row, hid_t mtype, const void* data, std::size_t n) const;
+  h5::Handle d_;
+  std::string where_;
+  std::vector<hsize_t> dims_;
+};
+
+// A whole float64 / int32 dataset of the given shape (gzip when large).
+void write_array(const h5::Group& g, const std::string& name, const std::vector<Scalar>& a,
+                 const std::vector<hsize_t>& dims, const std::string& units);
+void write_array(const h5::Group& g, const std::string& name, const std::vector<int32_t>& a,
+                 const std::vector<hsize_t>& dims);
+
+// Indices of the snapshots whose time lies in the averaging window
+// [cfg.window_begin, cfg.window_end]. Throws lsc::Error, starting with
+// `where` (the file the times came from), when there is none.
+std::vector<int64_t> window_snapshots(const std::vector<Scalar>& times, const SceneConfig& cfg,
+                                      const std::string& where);
+
+// A snapshot series set up for coarse-graining (setup_fields), before any
+// output is opened: the grid of the first snapshot (the filled state) and the
+// snapshots of the averaging window.
+struct FieldsSetup {
+  State statics;                   // /initial, with the motion of snapshot 0
+  Scalar cell_size = 0;            // default_cell_size(cfg)
+  Grid grid;                       // default_grid(statics, cfg, cell_size)
+  std::vector<int64_t> in_window;  // window_snapshots
+};
+// Throws lsc::Error, starting with `input` (the series' file), when the
+// series has no snapshot or none in the window.
+FieldsSetup setup_fields(const SnapshotReader& reader, const SceneConfig& cfg, const std::string& input);
+
+// What write_fields reports: the window count, the window mean of the bed
+// height H and the band width of the window average over H/3 .. 2H/3.
+struct FieldsSummary {
+  std::size_t count = 0;
+  Scalar bed_height = 0;
+  BandWidth band;
+};
+
+// Coarse-grains every snapshot of the series and writes the groups /grid,
+// /snapshots and /average of fields.h5 under `out` (docs/hdf5-schema.md,
+// section "fields.h5"): per snapshot the fields, the shear-band fit per
+// height (fit_band, v0 = cfg.shear_speed) and the bed height (bed_height of
+// the state, the fill stage's definition), then the window average and
+// standard deviation with their band fit.
+FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, const SceneConfig& cfg,
+                           const FieldsSetup& setup);
+
+}  // namespace lsc

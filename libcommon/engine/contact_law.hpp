@@ -1,0 +1,62 @@
+// The visco-elastic Hertz-Mindlin contact law of SPEC §2 as a pure function
+// of the contact state, so that it can be tested with no simulation around it
+// and inlined into the force loop. Features are compile-time switches.
+#pragma once
+#include <cmath>
+
+#include "libcommon/engine/material.hpp"
+
+namespace lsc {
+
+// What the force loop needs to know about one touching pair.
+struct ContactGeometry {
+  Vec3 n;         // unit normal, from j to i
+  Scalar xi;      // overlap R_i + R_j - |r_i - r_j| > 0
+  Scalar r_star;  // R_i R_j / (R_i + R_j)
+  Vec3 v_rel;     // velocity of i relative to j at the contact point
+};
+
+// Force on sphere i (j gets the opposite). `spring` is the stored Mindlin
+// spring of the pair: projected onto the current tangent plane and rescaled
+// to its length, incremented, and reset on sliding here. Friction=false ignores and leaves it at zero.
+template <bool Friction, bool Damping>
+inline Vec3 contact_force(const PairMaterial& m, const ContactGeometry& c, Scalar dt, Vec3& spring) {
+  const Scalar sqrt_xi = std::sqrt(c.xi), sqrt_r = std::sqrt(c.r_star);
+  const Scalar k = hertz_stiffness(m.e_star, sqrt_r);
+  const Scalar vn = c.v_rel.dot(c.n);  // = -d(xi)/dt
+  // Damped Hertz force F_n = k xi^(3/2) + 3/2 A_n k sqrt(xi) dxi/dt: paper
+  // Eq. (1), Brilliantov, Spahn, Hertzsch & Poeschel 1996 (PRE 53, 5382).
+  Scalar fn = k * c.xi * sqrt_xi;
+  if constexpr (Damping) fn -= 1.5 * m.a_n * k * sqrt_xi * vn;
+  fn = std::fmax(fn, Scalar(0));  // no attraction
+  Vec3 f = fn * c.n;
+  if constexpr (Friction) {
+    const Vec3 vt = c.v_rel - vn * c.n;
+    const Scalar sqrt_rxi = sqrt_r * sqrt_xi;  // sqrt(R* xi)
+    // Keep the spring in the current tangent plane: project it and rescale
+    // it to its length (a contact turning as a rigid pair keeps its spring).
+    const Scalar len2 = spring.squaredNorm();
+    if (len2 > 0) {
+      spring -= spring.dot(c.n) * c.n;
+      const Scalar proj2 = spring.squaredNorm();
+      if (proj2 > 0) spring *= std::sqrt(len2 / proj2);
+    }
+    // Tangential force, paper Eq. (4): the incremental Mindlin no-slip
+    // spring ∫ 8 G* sqrt(R* xi) ds (Mindlin 1949; Di Renzo & Di Maio 2004)
+    // plus the damping A_t sqrt(R* xi) v_t (Parteli & Poeschel 2016), capped
+    // by Coulomb, |F_t| <= mu F_n.
+    spring -= 8 * m.g_star * sqrt_rxi * dt * vt;
+    const Vec3 damp = -m.a_t * sqrt_rxi * vt;
+    Vec3 ft = spring + damp;
+    const Scalar cap = m.mu * fn;
+    const Scalar ft2 = ft.squaredNorm();
+    if (ft2 > cap * cap) {
+      ft *= cap / std::sqrt(ft2);
+      spring = ft - damp;  // consistent reset on sliding (Luding 2008, eq. 17)
+    }
+    f += ft;
+  }
+  return f;
+}
+
+}  // namespace lsc

@@ -1,0 +1,37 @@
+#include "libcommon/engine/material.hpp"
+
+#include <cmath>
+
+namespace lsc {
+
+Scalar hertz_contact_time(Scalar m_star, Scalar r_star, Scalar e_star, Scalar v) {
+  // Elastic Hertz impact: t_c = 2 * I * (m*^2 / (k^2 v))^(1/5) with
+  // k = 4/3 E* sqrt(R*) and I = ∫_0^1 dx / sqrt(1 - x^(5/2)) = 1.4716376...
+  // (Landau & Lifshitz, Theory of Elasticity §9), i.e. the usual
+  // t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5).
+  const Scalar k = hertz_stiffness(e_star, std::sqrt(r_star));
+  const Scalar integral = 1.4716375921623523;  // (2/5) B(2/5, 1/2)
+  // Maximum overlap xi_max = (5 m* v^2 / (4 k))^(2/5); t_c = 2 I xi_max / v.
+  const Scalar xi_max = std::pow(5 * m_star * v * v / (4 * k), 0.4);
+  return 2 * integral * xi_max / v;
+}
+
+StepBound pair_step_bound(const PairMaterial& m, Scalar m_star, Scalar r_star, Scalar xi) {
+  const Scalar k = hertz_stiffness(m.e_star, std::sqrt(r_star));
+  const Scalar stiffness = 1.5 * k * std::sqrt(xi);  // d/dxi of k xi^(3/2)
+  StepBound b;
+  b.omega = std::sqrt(stiffness / m_star);
+  b.gamma = m.a_n * b.omega * b.omega;  // (3/2) A_n k sqrt(xi) / m*, Brilliantov 1996
+  b.damping_limited = b.gamma > b.omega;
+  b.dt = 1 / std::fmax(b.omega, b.gamma);
+  return b;
+}
+
+Scalar default_time_step(Scalar min_radius, const Material& m, TimeStepRule rule) {
+  const Scalar mass = m.density * 4.0 / 3.0 * kPi * std::pow(min_radius, 3);
+  const PairMaterial pm = mix(m, m);
+  const Scalar tc = hertz_contact_time(mass / 2, min_radius / 2, pm.e_star, rule.reference_speed);
+  return tc / rule.steps_per_contact;
+}
+
+}  // namespace lsc

@@ -1,0 +1,72 @@
+// Material mixing and time scales of the Hertz contact (SPEC §2). One
+// function mixes every pair, particle-particle and particle-wall alike.
+#pragma once
+#include <cmath>
+
+#include "libcommon/engine/state.hpp"
+
+namespace lsc {
+
+// Effective constants of a pair of materials.
+struct PairMaterial {
+  Scalar e_star;  // E* = ((1-nu_i^2)/E_i + (1-nu_j^2)/E_j)^-1
+  Scalar g_star;  // G* = ((2-nu_i)/G_i + (2-nu_j)/G_j)^-1, G = E/(2(1+nu))
+  Scalar a_n;     // normal dissipative constant A_n [s]
+  Scalar a_t;     // tangential dissipative constant A_t = 2 A_n E* (Parteli & Poeschel 2016)
+  Scalar mu;      // Coulomb friction coefficient
+};
+
+// E* (paper Eq. (3)), G* (Eq. (5); Eq. (6) for identical materials), A_t.
+inline PairMaterial mix(const Material& a, const Material& b) {
+  const Scalar ga = a.youngs / (2 * (1 + a.poisson));
+  const Scalar gb = b.youngs / (2 * (1 + b.poisson));
+  PairMaterial m;
+  m.e_star = 1 / ((1 - a.poisson * a.poisson) / a.youngs + (1 - b.poisson * b.poisson) / b.youngs);
+  m.g_star = 1 / ((2 - a.poisson) / ga + (2 - b.poisson) / gb);
+  m.a_n = 0.5 * (a.damping + b.damping);
+  m.a_t = 2 * m.a_n * m.e_star;
+  m.mu = std::fmin(a.friction, b.friction);
+  return m;
+}
+
+// The Hertz stiffness k = 4/3 E* sqrt(R*) (paper Eq. (2)), from sqrt(R*):
+// the one definition, used by the force, the step bound and the contact time.
+inline Scalar hertz_stiffness(Scalar e_star, Scalar sqrt_r_star) { return 4.0 / 3.0 * e_star * sqrt_r_star; }
+
+// Duration of an elastic Hertz impact of reduced mass m* and radius R* at
+// normal speed v: t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5) (Hertz 1882).
+Scalar hertz_contact_time(Scalar m_star, Scalar r_star, Scalar e_star, Scalar v);
+
+// Default time step: the Hertz contact time of two of the smallest spheres
+// colliding head-on at the reference speed, divided by steps_per_contact.
+struct TimeStepRule {
+  Scalar reference_speed = 1.0;  // [m/s]
+  Scalar steps_per_contact = 20.0;
+};
+Scalar default_time_step(Scalar min_radius, const Material& m, TimeStepRule rule = {});
+
+// The largest overlap the engine accepts, as a fraction of the smaller
+// radius of a pair: half a radius is a broken state, not a contact. The run
+// guards stop beyond it, lsc-validate refuses impacts that would reach it,
+// and the time-step bound holds up to it. Soft scenes come near it without
+// anything broken: with E = 2.5 MPa (pipelines/quick.toml) rod spheres
+// pressed into the bottom wall lattice reach a quarter of their radius at
+// mu = 0.8 (about a tenth expected at E = 10 MPa; docs/reliability.md).
+inline constexpr Scalar kMaxOverlapFraction = 0.5;
+
+// Stability bound of the time step for one pair of the damped Hertz law
+// (SPEC §2, Brilliantov et al. 1996) at overlap xi. Linearised there, the
+// contact has stiffness K = dF/dxi = 3/2 k sqrt(xi) (k = 4/3 E* sqrt(R*)) and
+// damping constant dF/dxi' = A_n K, so omega^2 = K / m* and the damping rate
+// gamma = A_n omega^2. Velocity Verlet is stable for omega dt < 2 and its
+// explicit damping for gamma dt < 2; the bound keeps half of each:
+// dt <= min(1 / omega, 1 / gamma). (For an elastic impact, 1/omega at its
+// largest overlap is t_c / 4.03.)
+struct StepBound {
+  Scalar dt;             // the bound [s]
+  Scalar omega, gamma;   // [1/s]
+  bool damping_limited;  // 1/gamma < 1/omega
+};
+StepBound pair_step_bound(const PairMaterial& m, Scalar m_star, Scalar r_star, Scalar xi);
+
+}  // namespace lsc

@@ -1,0 +1,420 @@
+#include "libcommon/engine/simulation.hpp"
+
+#include <fmt/core.h>
+#include <omp.h>
+
+#include <cmath>
+#include <string>
+
+#include "libcommon/engine/contact_law.hpp"
+#include "libcommon/engine/rigid_body.hpp"
+
+namespace lsc {
+
+namespace {
+using Index = std::ptrdiff_t;
+Index ssize(const std::vector<int32_t>& v) { return static_cast<Index>(v.size()); }
+// Loops shorter than this run on one thread (fork/join would dominate).
+constexpr Index kParallelMin = 512;
+// The likely cause named by the guards of a blow-up.
+constexpr const char* kStepCause =
+    "the time step is too large for the contact (run.dt), or material.damping or material.youngs is too "
+    "large "
+    "for it";
+}  // namespace
+
+Effects effects_of(const State& s) {
+  Effects fx;
+  fx.friction = s.material.friction > 0;
+  fx.damping = s.material.damping > 0;
+  fx.gravity = s.gravity.squaredNorm() > 0;
+  return fx;
+}
+
+Simulation::Simulation(State& state, Scalar dt, Scalar skin)
+    : s_(state), dt_(dt), fx_(effects_of(state)), pm_(mix(state.material, state.material)) {
+  if (!(dt > 0) || !std::isfinite(dt)) throw Error("time step must be positive and finite");
+  if (!(skin >= 0) || !std::isfinite(skin)) throw Error("neighbour skin must be >= 0");
+  nl_.skin = skin;
+  t0_ = s_.time;
+  step0_ = s_.step;
+  rigid_ = false;
+  const Bodies& b = s_.bodies;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    rigid_ |= b.count[k] != 1;
+    (b.kinematic[k] ? kinematic_ : dynamic_).push_back(static_cast<int32_t>(k));
+  }
+  if (!rigid_)  // single-sphere scenes use body k == sphere k
+    for (std::size_t k = 0; k < b.size(); ++k)
+      if (b.first[k] != static_cast<int32_t>(k)) throw Error("sphere/body order broken");
+  vp_ = b.v;
+  wp_ = b.w;
+  const std::size_t ns = s_.num_spheres();
+  sf_.assign(ns, Vec3::Zero());
+  st_.assign(ns, Vec3::Zero());
+  if (rigid_) {
+    sv_.assign(ns, Vec3::Zero());
+    bf_.assign(b.size(), Vec3::Zero());
+    bt_.assign(b.size(), Vec3::Zero());
+  }
+  update_sphere_positions(s_);
+  wrap_bodies();
+  nl_.build(s_);
+  nl_.import_history(s_.history);
+}
+
+void Simulation::wrap_bodies() {
+  Bodies& b = s_.bodies;
+  const Vec3 lo = s_.domain.lo, len = s_.domain.length();
+  bool moved = false;
+  for (int a = 0; a < 3; ++a) {
+    if (!s_.domain.periodic[a]) continue;
+    for (std::size_t k = 0; k < b.size(); ++k) {
+      const Scalar w = std::floor((b.x[k][a] - lo[a]) / len[a]);
+      if (w != 0) {
+        b.x[k][a] -= w * len[a];
+        moved = true;
+      }
+    }
+  }
+  if (moved) update_sphere_positions(s_);
+}
+
+template <bool Rigid>
+void Simulation::refresh_neighbors() {
+  const double t0 = omp_get_wtime();
+  if (nl_.needs_rebuild(Rigid ? s_.spheres.x : s_.bodies.x)) {
+    if (!Rigid) s_.spheres.x = s_.bodies.x;
+    wrap_bodies();
+    nl_.build(s_);
+  }
+  timers.neighbor += omp_get_wtime() - t0;
+}
+
+template <bool Friction, bool Damping, bool Rigid>
+void Simulation::compute_forces() {
+  const double t0 = omp_get_wtime();
+  const Vec3* X = Rigid ? s_.spheres.x.data() : s_.bodies.x.data();
+  const Vec3* V = Rigid ? sv_.data() : vp_.data();
+  const Vec3* W = wp_.data();
+  const int32_t* body = s_.spheres.body.data();
+  const Scalar* R = s_.spheres.r.data();
+  const NeighborList& nl = nl_;
+  const std::size_t np = nl.num_pairs();
+  pf_.resize(np);
+  if (Friction) {
+    pti_.resize(np);
+    ptj_.resize(np);
+  }
+  Vec3* spring = nl_.spring.data();
+  const Index ns = static_cast<Index>(s_.num_spheres());
+  const PairMaterial pm = pm_;
+  const Scalar dt = dt_;
+
+#pragma omp parallel for schedule(static) if (ns > kParallelMin)
+  for (Index i = 0; i < ns; ++i) {
+    for (int32_t p = nl.row[i]; p < nl.row[i + 1]; ++p) {
+      const int32_t j = nl.col[p];
+      const Vec3 d = X[i] - X[j] - nl.shift[p];
+      const Scalar rsum = R[i] + R[j];
+      const Scalar d2 = d.squaredNorm();
+      if (d2 >= rsum * rsum) {
+        pf_[p].setZero();
+        if constexpr (Friction) {
+          pti_[p].setZero();
+          ptj_[p].setZero();
+          spring[p].setZero();  // contact ended: history forgotten
+        }
+        continue;
+      }
+      const Scalar dist = std::sqrt(d2);
+      ContactGeometry c;
+      c.n = d * (1 / dist);
+      c.xi = rsum - dist;
+      c.r_star = R[i] * R[j] / rsum;
+      c.v_rel = V[i] - V[j];
+      // Lever arms from the centres to the contact point: l_i = R_i - xi/2.
+      const Scalar li = R[i] - 0.5 * c.xi, lj = R[j] - 0.5 * c.xi;
+      if constexpr (Friction) {
+        const int32_t bi = Rigid ? body[i] : static_cast<int32_t>(i);
+        const int32_t bj = Rigid ? body[j] : j;
+        c.v_rel -= (li * W[bi] + lj * W[bj]).cross(c.n);  // + w_i x a_i - w_j x a_j
+      }
+      const Vec3 f = contact_force<Friction, Damping>(pm, c, dt, spring[p]);
+      pf_[p] = f;
+      if constexpr (Friction) {
+        const Vec3 t = c.n.cross(f);  // torque about centre i: a_i x f = -l_i n x f
+        pti_[p] = -li * t;
+        ptj_[p] = -lj * t;
+      }
+    }
+  }
+  // Gather per sphere in a fixed order: independent of the thread count.
+  Vec3* F = sf_.data();
+#pragma omp parallel for schedule(static) if (ns > kParallelMin)
+  for (Index k = 0; k < ns; ++k) {
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    for (int32_t p = nl.row[k]; p < nl.row[k + 1]; ++p) {
+      f += pf_[p];
+      if constexpr (Friction) t += pti_[p];
+    }
+    for (int32_t q = nl.trow[k]; q < nl.trow[k + 1]; ++q) {
+      const int32_t p = nl.tpair[q];
+      f -= pf_[p];
+      if constexpr (Friction) t += ptj_[p];
+    }
+    F[k] = f;
+    if constexpr (Friction) st_[k] = t;
+  }
+  if constexpr (Rigid) {
+    // Body force and torque about the centre of mass.
+    const Bodies& b = s_.bodies;
+    const Index nd = ssize(dynamic_);
+#pragma omp parallel for schedule(static) if (nd > kParallelMin)
+    for (Index q = 0; q < nd; ++q) {
+      const int32_t k = dynamic_[q];
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      for (int32_t sidx = b.first[k]; sidx < b.first[k] + b.count[k]; ++sidx) {
+        f += sf_[sidx];
+        t += (X[sidx] - b.x[k]).cross(sf_[sidx]);
+        if constexpr (Friction) t += st_[sidx];
+      }
+      bf_[k] = f;
+      bt_[k] = t;
+    }
+  }
+  timers.force += omp_get_wtime() - t0;
+}
+
+void Simulation::update_sphere_kinematics() {
+  const Bodies& b = s_.bodies;
+  Spheres& sp = s_.spheres;
+  const Index ns = static_cast<Index>(sp.size());
+#pragma omp parallel for schedule(static) if (ns > kParallelMin)
+  for (Index i = 0; i < ns; ++i) {
+    const int32_t k = sp.body[i];
+    const Vec3 arm = b.q[k] * sp.offset[i];
+    sp.x[i] = b.x[k] + arm;
+    sv_[i] = vp_[k] + wp_[k].cross(arm);  // rigid-body velocity of the sphere centre
+  }
+}
+
+template <bool Friction, bool Damping, bool Rigid>
+void Simulation::run_kernel(int64_t steps) {
+  Bodies& b = s_.bodies;
+  const Scalar dt = dt_, h = 0.5 * dt_;
+  const Vec3 g = fx_.gravity ? s_.gravity : Vec3::Zero();
+  const Index nd = ssize(dynamic_), nk = ssize(kinematic_);
+  const Vec3* BF = Rigid ? bf_.data() : sf_.data();
+  const Vec3* BT = Rigid ? bt_.data() : st_.data();
+  constexpr bool kRotate = Friction || Rigid;
+  // Walls move with their prescribed velocity; bodies start from theirs.
+  for (int32_t k : kinematic_) vp_[k] = b.v[k];
+  if (!forces_valid_) {
+    vp_ = b.v;
+    wp_ = b.w;
+    if constexpr (Rigid) update_sphere_kinematics();
+    compute_forces<Friction, Damping, Rigid>();
+    forces_valid_ = true;
+  }
+  const bool guarded = guards_.interval > 0;
+  if (guarded && !energy_ref_) {
+    kinetic0_ = kinetic_energy();
+    potential0_ = potential_energy();
+    elastic0_ = elastic_energy();
+    energy_t0_ = s_.time;
+    energy_ref_ = true;
+  }
+  for (int64_t step = 0; step < steps; ++step) {
+    double t0 = omp_get_wtime();
+    // Velocity Verlet: half kick, drift (and free rotation for rigid bodies).
+#pragma omp parallel for schedule(static) if (nd > kParallelMin)
+    for (Index q = 0; q < nd; ++q) {
+      const int32_t k = dynamic_[q];
+      const Vec3 a = BF[k] / b.mass[k] + g;
+      b.v[k] += h * a;
+      b.x[k] += dt * b.v[k];
+      // Velocities at the end of the step, predicted with the old forces
+      // for the velocity-dependent forces (keeps damping second order), or
+      // the half-step ones (set_predicted_velocities).
+      vp_[k] = predict_ ? Vec3(b.v[k] + h * a) : b.v[k];
+      if constexpr (Rigid) {
+        // Angular momentum in the body frame, half kick, then the DLM split.
+        const Vec3 tb = h * (b.q[k].conjugate() * BT[k]);
+        Vec3 pi = b.inertia[k].cwiseProduct(b.q[k].conjugate() * b.w[k]) + tb;
+        rotate_free(b.q[k], pi, b.inertia[k], dt);
+        b.w[k] = b.q[k] * pi.cwiseQuotient(b.inertia[k]);
+        wp_[k] = predict_ ? Vec3(b.q[k] * (pi + b.q[k].conjugate() * (h * BT[k])).cwiseQuotient(b.inertia[k]))
+                          : b.w[k];
+      } else if constexpr (kRotate) {
+        const Vec3 dw = h * BT[k] / b.inertia[k][0];
+        b.w[k] += dw;
+        wp_[k] = predict_ ? Vec3(b.w[k] + dw) : b.w[k];
+      }
+    }
+    // The work the walls do on the bed over the step (force at its start).
+    if (guarded) wall_work_ -= dt * wall_power();
+    for (Index q = 0; q < nk; ++q) b.x[kinematic_[q]] += dt * b.v[kinematic_[q]];
+    if constexpr (Rigid) update_sphere_kinematics();
+    timers.integrate += omp_get_wtime() - t0;
+    refresh_neighbors<Rigid>();
+    compute_forces<Friction, Damping, Rigid>();
+    t0 = omp_get_wtime();
+    // Second half kick with the new forces.
+#pragma omp parallel for schedule(static) if (nd > kParallelMin)
+    for (Index q = 0; q < nd; ++q) {
+      const int32_t k = dynamic_[q];
+      b.v[k] += h * (BF[k] / b.mass[k] + g);
+      if constexpr (Rigid) {
+        Vec3 pi = b.inertia[k].cwiseProduct(b.q[k].conjugate() * b.w[k]);
+        pi += h * (b.q[k].conjugate() * BT[k]);
+        b.w[k] = b.q[k] * pi.cwiseQuotient(b.inertia[k]);
+      } else if constexpr (kRotate) {
+        b.w[k] += h * BT[k] / b.inertia[k][0];
+      }
+    }
+    ++s_.step;
+    s_.time = t0_ + static_cast<Scalar>(s_.step - step0_) * dt;  // no drift from summing dt
+    timers.integrate += omp_get_wtime() - t0;
+    if (guards_.interval > 0 && s_.step % guards_.interval == 0) {
+      if constexpr (!Rigid) s_.spheres.x = s_.bodies.x;
+      check_guards();
+    }
+  }
+  if constexpr (!Rigid) s_.spheres.x = s_.bodies.x;
+}
+
+void Simulation::run(int64_t steps) {
+  // One compiled kernel per enabled set of effects: nothing is paid for an
+  // effect the scene does not use.
+  with_flags([&](auto friction, auto damping, auto rigid) { run_kernel<friction, damping, rigid>(steps); },
+             fx_.friction, fx_.damping, rigid_);
+}
+
+std::vector<Contact> Simulation::contacts() const {
+  std::vector<Contact> out;
+  const auto& x = s_.spheres.x;
+  const auto& r = s_.spheres.r;
+  for (std::size_t i = 0; i + 1 < nl_.row.size(); ++i)
+    for (int32_t p = nl_.row[i]; p < nl_.row[i + 1]; ++p) {
+      const int32_t j = nl_.col[p];
+      const Vec3 d = x[i] - x[j] - nl_.shift[p];
+      const Scalar dist = d.norm();
+      const Scalar xi = r[i] + r[j] - dist;
+      if (xi <= 0 || p >= static_cast<int32_t>(pf_.size())) continue;
+      const Vec3 n = d / dist;
+      out.push_back({static_cast<int32_t>(i), j, s_.spheres.body[i], s_.spheres.body[j],
+                     x[i] - (r[i] - 0.5 * xi) * n, pf_[p], nl_.shift[p]});
+    }
+  return out;
+}
+
+Scalar Simulation::kinetic_energy() const {
+  const Bodies& b = s_.bodies;
+  Scalar e = 0;
+  for (int32_t k : dynamic_) {
+    e += 0.5 * b.mass[k] * b.v[k].squaredNorm();
+    const Vec3 wb = b.q[k].conjugate() * b.w[k];
+    e += 0.5 * wb.dot(b.inertia[k].cwiseProduct(wb));
+  }
+  return e;
+}
+
+Scalar Simulation::elastic_energy() const {
+  Scalar e = 0;
+  for (const Contact& c : contacts()) {
+    const Scalar ri = s_.spheres.r[c.si], rj = s_.spheres.r[c.sj];
+    const Scalar xi = overlap(s_, c);
+    const Scalar k = hertz_stiffness(pm_.e_star, std::sqrt(ri * rj / (ri + rj)));
+    e += 0.4 * k * std::pow(xi, 2.5);  // Hertz potential: 2/5 k xi^(5/2)
+  }
+  return e;
+}
+
+Scalar Simulation::potential_energy() const {
+  Scalar e = 0;
+  for (int32_t k : dynamic_) e -= s_.bodies.mass[k] * s_.gravity.dot(s_.bodies.x[k]);
+  return e;
+}
+
+void Simulation::store_history() { s_.history = nl_.export_history(); }
+
+Scalar Simulation::wall_power() const {
+  const Bodies& b = s_.bodies;
+  Scalar p = 0;
+  for (int32_t k : kinematic_)
+    for (int32_t i = b.first[k]; i < b.first[k] + b.count[k]; ++i) p += b.v[k].dot(sf_[i]);
+  return p;
+}
+
+void Simulation::check_energy() {
+  if (!energy_ref_ || dynamic_.empty()) return;
+  const Scalar kinetic = kinetic_energy(), released = potential0_ - potential_energy();
+  const Scalar gain = kinetic - kinetic0_ - released - wall_work_ - elastic0_;
+  const Scalar in_play = kinetic + kinetic0_ + elastic0_ + std::abs(released) + std::abs(wall_work_);
+  if (!(gain > guards_.max_energy_gain * in_play)) {
+    // Passed: every kEnergyWindow checks the reference moves to now, so that
+    // the tolerance (a fraction of the energies in play, wall work included)
+    // does not grow with the length of the run.
+    if (++energy_checks_ % kEnergyWindow == 0) {
+      kinetic0_ = kinetic;
+      potential0_ = potential_energy();
+      elastic0_ = elastic_energy();
+      wall_work_ = 0;
+      energy_t0_ = s_.time;
+    }
+    return;
+  }
+  int32_t fastest = dynamic_[0];
+  for (int32_t k : dynamic_)
+    if (s_.bodies.v[k].squaredNorm() > s_.bodies.v[fastest].squaredNorm()) fastest = k;
+  throw GuardError(
+      fmt::format("guard: body {} at t = {:.4g} s: kinetic energy gained without a source: {:.4g} J now, "
+                  "{:.4g} J more than the walls ({:.4g} J), gravity ({:.4g} J) and the stored Hertz energy "
+                  "({:.4g} J) supplied since t = {:.4g} s (limit {:.3g} of the {:.4g} J in play; the body is "
+                  "the fastest, at {:.4g} m/s); likely cause: {}",
+                  fastest, s_.time, kinetic, gain, wall_work_, released, elastic0_, energy_t0_,
+                  guards_.max_energy_gain, in_play, s_.bodies.v[fastest].norm(), kStepCause));
+}
+
+void Simulation::check_guards() {
+  const Bodies& b = s_.bodies;
+  auto fmt_g = [](Scalar v) { return fmt::format("{:.4g}", v); };
+  auto fault = [&](int32_t body, const std::string& what, const std::string& cause) {
+    throw GuardError("guard: body " + std::to_string(body) + " at t = " + fmt_g(s_.time) + " s: " + what +
+                     "; likely cause: " + cause);
+  };
+  const std::string step_cause = kStepCause;
+  for (int32_t k : dynamic_) {
+    if (!b.x[k].allFinite() || !b.v[k].allFinite() || !b.w[k].allFinite())
+      fault(k, "NaN or Inf in its position or velocity", step_cause);
+    const Scalar speed = b.v[k].norm();
+    if (speed > guards_.max_speed)
+      fault(k, "speed " + fmt_g(speed) + " m/s above the limit " + fmt_g(guards_.max_speed) + " m/s",
+            step_cause);
+    for (int a = 0; a < 3; ++a)
+      if (!s_.domain.periodic[a] && (b.x[k][a] < guards_.lo[a] || b.x[k][a] > guards_.hi[a]))
+        fault(k,
+              std::string("centre ") + "xyz"[a] + " = " + fmt_g(b.x[k][a]) + " m outside the cell [" +
+                  fmt_g(guards_.lo[a]) + ", " + fmt_g(guards_.hi[a]) + "] m",
+              "it passed through a wall: " + step_cause);
+  }
+  for (std::size_t i = 0; i < sf_.size(); ++i)
+    if (!sf_[i].allFinite()) fault(s_.spheres.body[i], "NaN or Inf in a contact force", step_cause);
+  const auto& x = s_.spheres.x;
+  const auto& r = s_.spheres.r;
+  for (std::size_t i = 0; i + 1 < nl_.row.size(); ++i)
+    for (int32_t p = nl_.row[i]; p < nl_.row[i + 1]; ++p) {
+      const int32_t j = nl_.col[p];
+      const Scalar xi = r[i] + r[j] - (x[i] - x[j] - nl_.shift[p]).norm();
+      const Scalar rel = xi / std::min(r[i], r[j]);
+      if (rel > guards_.max_overlap)
+        fault(s_.spheres.body[i],
+              "overlap " + fmt_g(rel) + " of the smaller radius with body " +
+                  std::to_string(s_.spheres.body[j]) + " (limit " + fmt_g(guards_.max_overlap) + ")",
+              "the contact is too soft for the load (material.youngs) or the step too large (run.dt)");
+    }
+  check_energy();
+}
+
+}  // namespace lsc

@@ -1,0 +1,142 @@
+// The DEM engine: velocity-Verlet time stepping of bodies made of spheres,
+// with the Hertz-Mindlin law, a Verlet neighbour list and kinematic walls.
+// Enabled effects select one compiled kernel; a scene without friction,
+// damping or rigid bodies runs a kernel without that code.
+#pragma once
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "libcommon/engine/material.hpp"
+#include "libcommon/engine/neighbor.hpp"
+#include "libcommon/engine/state.hpp"
+
+namespace lsc {
+
+// The effects a state calls for, derived from what the engine integrates
+// and nothing else: friction when its material has mu > 0, damping when
+// A_n > 0, gravity when its gravity vector is non-zero. Rigid multi-sphere
+// bodies (and so rotation of orientations) are enabled when the state holds
+// a body of more than one sphere; sphere rotation (angular velocity only)
+// comes with friction.
+struct Effects {
+  bool friction = true;  // Mindlin tangential force with history, Coulomb cap
+  bool damping = true;   // BSHP normal damping
+  bool gravity = true;
+};
+Effects effects_of(const State& s);
+
+// Checks of a run that stop it, with a GuardError, before a broken state is
+// integrated further: every `interval` steps (0 = never), NaN/Inf in the
+// positions, velocities, angular velocities and forces of the dynamic
+// bodies, an overlap above `max_overlap` of the smaller radius, a speed
+// above `max_speed`, a centre outside [lo, hi] on the axes that are not
+// periodic, and kinetic energy gained without a source: since a reference
+// (the first guarded run(), then every 10 passed checks), E_kin + E_grav may
+// grow by at most the work of the walls and the Hertz energy stored at the
+// reference (the rest goes to the contacts and to dissipation); a gain above
+// that by more than `max_energy_gain` times the energies in play (E_kin then
+// and now, the stored energy, the gravitational energy released, the wall
+// work) is a fault. (The Mindlin springs' stored energy is left out: small
+// beside the Hertz energy, and within the tolerance.)
+struct Guards {
+  int interval = 0;
+  Scalar max_overlap = kMaxOverlapFraction;
+  Scalar max_energy_gain = 0.1;
+  Scalar max_speed = std::numeric_limits<Scalar>::infinity();  // [m/s]
+  Vec3 lo = Vec3::Constant(-std::numeric_limits<Scalar>::infinity());
+  Vec3 hi = Vec3::Constant(std::numeric_limits<Scalar>::infinity());
+};
+
+// A guard stopped the run; the message names the body, the time, the
+// quantity and the likely cause.
+struct GuardError : Error {
+  using Error::Error;
+};
+
+struct StepTimers {
+  double neighbor = 0, force = 0, integrate = 0;  // wall seconds
+};
+
+class Simulation {
+ public:
+  // The kernel is chosen by effects_of(state) (material and gravity of the state).
+  Simulation(State& state, Scalar dt, Scalar skin);
+
+  // Advances `steps` time steps; state.spheres.x is current on return.
+  void run(int64_t steps);
+
+  State& state() { return s_; }
+  const State& state() const { return s_; }
+  Scalar dt() const { return dt_; }
+  const Effects& effects() const { return fx_; }
+  bool rigid() const { return rigid_; }
+  const NeighborList& neighbors() const { return nl_; }
+
+  // Touching pairs with their last computed forces.
+  std::vector<Contact> contacts() const;
+  // Translational + rotational kinetic energy of the dynamic bodies [J].
+  Scalar kinetic_energy() const;
+  // Elastic energy stored in the Hertz contacts, sum of 2/5 k xi^(5/2) [J].
+  Scalar elastic_energy() const;
+  // Gravitational potential energy of the dynamic bodies, -m g.x [J].
+  Scalar potential_energy() const;
+  // Net contact force on each sphere from the last evaluation.
+  const std::vector<Vec3>& sphere_forces() const { return sf_; }
+  // Copies the live Mindlin springs into state().history (for output).
+  void store_history();
+
+  // Velocities the velocity-dependent forces (damping, the tangential
+  // spring's increment) see at the end of a step: predicted with the old
+  // forces, v(n+1/2) + dt/2 a(n) (true, the default), or the half-step
+  // velocity v(n+1/2) itself (false; what LAMMPS and LIGGGHTS use).
+  void set_predicted_velocities(bool on) { predict_ = on; }
+
+  // Run guards (checked inside run()); off by default.
+  void set_guards(const Guards& g) { guards_ = g; }
+  // Runs the guards now; throws GuardError on the first fault.
+  void check_guards();
+
+  StepTimers timers;
+
+ private:
+  template <bool Friction, bool Damping, bool Rigid>
+  void run_kernel(int64_t steps);
+  template <bool Friction, bool Damping, bool Rigid>
+  void compute_forces();
+  template <bool Rigid>
+  void refresh_neighbors();
+  void wrap_bodies();
+  void update_sphere_kinematics();  // rigid scenes: sphere x and v from the bodies
+
+  State& s_;
+  Scalar dt_;
+  Effects fx_;
+  PairMaterial pm_;
+  bool rigid_;
+  NeighborList nl_;
+  std::vector<int32_t> dynamic_, kinematic_;
+  // Per pair: force on i, torques on i and j about their centres.
+  std::vector<Vec3> pf_, pti_, ptj_;
+  // Per body: velocity and angular velocity predicted for the step's end.
+  std::vector<Vec3> vp_, wp_;
+  // Per sphere: velocity and angular velocity (rigid scenes), force, torque.
+  std::vector<Vec3> sv_, sf_, st_;
+  // Per body: force and torque (rigid scenes; else the sphere arrays).
+  std::vector<Vec3> bf_, bt_;
+  Scalar wall_power() const;  // power of the contact forces on the walls, sum v . F [W]
+  void check_energy();
+
+  Guards guards_;
+  // Energy guard: energies at the first guarded run(), wall work since then.
+  bool energy_ref_ = false;
+  Scalar kinetic0_ = 0, potential0_ = 0, elastic0_ = 0, wall_work_ = 0, energy_t0_ = 0;
+  int64_t energy_checks_ = 0;
+  static constexpr int kEnergyWindow = 10;  // checks between moves of the reference
+  bool forces_valid_ = false;
+  bool predict_ = true;
+  Scalar t0_ = 0;  // time and step at construction
+  int64_t step0_ = 0;
+};
+
+}  // namespace lsc

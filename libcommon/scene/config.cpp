@@ -1,0 +1,345 @@
+#include "libcommon/scene/config.hpp"
+
+#include <fmt/core.h>
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <variant>
+#include <vector>
+
+#include "libcommon/base/cli.hpp"
+
+namespace lsc {
+
+namespace {
+
+// One TOML key bound to a field: the single table of what a scene can set.
+using Target = std::variant<Scalar*, int*, int64_t*, std::string*, std::vector<Scalar*>>;
+struct Field {
+  const char* section;
+  const char* key;
+  Target target;
+};
+
+std::vector<Field> fields(SceneConfig& c) {
+  Material& m = c.material;
+  return {
+      {"cell", "wall_diameter", &c.wall_diameter},
+      {"cell", "size", std::vector<Scalar*>{&c.size[0], &c.size[1], &c.size[2]}},
+      {"cell", "shear_speed", &c.shear_speed},
+      {"particles", "count", &c.count},
+      {"particles", "mean_diameter", &c.mean_diameter},
+      {"particles", "spread", &c.spread},
+      {"particles", "aspect_ratio", &c.aspect_ratio},
+      {"particles", "seed", &c.seed},
+      {"material", "youngs", &m.youngs},
+      {"material", "poisson", &m.poisson},
+      {"material", "density", &m.density},
+      {"material", "friction", &m.friction},
+      {"material", "damping", &m.damping},
+      {"run", "gravity", &c.gravity},
+      {"run", "dt", &c.dt},
+      {"run", "reference_speed", &c.step_rule.reference_speed},
+      {"run", "steps_per_contact", &c.step_rule.steps_per_contact},
+      {"run", "damping_velocity", &c.damping_velocity},
+      {"run", "skin", &c.skin},
+      {"run", "threads", &c.threads},
+      {"run", "thermo_interval", &c.thermo_interval},
+      {"fill", "max_time", &c.fill_max_time},
+      {"fill", "min_time", &c.fill_min_time},
+      {"fill", "kinetic_tolerance", &c.fill_kinetic_tolerance},
+      {"fill", "check_interval", &c.fill_check_interval},
+      {"shear", "end_time", &c.end_time},
+      {"shear", "output_interval", &c.output_interval},
+      {"shear", "series_interval", &c.series_interval},
+      {"shear", "checkpoint_interval", &c.checkpoint_interval},
+      {"shear", "stop_steady_strain", &c.stop_steady_strain},
+      {"coarsegrain", "cell_size", &c.cg_cell_size},
+      {"coarsegrain", "method", &c.cg_method},
+      {"coarsegrain", "kernel_radius", &c.cg_kernel_radius},
+      {"coarsegrain", "window", std::vector<Scalar*>{&c.window_begin, &c.window_end}},
+      {"profiles", "position_a", &c.position_a},
+      {"profiles", "position_b", &c.position_b},
+      {"profiles", "column_width", &c.column_width},
+  };
+}
+
+Scalar number(const toml::node& n, const std::string& where) {
+  if (auto v = n.value<double>()) return *v;
+  throw UsageError(where + " must be a number");
+}
+int64_t integer(const toml::node& n, const std::string& where) {
+  if (n.is_integer()) return *n.value<int64_t>();
+  throw UsageError(where + " must be an integer");
+}
+
+// An integer that fits an int (a count, an aspect ratio), not wrapped around.
+int small_integer(const toml::node& n, const std::string& where) {
+  const int64_t v = integer(n, where);
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    throw UsageError(where + " = " + std::to_string(v) + " is out of range");
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
+namespace {
+SceneConfig parse_unchecked(const std::string& text, const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream msg;
+    msg << origin << ":" << e.source().begin.line << ": " << e.description();
+    throw UsageError(msg.str());
+  }
+  SceneConfig c;
+  auto fs = fields(c);
+  for (const auto& [section, node] : root) {
+    const toml::table* t = node.as_table();
+    if (!t) throw UsageError(origin + ": [" + std::string(section.str()) + "] must be a table");
+    for (const auto& [key, value] : *t) {
+      const std::string where = origin + ": " + std::string(section.str()) + "." + std::string(key.str());
+      Field* f = nullptr;
+      for (Field& cand : fs)
+        if (section.str() == cand.section && key.str() == cand.key) f = &cand;
+      if (!f) throw UsageError(where + " is not a known setting");
+      const toml::node& v = value;  // (clang < 16 cannot capture a structured binding)
+      std::visit(
+          [&](auto&& p) {
+            using T = std::decay_t<decltype(p)>;
+            if constexpr (std::is_same_v<T, Scalar*>)
+              *p = number(v, where);
+            else if constexpr (std::is_same_v<T, int*>)
+              *p = small_integer(v, where);
+            else if constexpr (std::is_same_v<T, int64_t*>)
+              *p = integer(v, where);
+            else if constexpr (std::is_same_v<T, std::string*>) {
+              if (!v.is_string()) throw UsageError(where + " must be a string");
+              *p = *v.value<std::string>();
+            } else {
+              const toml::array* a = v.as_array();
+              if (!a || a->size() != p.size())
+                throw UsageError(where + " must be an array of " + std::to_string(p.size()) + " numbers");
+              for (std::size_t k = 0; k < p.size(); ++k) *p[k] = number((*a)[k], where);
+            }
+          },
+          f->target);
+    }
+  }
+  return c;
+}
+}  // namespace
+
+SceneConfig parse_config(const std::string& text, const std::string& origin) {
+  const SceneConfig c = parse_unchecked(text, origin);
+  c.validate(false);  // the step bound: where a stage integrates (SceneFlags::resolve, scene_time_step)
+  return c;
+}
+
+SceneConfig load_config(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path))
+    throw UsageError(path + ": not a scene file (" +
+                     (std::filesystem::exists(path) ? "a folder or special file" : "no such file") + ")");
+  std::ifstream in(path);
+  if (!in) throw UsageError(path + ": cannot open the scene file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_config(ss.str(), path);
+}
+
+void set_value(SceneConfig& c, const std::string& dotted, const std::string& value) {
+  const auto dot = dotted.find('.');
+  if (dot == std::string::npos) throw UsageError("--set " + dotted + ": expected section.key=value");
+  // Re-parse the whole scene with the one value replaced.
+  std::string text = c.to_toml();
+  const std::string section = "[" + dotted.substr(0, dot) + "]\n", key = dotted.substr(dot + 1) + " = ";
+  const auto sec = text.find(section);
+  const auto next = sec == std::string::npos ? sec : text.find("\n[", sec + 1);  // the section's end
+  auto at = sec == std::string::npos ? sec : text.find("\n" + key, sec);
+  if (at != std::string::npos && next != std::string::npos && at > next) at = std::string::npos;
+  if (at == std::string::npos) throw UsageError("--set " + dotted + ": not a known setting");
+  const auto eol = text.find('\n', at + 1);
+  // A string setting given as a bare word (--set coarsegrain.method=lucy) is quoted.
+  const char current = text[at + 1 + key.size()];
+  const bool string_setting = current == '"' || current == '\'';
+  const bool bare = !value.empty() && value.front() != '"' && value.front() != '\'';
+  text.replace(at + 1, eol - at - 1, key + (string_setting && bare ? "\"" + value + "\"" : value));
+  SceneConfig changed = parse_unchecked(text, "--set " + dotted);
+  changed.validate(false);  // the time-step bound once all overrides are in (SceneFlags::resolve)
+  c = std::move(changed);   // a refused value leaves c as it was
+}
+
+namespace {
+// "section.key" -> "value" lines of to_toml, in order.
+std::vector<std::pair<std::string, std::string>> settings(const SceneConfig& c) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::istringstream in(c.to_toml());
+  std::string line, section;
+  while (std::getline(in, line)) {
+    if (line.size() > 2 && line.front() == '[') section = line.substr(1, line.size() - 2);
+    const auto eq = line.find(" = ");
+    if (eq == std::string::npos) continue;
+    std::string key = section;
+    key.append(1, '.').append(line, 0, eq);
+    out.emplace_back(std::move(key), line.substr(eq + 3));
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<std::string> config_differences(const SceneConfig& a, const SceneConfig& b) {
+  const auto sa = settings(a), sb = settings(b);
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < sa.size() && k < sb.size(); ++k)
+    if (sa[k].second != sb[k].second)
+      out.push_back(sa[k].first + " = " + sa[k].second + " -> " + sb[k].second);
+  return out;
+}
+
+void refuse_changes(const SceneConfig& stored, const SceneConfig& requested,
+                    const std::vector<std::string>& fixed, const std::string& source,
+                    const std::string& advice, const std::vector<std::string>& except) {
+  auto starts = [](const std::string& s, const std::vector<std::string>& prefixes) {
+    for (const std::string& p : prefixes)
+      if (s.compare(0, p.size(), p) == 0) return true;
+    return false;
+  };
+  std::string list;
+  for (const std::string& d : config_differences(stored, requested))
+    if (starts(d, fixed) && !starts(d, except)) list += (list.empty() ? "" : ", ") + d;
+  if (!list.empty()) throw UsageError(list + ": fixed by " + source + "; " + advice);
+}
+
+std::string SceneConfig::to_toml() const {
+  SceneConfig copy = *this;
+  std::ostringstream out;
+  out.precision(17);
+  std::string section;
+  for (const Field& f : fields(copy)) {
+    if (section != f.section) {
+      section = f.section;
+      out << (out.tellp() > 0 ? "\n" : "") << "[" << section << "]\n";
+    }
+    out << f.key << " = ";
+    std::visit(
+        [&](auto&& p) {
+          using T = std::decay_t<decltype(p)>;
+          if constexpr (std::is_same_v<T, Scalar*>)
+            out << toml::value<double>(*p);
+          else if constexpr (std::is_same_v<T, std::vector<Scalar*>>) {
+            out << "[";
+            for (std::size_t k = 0; k < p.size(); ++k) out << (k ? ", " : "") << toml::value<double>(*p[k]);
+            out << "]";
+          } else if constexpr (std::is_same_v<T, std::string*>)
+            out << toml::value<std::string>(*p);
+          else
+            out << *p;
+        },
+        f.target);
+    out << "\n";
+  }
+  return out.str();
+}
+
+Scalar min_sphere_radius(const SceneConfig& c) {
+  return 0.5 * c.mean_diameter * (1 - c.spread) / std::cbrt(Scalar(c.aspect_ratio));  // rod_shape's spheres
+}
+
+SceneStepBound scene_step_bound(const SceneConfig& c) {
+  const PairMaterial pm = mix(c.material, c.material);
+  const Scalar r_min = min_sphere_radius(c), r_max = r_min * (1 + c.spread) / (1 - c.spread);
+  const Scalar r_wall = c.wall_diameter / 2;
+  auto mass = [&](Scalar r) { return c.material.density * 4.0 / 3.0 * kPi * r * r * r; };
+  SceneStepBound worst{{std::numeric_limits<Scalar>::infinity(), 0, 0, false}, ""};
+  auto check = [&](const std::string& name, Scalar ri, Scalar rj, Scalar m_star) {
+    const StepBound b =
+        pair_step_bound(pm, m_star, ri * rj / (ri + rj), kMaxOverlapFraction * std::min(ri, rj));
+    if (b.dt < worst.bound.dt) worst = {b, name};
+  };
+  check("smallest particle pair", r_min, r_min, mass(r_min) / 2);
+  check("largest particle pair", r_max, r_max, mass(r_max) / 2);
+  check("smallest particle on a wall sphere", r_min, r_wall, mass(r_min));  // walls: infinite mass
+  return worst;
+}
+
+std::string SceneStepBound::describe() const {
+  return fmt::format(
+      "{:.4g} s ({} at {:g} % overlap: {})", bound.dt, pair, kMaxOverlapFraction * 100,
+      bound.damping_limited ? "the damping rate, 1/(A_n omega^2)" : "the contact frequency, 1/omega");
+}
+
+void SceneConfig::validate(bool step_bound) const {
+  require_positive("cell.wall_diameter", wall_diameter);
+  for (int a = 0; a < 3; ++a) require_positive("cell.size", size[a]);
+  require_nonnegative("cell.shear_speed", shear_speed);
+  require(count > 0, "particles.count", "must be > 0", count);
+  require_positive("particles.mean_diameter", mean_diameter);
+  require(std::isfinite(spread) && spread >= 0 && spread < 1, "particles.spread", "must lie in [0, 1)",
+          spread);
+  require(aspect_ratio >= 1 && aspect_ratio <= 50, "particles.aspect_ratio (AR)",
+          "must be an integer in [1, 50]", aspect_ratio);
+  require_positive("material.youngs", material.youngs);
+  require_poisson("material.poisson", material.poisson);
+  require_positive("material.density", material.density);
+  require_nonnegative("material.friction (mu)", material.friction);
+  require_nonnegative("material.damping", material.damping);
+  require_nonnegative("run.gravity", gravity);
+  require_nonnegative("run.dt", dt);
+  require_positive("run.reference_speed", step_rule.reference_speed);
+  require(std::isfinite(step_rule.steps_per_contact) && step_rule.steps_per_contact >= 5,
+          "run.steps_per_contact", "must be >= 5 (the step must resolve a contact)",
+          step_rule.steps_per_contact);
+  if (damping_velocity != "predicted" && damping_velocity != "half_step")
+    throw UsageError("run.damping_velocity = \"" + damping_velocity +
+                     "\": must be \"predicted\" or \"half_step\"");
+  require_positive("run.skin", skin);
+  require(threads >= 0, "run.threads", "must be >= 0", threads);
+  require_positive("run.thermo_interval", thermo_interval);
+  require_positive("fill.max_time", fill_max_time);
+  require_nonnegative("fill.min_time", fill_min_time);
+  require_positive("fill.kinetic_tolerance", fill_kinetic_tolerance);
+  require_positive("fill.check_interval", fill_check_interval);
+  require_positive("shear.end_time", end_time);
+  require_positive("shear.output_interval", output_interval);
+  require_positive("shear.series_interval", series_interval);
+  require_positive("shear.checkpoint_interval", checkpoint_interval);
+  require_nonnegative("coarsegrain.cell_size", cg_cell_size);
+  if (cg_method != "exact" && cg_method != "centre" && cg_method != "lucy")
+    throw UsageError("coarsegrain.method = \"" + cg_method + "\": must be \"exact\", \"centre\" or \"lucy\"");
+  require_nonnegative("coarsegrain.kernel_radius", cg_kernel_radius);
+  require(cg_kernel_radius == 0 || cg_method == "lucy", "coarsegrain.kernel_radius",
+          "applies only to coarsegrain.method = \"lucy\"", cg_kernel_radius);
+  require(std::isfinite(window_begin) && std::isfinite(window_end) && window_begin < window_end,
+          "coarsegrain.window", "must be [begin, end] with begin < end", window_begin);
+  require(std::isfinite(position_a) && std::isfinite(position_b), "profiles.position_a/b", "must be finite",
+          position_a);
+  require_positive("profiles.column_width", column_width);
+  require_nonnegative("shear.stop_steady_strain", stop_steady_strain);
+  // A run stopped once steady averages over its last stop_steady_strain:
+  // that window must hold a few snapshots to give an error bar.
+  require(stop_steady_strain == 0 ||
+              (shear_speed > 0 && stop_steady_strain * wall_diameter / shear_speed >= 4 * output_interval),
+          "shear.stop_steady_strain", "must span at least 4 output intervals of wall travel (V0 dt / d_p)",
+          stop_steady_strain);
+  if (step_bound) check_step_bound(*this);
+}
+
+void check_step_bound(const SceneConfig& c) {
+  const SceneStepBound b = scene_step_bound(c);
+  const Scalar dt = c.dt, rule = default_time_step(min_sphere_radius(c), c.material, c.step_rule);
+  if (dt > b.bound.dt)
+    throw UsageError(
+        fmt::format("run.dt = {:.4g} s exceeds the stability bound {}; lower run.dt", dt, b.describe()));
+  if (dt == 0 && rule > b.bound.dt)
+    throw UsageError(
+        fmt::format("the default time step {:.4g} s exceeds the stability bound {}; raise "
+                    "run.steps_per_contact, or check material.damping and material.youngs",
+                    rule, b.describe()));
+}
+
+}  // namespace lsc

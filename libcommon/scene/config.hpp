@@ -1,0 +1,106 @@
+// The scene configuration (pipelines/lsc.toml): one struct with the SPEC's
+// defaults, read from TOML text, overridable value by value, and written
+// back as TOML into every output file.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "libcommon/engine/material.hpp"
+
+namespace lsc {
+
+struct SceneConfig {
+  // [cell]
+  Scalar wall_diameter = 8.55e-3;
+  Vec3 size{25, 25, 20};  // in wall diameters
+  Scalar shear_speed = 0.038;
+  // [particles]
+  int count = 4500;
+  Scalar mean_diameter = 7.6e-3;
+  Scalar spread = 0.2;
+  int aspect_ratio = 1;
+  int64_t seed = 1;
+  // [material]
+  Material material;
+  // [run]
+  Scalar gravity = 9.81;
+  Scalar dt = 0;
+  TimeStepRule step_rule;
+  // Velocities the damping and friction forces see at a step's end:
+  // "predicted" or "half_step" (Simulation::set_predicted_velocities).
+  std::string damping_velocity = "predicted";
+  Scalar skin = 0.2;
+  int threads = 0;
+  Scalar thermo_interval = 0.1;  // simulated time between lines of the thermo log [s]
+  // [fill]
+  Scalar fill_max_time = 5.0, fill_min_time = 0.2, fill_kinetic_tolerance = 1e-5, fill_check_interval = 0.01;
+  // [shear]
+  Scalar end_time = 500, output_interval = 1.0, series_interval = 0.01, checkpoint_interval = 10;
+  // Stop before end_time once the monitored series have been stationary for
+  // this strain V0 (t - t_steady) / d_p [d_p]; 0 = run to end_time.
+  Scalar stop_steady_strain = 0;
+  // [coarsegrain]
+  Scalar cg_cell_size = 0;
+  // How a sphere and a branch vector are shared among the cells: "exact"
+  // (overlap volumes and lengths, SPEC §3), "centre" (all to the cell of the
+  // centre) or "lucy" (a 2-D Lucy kernel of radius cg_kernel_radius in y-z,
+  // sampled at the cell centres; 0: the mean diameter).
+  std::string cg_method = "exact";
+  Scalar cg_kernel_radius = 0;
+  Scalar window_begin = 400, window_end = 500;
+  // [profiles]
+  Scalar position_a = 0, position_b = 0.08;  // A at y_a, B at -+y_b [m]
+  Scalar column_width = 0.01;                // width of the A and B columns [m] (docs/statistics.md)
+
+  Vec3 cell_length() const { return size * wall_diameter; }
+  // Checks every value and (step_bound) that the time step, or the default
+  // rule's, lies within scene_step_bound; throws UsageError naming the key.
+  void validate(bool step_bound = true) const;
+  std::string to_toml() const;
+};
+
+// The time-step bound of a scene: pair_step_bound (material.hpp) at
+// kMaxOverlapFraction of the smaller radius, over its smallest and largest
+// particle spheres, with each other and with a wall sphere; the masses are
+// those of one constituent sphere (a rod's effective mass at a contact is
+// larger, so the bound is conservative). `pair` names the limiting pair.
+struct SceneStepBound {
+  StepBound bound;
+  std::string pair;
+  std::string describe() const;  // "<dt> s (<pair>, limited by ...)"
+};
+SceneStepBound scene_step_bound(const SceneConfig& c);
+// Throws UsageError when run.dt, or the default rule's step, exceeds it.
+void check_step_bound(const SceneConfig& c);
+// The smallest constituent-sphere radius of the scene's particles.
+Scalar min_sphere_radius(const SceneConfig& c);
+
+// Parses TOML text (missing keys keep their defaults; unknown keys are
+// errors) and checks the values, but not the time-step bound, which only
+// the stages that integrate check. `origin` names the source in messages.
+SceneConfig parse_config(const std::string& toml_text, const std::string& origin);
+SceneConfig load_config(const std::string& path);
+// Sets one value by its dotted key ("material.friction") from TOML value
+// text ("0.4", "[25, 25, 20]"), then validates the values (not yet the
+// time-step bound, which depends on several of them: call validate()).
+void set_value(SceneConfig& c, const std::string& dotted_key, const std::string& value);
+// The settings ("section.key") whose values differ between a and b, each
+// as "section.key = <a> -> <b>", in the order of the scene table.
+std::vector<std::string> config_differences(const SceneConfig& a, const SceneConfig& b);
+
+// Settings fixed once a stage has run: the particle sizes and shapes by
+// lsc-generate, and in addition the cell and the fill by lsc-fill.
+inline const std::vector<std::string> kFixedByParticles{"particles."};
+inline const std::vector<std::string> kFixedByFill{"particles.", "cell.wall_diameter", "cell.size", "fill."};
+
+// Throws UsageError naming every setting of `requested` that differs from
+// `stored` (read from `source`), starts with one of `fixed` ("" = any) and
+// with none of `except`, followed by `advice` (what to do instead).
+void refuse_changes(const SceneConfig& stored, const SceneConfig& requested,
+                    const std::vector<std::string>& fixed, const std::string& source,
+                    const std::string& advice, const std::vector<std::string>& except = {});
+
+// The built-in default scene (pipelines/lsc.toml's values).
+inline SceneConfig default_config() { return SceneConfig{}; }
+
+}  // namespace lsc

@@ -1,0 +1,273 @@
+#include "libcommon/scene/shear_cell.hpp"
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "libcommon/base/cli.hpp"
+#include "libcommon/engine/neighbor.hpp"
+#include "libcommon/engine/rigid_body.hpp"
+
+namespace lsc {
+
+std::vector<Scalar> generate_diameters(const SceneConfig& c) {
+  std::mt19937_64 rng(static_cast<uint64_t>(c.seed));
+  std::uniform_real_distribution<Scalar> u(c.mean_diameter * (1 - c.spread),
+                                           c.mean_diameter * (1 + c.spread));
+  std::vector<Scalar> d(c.count);
+  for (Scalar& v : d) v = u(rng);
+  return d;
+}
+
+State make_cell(const SceneConfig& c) {
+  State s;
+  s.material = c.material;
+  s.gravity = Vec3(0, 0, -c.gravity);
+  const Scalar dp = c.wall_diameter;
+  const Vec3 L = c.cell_length();
+  const int nx = static_cast<int>(std::lround(c.size[0]));
+  const int ny_half = static_cast<int>(std::ceil(c.size[1] / 2));
+  const int nz = static_cast<int>(std::lround(c.size[2]));
+  s.domain.lo = Vec3(0, -L[1] / 2 - dp, -dp);
+  s.domain.hi = Vec3(L[0], L[1] / 2 + dp, L[2]);
+  s.domain.periodic = {true, false, false};
+  const Scalar ywall = L[1] / 2;
+  // Bottom halves: rows at |y| = (m + 1/2) d_p inside the side walls; side
+  // walls: columns at y = +-Ly/2 from z = 0 up to Lz, on the same x lattice.
+  for (int i = 0; i < nx; ++i) {
+    const Scalar x = (i + 0.5) * L[0] / nx;
+    for (int m = 0; m <= ny_half; ++m)
+      for (int sign : {-1, 1}) {
+        const Scalar y = sign * (m + 0.5) * dp;
+        // Up to the side wall, leaving no gap a particle could fall through.
+        if (std::abs(y) < ywall - 0.25 * dp) add_wall_sphere(s, Vec3(x, y, 0), dp / 2, Vec3::Zero());
+      }
+    for (int k = 0; k < nz; ++k)
+      for (int sign : {-1, 1}) add_wall_sphere(s, Vec3(x, sign * ywall, k * dp), dp / 2, Vec3::Zero());
+  }
+  return s;
+}
+
+namespace {
+// Uniform random rotation (Shoemake 1992).
+Quat random_rotation(std::mt19937_64& rng) {
+  std::uniform_real_distribution<Scalar> u(0, 1);
+  const Scalar u1 = u(rng), u2 = 2 * kPi * u(rng), u3 = 2 * kPi * u(rng);
+  const Scalar a = std::sqrt(1 - u1), b = std::sqrt(u1);
+  return Quat(a * std::sin(u2), a * std::cos(u2), b * std::sin(u3), b * std::cos(u3)).normalized();
+}
+}  // namespace
+
+std::size_t place_particles(State& s, const SceneConfig& c, const std::vector<Scalar>& diameters,
+                            std::size_t first, Scalar max_height) {
+  std::mt19937_64 rng(static_cast<uint64_t>(c.seed) * 7919 + 17);
+  std::uniform_real_distribution<Scalar> u(0, 1);
+  const Scalar dp = c.wall_diameter;
+  const Vec3 L = c.cell_length();
+  const Scalar ymax = L[1] / 2 - dp / 2;  // inner face of the side walls
+  const Scalar zmin = dp / 2;             // top of the bottom wall spheres
+  // Spatial hash of placed spheres for the overlap check (cell = largest
+  // sphere diameter present).
+  Scalar rmax = dp / 2;
+  std::vector<Vec3> off;
+  std::vector<Scalar> rad;
+  for (Scalar d : diameters) {
+    rod_shape(d, c.aspect_ratio, off, rad);
+    rmax = std::max(rmax, rad[0]);
+  }
+  const Scalar h = 2 * rmax;
+  const int hx = std::max(1, static_cast<int>(L[0] / h));
+  const int hy = static_cast<int>((s.domain.hi[1] - s.domain.lo[1]) / h) + 1;
+  const int hz = static_cast<int>((max_height - s.domain.lo[2]) / h) + 2;
+  std::vector<std::vector<int32_t>> grid(static_cast<std::size_t>(hx) * hy * hz);
+  auto key = [&](const Vec3& x, int& ix, int& iy, int& iz) {
+    ix = static_cast<int>(std::floor(x[0] / L[0] * hx));
+    ix = ((ix % hx) + hx) % hx;
+    iy = std::clamp(static_cast<int>((x[1] - s.domain.lo[1]) / h), 0, hy - 1);
+    iz = std::clamp(static_cast<int>((x[2] - s.domain.lo[2]) / h), 0, hz - 1);
+  };
+  auto insert = [&](int32_t sphere) {
+    int ix, iy, iz;
+    key(s.spheres.x[sphere], ix, iy, iz);
+    grid[(static_cast<std::size_t>(iz) * hy + iy) * hx + ix].push_back(sphere);
+  };
+  auto free_at = [&](const Vec3& x, Scalar r) {
+    int ix, iy, iz;
+    key(x, ix, iy, iz);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int jx = ((ix + dx) % hx + hx) % hx, jy = iy + dy, jz = iz + dz;
+          if (jy < 0 || jy >= hy || jz < 0 || jz >= hz) continue;
+          for (int32_t m : grid[(static_cast<std::size_t>(jz) * hy + jy) * hx + jx])
+            if (minimum_image(x - s.spheres.x[m], s.domain).norm() < r + s.spheres.r[m]) return false;
+        }
+    return true;
+  };
+  for (std::size_t m = 0; m < s.num_spheres(); ++m) insert(static_cast<int32_t>(m));
+
+  // Random sequential addition in a layer that rises as it fills: try
+  // positions in [z_lo, z_lo + band], raise z_lo after repeated failures.
+  const Scalar band = 3 * c.mean_diameter * c.aspect_ratio;
+  Scalar z_lo = zmin;
+  for (std::size_t n = first; n < diameters.size(); ++n) {
+    rod_shape(diameters[n], c.aspect_ratio, off, rad);
+    const Scalar half = std::abs(off.back()[2]) + rad[0];  // half length of the rod
+    int failures = 0;
+    for (;;) {
+      const Quat q = random_rotation(rng);
+      const Vec3 axis = q * Vec3::UnitZ();
+      // Keep the whole body between the side walls and above the bottom.
+      const Scalar ey = std::abs(axis[1]) * (half - rad[0]) + rad[0];
+      const Scalar ez = std::abs(axis[2]) * (half - rad[0]) + rad[0];
+      if (ymax - ey <= -ymax + ey) throw Error("fill: the cell is too narrow for the particles");
+      // Candidate heights in [z_lo + ez, z_lo + ez + band], below the top.
+      const Scalar top = std::min(z_lo + ez + band, max_height - ez);
+      if (top < z_lo + ez) {
+        if (z_lo + 2 * rad[0] > max_height) return n - first;  // full up to the top
+        if (++failures > 50) {                                 // too steep for what is left: try higher up
+          z_lo += 0.25 * c.mean_diameter;
+          failures = 0;
+        }
+        continue;
+      }
+      const Vec3 x(u(rng) * L[0], (-ymax + ey) + u(rng) * 2 * (ymax - ey),
+                   z_lo + ez + u(rng) * (top - z_lo - ez));
+      bool ok = true;
+      for (std::size_t k = 0; k < off.size() && ok; ++k) ok = free_at(x + q * off[k], rad[k]);
+      if (ok) {
+        const int32_t b = add_body(s, x, q, off, rad, c.material.density);
+        for (int32_t k = s.bodies.first[b]; k < s.bodies.first[b] + s.bodies.count[b]; ++k) insert(k);
+        break;
+      }
+      if (++failures > 50) {
+        z_lo += 0.25 * c.mean_diameter;
+        failures = 0;
+      }
+    }
+  }
+  return diameters.size() - first;
+}
+
+int wall_side(const State& s, int32_t b) {
+  if (!s.bodies.kinematic[b]) return 0;
+  return s.bodies.x[b][1] < 0 ? 1 : -1;
+}
+
+void set_wall_velocities(State& s, Scalar v0) {
+  for (std::size_t b = 0; b < s.num_bodies(); ++b)
+    if (s.bodies.kinematic[b]) s.bodies.v[b] = Vec3(0.5 * v0 * wall_side(s, static_cast<int32_t>(b)), 0, 0);
+}
+
+WallForces wall_forces(const State& s, const std::vector<Vec3>& sphere_forces) {
+  WallForces w;
+  for (std::size_t k = 0; k < s.num_spheres(); ++k) {
+    const int side = wall_side(s, s.spheres.body[k]);
+    if (side > 0) w.lower += sphere_forces[k];
+    if (side < 0) w.upper += sphere_forces[k];
+  }
+  return w;
+}
+
+void apply_physics(State& s, const SceneConfig& c) {
+  const Scalar scale = c.material.density / s.material.density;
+  for (std::size_t k = 0; k < s.num_bodies(); ++k)
+    if (!s.bodies.kinematic[k] && scale != 1) {
+      s.bodies.mass[k] *= scale;
+      s.bodies.inertia[k] *= scale;
+    }
+  s.material = c.material;
+  s.gravity = Vec3(0, 0, -c.gravity);
+}
+
+Scalar min_particle_radius(const State& s) {
+  Scalar r = std::numeric_limits<Scalar>::infinity();
+  for (std::size_t k = 0; k < s.num_spheres(); ++k)
+    if (!s.bodies.kinematic[s.spheres.body[k]]) r = std::min(r, s.spheres.r[k]);
+  return r;
+}
+
+Scalar scene_time_step(const SceneConfig& c, const State& s) {
+  const Scalar rmin = min_particle_radius(s);
+  if (!std::isfinite(rmin)) throw Error("the state holds no particles");
+  check_step_bound(c);
+  return c.dt > 0 ? c.dt : default_time_step(rmin, c.material, c.step_rule);
+}
+
+Guards scene_guards(const SceneConfig& c) {
+  const Vec3 L = c.cell_length();
+  Guards g;
+  g.interval = 100;
+  g.max_speed = kSpeedLimitFactor * std::max(c.shear_speed, std::sqrt(2 * c.gravity * L[2]));
+  g.lo = Vec3(-std::numeric_limits<Scalar>::infinity(), -L[1] / 2, -c.wall_diameter / 2);
+  g.hi = Vec3(std::numeric_limits<Scalar>::infinity(), L[1] / 2, std::numeric_limits<Scalar>::infinity());
+  return g;
+}
+
+Scalar max_relative_overlap(const State& s) {
+  NeighborList nl;  // skin 0: exactly the overlapping pairs
+  nl.build(s);
+  Scalar worst = 0;
+  for (std::size_t i = 0; i + 1 < nl.row.size(); ++i)
+    for (int32_t p = nl.row[i]; p < nl.row[i + 1]; ++p) {
+      const int32_t j = nl.col[p];
+      const Scalar d = (s.spheres.x[i] - s.spheres.x[j] - nl.shift[p]).norm();
+      const Scalar xi = s.spheres.r[i] + s.spheres.r[j] - d;
+      worst = std::max(worst, xi / std::min(s.spheres.r[i], s.spheres.r[j]));
+    }
+  return worst;
+}
+
+}  // namespace lsc
+
+#include "libcommon/base/overlap.hpp"
+
+namespace lsc {
+
+Scalar bed_height(const State& s, const SceneConfig& c) {
+  const Vec3 L = c.cell_length();
+  const Scalar dz = c.mean_diameter / 4;
+  const Scalar y0 = -L[1] / 2 + c.wall_diameter / 2, y1 = -y0;
+  Scalar ztop = 0;
+  for (std::size_t k = 0; k < s.num_spheres(); ++k)
+    if (!s.bodies.kinematic[s.spheres.body[k]]) ztop = std::max(ztop, s.spheres.x[k][2] + s.spheres.r[k]);
+  const int n = static_cast<int>(std::ceil(ztop / dz)) + 1;
+  std::vector<Scalar> vol(n, 0);
+  const Vec3 period(L[0], 0, 0);
+  for (std::size_t k = 0; k < s.num_spheres(); ++k) {
+    if (s.bodies.kinematic[s.spheres.body[k]]) continue;
+    const Vec3& x = s.spheres.x[k];
+    const Scalar r = s.spheres.r[k];
+    const int a = std::max(0, static_cast<int>(std::floor((x[2] - r) / dz)));
+    const int b = std::min(n - 1, static_cast<int>(std::floor((x[2] + r) / dz)));
+    for (int m = a; m <= b; ++m)
+      vol[m] += sphere_box_volume_periodic(x, r, Vec3(0, y0, m * dz), Vec3(L[0], y1, (m + 1) * dz), period,
+                                           {true, false, false});
+  }
+  const Scalar slab = L[0] * (y1 - y0) * dz;
+  Scalar total = 0;
+  for (Scalar v : vol) total += v;
+  if (total <= 0) return 0;
+  // Bulk: slabs between 10 % and 50 % of the volume from the bottom.
+  Scalar cum = 0, bulk = 0;
+  int nb = 0;
+  for (int m = 0; m < n; ++m) {
+    cum += vol[m];
+    if (cum >= 0.1 * total && cum - vol[m] <= 0.5 * total) {
+      bulk += vol[m] / slab;
+      ++nb;
+    }
+  }
+  bulk /= std::max(nb, 1);
+  // From the top down to the first slab at half the bulk value; interpolate.
+  for (int m = n - 1; m > 0; --m) {
+    const Scalar phi = vol[m] / slab, below = vol[m - 1] / slab;
+    if (below >= 0.5 * bulk && phi < 0.5 * bulk) {
+      const Scalar f = (below - 0.5 * bulk) / (below - phi);
+      return (m - 0.5 + f) * dz;
+    }
+  }
+  return 0;
+}
+
+}  // namespace lsc

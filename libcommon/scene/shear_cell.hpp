@@ -1,0 +1,79 @@
+// The linear split-bottom shear cell (SPEC §1): particle sizes, the two
+// L-shaped walls of spheres, placement of the particles, wall motion.
+//
+// Geometry: x in [0, Lx) periodic; y in [-Ly/2, Ly/2], split at y = 0;
+// the bottom wall-sphere centres lie in the plane z = 0, z up. The wall at
+// y < 0 (bottom half y < 0 and the side wall at y = -Ly/2) moves at +V0/2
+// in x, the wall at y > 0 at -V0/2.
+#pragma once
+#include <vector>
+
+#include "libcommon/engine/simulation.hpp"
+#include "libcommon/engine/state.hpp"
+#include "libcommon/scene/config.hpp"
+
+namespace lsc {
+
+// N equivalent diameters uniform in <d> (1 +- spread), from the seed.
+std::vector<Scalar> generate_diameters(const SceneConfig& c);
+
+// An empty LSC state: domain, material, gravity and the wall spheres (at rest).
+State make_cell(const SceneConfig& c);
+
+// Places bodies of diameters[first..] (rods of c.aspect_ratio spheres) at
+// random non-overlapping positions (periodic images checked) with
+// isotropically random orientations, in the cell above what is already
+// there, rising as it fills, up to `max_height`. Returns how many were placed
+// (the rest did not fit this time).
+std::size_t place_particles(State& s, const SceneConfig& c, const std::vector<Scalar>& diameters,
+                            std::size_t first, Scalar max_height);
+
+// Gives a state (a filled bed) the scene's material and gravity, so that
+// what the engine integrates is what the scene says: the masses and moments
+// of inertia of the particles scale with the density.
+void apply_physics(State& s, const SceneConfig& c);
+
+// Wall velocities for shearing at V0 (0 stops them).
+void set_wall_velocities(State& s, Scalar v0);
+
+// +1 for the wall at y < 0, -1 for the wall at y > 0, 0 for particles.
+int wall_side(const State& s, int32_t body);
+
+// The total force on each wall (lower: y < 0) from per-sphere forces.
+struct WallForces {
+  Vec3 lower = Vec3::Zero(), upper = Vec3::Zero();
+};
+WallForces wall_forces(const State& s, const std::vector<Vec3>& sphere_forces);
+
+// The smallest constituent-sphere radius of the particles.
+Scalar min_particle_radius(const State& s);
+
+// The time step of the scene: the configured dt, or the default rule;
+// throws UsageError when it exceeds scene_step_bound (check_step_bound).
+Scalar scene_time_step(const SceneConfig& c, const State& s);
+
+// The run guards of the LSC (simulation.hpp), checked every 100 steps:
+// overlaps up to kMaxOverlapFraction; speeds up to kSpeedLimitFactor times
+// the largest physical speed, max(V0, free fall over the cell height
+// sqrt(2 g Lz)); centres inside the side walls' centre planes |y| <= Ly/2
+// and above z = -d_p/2 (below the bottom wall spheres' centre plane by half
+// a wall sphere): a particle beyond has passed through a wall (the holes
+// of the wall lattice are narrower than the smallest particle sphere).
+inline constexpr Scalar kSpeedLimitFactor = 10;
+Guards scene_guards(const SceneConfig& c);
+
+// The largest overlap between two spheres relative to the smaller radius.
+Scalar max_relative_overlap(const State& s);
+
+}  // namespace lsc
+
+namespace lsc {
+
+// The filling height H: the highest z where the packing fraction of
+// horizontal slabs (exact sphere-slab volumes, thickness <d>/4, full x
+// period, y inside the side walls) falls to half its bulk value; bulk = the
+// mean over the slabs between 10 % and 50 % of the particle volume from the
+// bottom. Measured from the plane of the bottom wall-sphere centres (z = 0).
+Scalar bed_height(const State& s, const SceneConfig& c);
+
+}  // namespace lsc

@@ -1,0 +1,341 @@
+#include "libcommon/scene/stages.hpp"
+
+#include <fmt/core.h>
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "libcommon/base/cli.hpp"
+#include "libcommon/base/output_claim.hpp"
+#include "libcommon/base/progress.hpp"
+#include "libcommon/io/schema.hpp"
+#include "libcommon/scene/shear_cell.hpp"
+#include "libcommon/scene/steady.hpp"
+#include "libcommon/scene/thermo.hpp"
+
+namespace fs = std::filesystem;
+
+namespace lsc {
+
+Scalar scene_skin(const SceneConfig& c, const State& s) {
+  Scalar sum = 0;
+  int n = 0;
+  for (std::size_t k = 0; k < s.num_spheres(); ++k)
+    if (!s.bodies.kinematic[s.spheres.body[k]]) {
+      sum += 2 * s.spheres.r[k];
+      ++n;
+    }
+  return c.skin * (n ? sum / n : c.mean_diameter);
+}
+
+namespace {
+int64_t steps_for(Scalar interval, Scalar dt) { return std::max<int64_t>(1, std::llround(interval / dt)); }
+}  // namespace
+
+FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters, bool progress,
+                     const std::string& output) {
+  State s = make_cell(c);
+  // Pour in rounds: fill the cell up to the top of the side walls with
+  // non-overlapping particles, let them fall for pour_time, repeat.
+  const Scalar pour_time = 0.15;
+  std::size_t placed = place_particles(s, c, diameters, 0, c.cell_length()[2]);
+  if (placed == 0) throw Error("fill: cannot place a single particle in the cell; the cell is too small");
+  const Scalar dt = scene_time_step(c, s);
+  Scalar mass = 0;
+  for (Scalar d : diameters) mass += c.material.density * kPi / 6 * d * d * d;
+  const Scalar scale = mass * c.gravity * c.mean_diameter;  // N <m> g <d>
+  const int64_t chunk = steps_for(c.fill_check_interval, dt);
+  Progress bar("lsc-fill " + output, c.fill_max_time, progress && !output.empty());
+  std::unique_ptr<ThermoLog> log;
+  if (!output.empty()) {
+    log = std::make_unique<ThermoLog>(output + ".log", false, progress, output);
+    log->line(run_header("lsc-fill", output, c, s, dt, c.fill_max_time) + " at most, until settled; " +
+              std::to_string(placed) + " of " + std::to_string(diameters.size()) + " particles placed");
+    log->line(thermo_header());
+  }
+  int64_t steps = 0, thermo_step = steps_for(c.thermo_interval, dt);
+  FillResult r;
+  for (;;) {
+    Simulation sim(s, dt, scene_skin(c, s));
+    sim.set_guards(scene_guards(c));
+    sim.set_predicted_velocities(c.damping_velocity == "predicted");
+    const Scalar pour_end = s.time + pour_time;
+    for (;;) {
+      sim.run(chunk);
+      check_stop("fill");
+      steps += chunk;
+      r.kinetic_ratio = sim.kinetic_energy() / scale;
+      if (log && steps >= thermo_step) {
+        log->line(thermo_line(thermo_row(sim, c, 0), steps / bar.elapsed()));
+        thermo_step += steps_for(c.thermo_interval, dt);
+      }
+      if (progress) bar.update(s.time, steps);
+      if (s.time >= c.fill_max_time)
+        throw Error("fill: not settled after " + std::to_string(c.fill_max_time) +
+                    " s (E_kin / (N m g <d>) = " + std::to_string(r.kinetic_ratio) + ", " +
+                    std::to_string(placed) + " of " + std::to_string(diameters.size()) +
+                    " particles placed); raise fill.max_time");
+      if (placed < diameters.size() && s.time >= pour_end) break;
+      if (placed == diameters.size() && s.time >= c.fill_min_time &&
+          r.kinetic_ratio < c.fill_kinetic_tolerance)
+        break;
+    }
+    sim.store_history();
+    if (placed == diameters.size()) break;
+    const std::size_t more = place_particles(s, c, diameters, placed, c.cell_length()[2]);
+    if (more == 0)
+      throw Error("fill: cannot place " + std::to_string(diameters.size()) +
+                  " particles without overlap in the cell (" + std::to_string(placed) +
+                  " fit); the cell is too small or N too large");
+    placed += more;
+  }
+  if (progress) bar.finish(s.time, steps);
+  r.settle_time = s.time;
+  r.state = std::move(s);
+  return r;
+}
+
+namespace {
+
+void append_series(SnapshotWriter& w, const Simulation& sim) {
+  const State& s = sim.state();
+  SeriesRow row;
+  row.time = s.time;
+  row.kinetic_energy = sim.kinetic_energy();
+  const std::vector<Contact> cs = sim.contacts();
+  row.contacts = static_cast<int64_t>(cs.size());
+  Scalar sum = 0;
+  for (const Contact& k : cs) sum += overlap(s, k);
+  row.mean_overlap = cs.empty() ? 0 : sum / cs.size();
+  const WallForces wf = wall_forces(s, sim.sphere_forces());
+  row.wall_force_lower = wf.lower;
+  row.wall_force_upper = wf.upper;
+  w.append_series(row);
+}
+
+std::string segment_path(const std::string& dir, int k) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "seg_%05d.h5", k);
+  return (fs::path(dir) / buf).string();
+}
+
+void copy_series(SnapshotWriter& out, const SnapshotReader& in) {
+  const State init = in.initial();
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    const Snapshot snap = in.read(k);
+    out.append(snapshot_state(init, snap), snap.contacts);
+  }
+  const Series se = in.series();
+  for (std::size_t k = 0; k < se.size(); ++k)
+    out.append_series({se.time[k], se.kinetic_energy[k], se.contacts[k], se.mean_overlap[k],
+                       se.wall_force_lower[k], se.wall_force_upper[k]});
+}
+
+// The per-step series of the run so far: the extended run's (if any), then
+// segments 0 .. n-1.
+Series series_so_far(const ShearOptions& o, const std::string& partial, int n) {
+  Series all;
+  if (!o.extend.empty()) all = SnapshotReader(open_checked(o.extend, "snapshots")).series();
+  for (int k = 0; k < n; ++k)
+    all.append(SnapshotReader(open_checked(segment_path(partial, k), "snapshots")).series());
+  return all;
+}
+
+// With shear.stop_steady_strain > 0: the time the monitored series became
+// steady, when they have been steady for that strain by time t; else NaN.
+Scalar steady_long_enough(const SceneConfig& c, const ShearOptions& o, const std::string& partial,
+                          int segments, Scalar t) {
+  if (c.stop_steady_strain <= 0 || segments == 0) return kNaN;
+  const Scalar from = steady_state_of(series_so_far(o, partial, segments)).steady_from;
+  const Scalar strain = (t - from) * c.shear_speed / c.wall_diameter;
+  return std::isfinite(from) && strain >= c.stop_steady_strain ? from : kNaN;
+}
+
+// The start of a shear: the filled state at t = 0, or a previous run's final
+// state (extension), with the scene's physics applied.
+State shear_start(const State& initial, const SceneConfig& c, const ShearOptions& o) {
+  State start = initial;
+  if (!o.extend.empty()) {
+    const h5::File prev = open_checked(o.extend, "snapshots");
+    if (!prev.exists("final")) throw Error(o.extend + ": no /final state to extend from");
+    refuse_changes(parse_config(read_provenance(prev).config_toml, o.extend + ":/config"), c, {""}, o.extend,
+                   "an extension continues the same run to a later shear.end_time",
+                   {"shear.end_time", "shear.stop_steady_strain", "run.threads", "run.thermo_interval",
+                    "coarsegrain.", "profiles."});
+    start = read_state(prev.open_group("final"));
+  } else {
+    start.time = 0;
+    start.step = 0;
+  }
+  apply_physics(start, c);
+  set_wall_velocities(start, c.shear_speed);
+  return start;
+}
+
+// Steps of a shear: a whole number per output interval.
+struct ShearPlan {
+  Scalar dt, skin;
+  int64_t n_out, n_ser, n_ck, n_thermo, first_step, last_step;
+  int64_t timed_from = 0;  // the step this process started at (after a resume): steps/s count from it
+  Provenance prov;
+};
+
+ShearPlan plan_shear(const State& start, const SceneConfig& c, const ShearOptions& o) {
+  ShearPlan p;
+  const Scalar dt0 = scene_time_step(c, start);
+  p.dt = c.output_interval / std::ceil(c.output_interval / dt0 - 1e-9);
+  p.skin = scene_skin(c, start);
+  p.n_out = steps_for(c.output_interval, p.dt);
+  p.n_ser = steps_for(c.series_interval, p.dt);
+  // Thermo lines on series rows: the same numbers in both.
+  p.n_thermo = p.n_ser * std::max<int64_t>(1, std::llround(c.thermo_interval / c.series_interval));
+  p.n_ck = p.n_out * std::max<int64_t>(1, std::llround(c.checkpoint_interval / c.output_interval));
+  p.first_step = start.step;
+  p.last_step = std::llround(c.end_time / p.dt);
+  if (p.last_step <= p.first_step)
+    throw Error("shear: end time " + std::to_string(c.end_time) + " s is not after the start time " +
+                std::to_string(start.time) + " s");
+  p.prov = {"lsc-shear", o.command_line, c.to_toml()};  // the settings used
+  return p;
+}
+
+// Segments already on disk (resume) and the state to continue from; without
+// --resume the partial folder starts empty.
+int resume_segments(const std::string& partial, const SceneConfig& c, const ShearOptions& o, State& state) {
+  int seg = 0;
+  if (o.resume && fs::exists(partial)) {
+    while (fs::exists(segment_path(partial, seg))) ++seg;
+    remove_stale_temporaries(segment_path(partial, seg));  // left by a killed run
+    if (seg > 0) {
+      const h5::File first = open_checked(segment_path(partial, 0), "snapshots");
+      refuse_changes(parse_config(read_provenance(first).config_toml, partial + ":/config"), c, {""},
+                     "the checkpoints in " + partial,
+                     "resume with the same settings (a longer run: --extend the finished "
+                     "sheared.h5; other settings: start afresh without --resume)",
+                     {"run.threads", "run.thermo_interval", "coarsegrain.", "profiles."});
+      const h5::File f = open_checked(segment_path(partial, seg - 1), "snapshots");
+      state = read_state(f.open_group("checkpoint"));
+      std::fprintf(stderr, "lsc-shear: resuming at t = %.6g s from %s\n", state.time,
+                   segment_path(partial, seg - 1).c_str());
+    }
+  } else {
+    fs::remove_all(partial);
+  }
+  fs::create_directories(partial);
+  return seg;
+}
+
+// One checkpoint segment: from `state` to the next checkpoint (or the end),
+// snapshots and series into segment file `seg`, the state at its end as
+// /checkpoint. A fresh engine per segment: resumed and straight runs do the
+// same. A guard fault leaves no file of this segment (the previous
+// checkpoint stays the one to resume from).
+void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, const ShearPlan& p,
+                 const std::string& partial, int seg, Progress& bar, ThermoLog& log) {
+  const int64_t seg_end = std::min(p.last_step, (state.step / p.n_ck + 1) * p.n_ck);
+  const Scalar t_start = state.time;
+  h5::AtomicFile file(segment_path(partial, seg));
+  write_provenance(file.file(), "snapshots", p.prov);
+  try {
+    Simulation sim(state, p.dt, p.skin);
+    sim.set_guards(scene_guards(c));
+    sim.set_predicted_velocities(c.damping_velocity == "predicted");
+    SnapshotWriter w(file.file(), state);
+    if (state.step == p.first_step && o.extend.empty()) {
+      sim.run(0);  // forces of the initial state
+      w.append(state, sim.contacts());
+      append_series(w, sim);
+      log.line(thermo_line(thermo_row(sim, c, c.shear_speed), 0));
+    }
+    while (state.step < seg_end) {
+      const int64_t next =
+          std::min({seg_end, (state.step / p.n_ser + 1) * p.n_ser, (state.step / p.n_out + 1) * p.n_out,
+                    (state.step / p.n_thermo + 1) * p.n_thermo});
+      sim.run(next - state.step);
+      if (stop_requested())
+        check_stop("shear at t = " + std::to_string(state.time) + " s (checkpoints kept in " + partial +
+                   "; --resume continues)");
+      if (state.step % p.n_ser == 0) append_series(w, sim);
+      if (state.step % p.n_out == 0) w.append(state, sim.contacts());
+      if (state.step % p.n_thermo == 0 || state.step == p.last_step)
+        log.line(thermo_line(thermo_row(sim, c, c.shear_speed), (state.step - p.timed_from) / bar.elapsed()));
+      if (o.progress) bar.update(state.time, state.step - p.first_step);
+    }
+    sim.store_history();
+    w.flush();
+  } catch (const GuardError& e) {
+    throw GuardError(std::string(e.what()) + "; run stopped, last checkpoint at t = " +
+                     std::to_string(t_start) + " s" + (seg > 0 ? " in " + partial : " (the start)"));
+  }
+  write_state(file.file().create_group("checkpoint"), state);
+  file.commit();
+}
+
+// Merges the previous run (when extending) and every segment into
+// <output>, with the final state.
+void merge_segments(const ShearOptions& o, const std::string& partial, int segments, const Provenance& prov,
+                    const State& state, Scalar steady_from) {
+  h5::AtomicFile out(o.output);
+  write_provenance(out.file(), "snapshots", prov);
+  {
+    std::unique_ptr<SnapshotWriter> w;
+    if (!o.extend.empty()) {
+      const h5::File prev = open_checked(o.extend, "snapshots");
+      const SnapshotReader r(prev);
+      w = std::make_unique<SnapshotWriter>(out.file(), r.initial());
+      copy_series(*w, r);
+    }
+    for (int k = 0; k < segments; ++k) {
+      check_stop("shear: merging " + partial + " (checkpoints kept; --resume merges them)");
+      const h5::File f = open_checked(segment_path(partial, k), "snapshots");
+      const SnapshotReader r(f);
+      if (!w) w = std::make_unique<SnapshotWriter>(out.file(), r.initial());
+      copy_series(*w, r);
+    }
+    w->flush();
+  }
+  write_state(out.file().create_group("final"), state);
+  if (std::isfinite(steady_from)) out.file().open_group("final").set_attr("steady_from", steady_from, "s");
+  out.commit();
+}
+
+}  // namespace
+
+void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& o) {
+  const std::string partial = o.output + ".partial";
+  State state = shear_start(initial, c, o);
+  ShearPlan plan = plan_shear(state, c, o);
+  int seg = resume_segments(partial, c, o, state);
+  plan.timed_from = state.step;
+  Progress bar("lsc-shear " + o.output, c.end_time, o.progress);
+  // The log of the latest run; a resume appends to it, from its checkpoint
+  // (rows after it, of the interrupted run, are in the log before this line).
+  ThermoLog log(o.output + ".log", seg > 0, o.progress, o.output);
+  if (seg > 0) log.line(fmt::format("# resumed at t = {:.7g} s from the checkpoint", state.time));
+  log.line(run_header("lsc-shear", o.output, c, state, plan.dt, c.end_time));
+  log.line(thermo_header());
+  Scalar steady_from = steady_long_enough(c, o, partial, seg, state.time);
+  while (state.step < plan.last_step && !std::isfinite(steady_from)) {
+    run_segment(state, c, o, plan, partial, seg, bar, log);
+    ++seg;
+    steady_from = steady_long_enough(c, o, partial, seg, state.time);
+  }
+  if (o.progress) bar.finish(state.time, state.step - plan.first_step);
+  // Stopped once steady: the output records the time reached and, as the
+  // averaging window, the last stop_steady_strain of the run.
+  SceneConfig used = c;
+  if (std::isfinite(steady_from)) {
+    used.end_time = state.time;
+    used.window_end = state.time;
+    used.window_begin = state.time - c.stop_steady_strain * c.wall_diameter / c.shear_speed;
+    std::fprintf(stderr, "lsc-shear: steady since t = %.4g s; stopped at t = %.4g s, window %.4g-%.4g s\n",
+                 steady_from, state.time, used.window_begin, used.window_end);
+  }
+  merge_segments(o, partial, seg, {"lsc-shear", o.command_line, used.to_toml()}, state, steady_from);
+  fs::remove_all(partial);
+}
+
+}  // namespace lsc

@@ -1,0 +1,48 @@
+// The work of the fill and shear stages, callable from the programs and
+// the tests. File handling (atomic outputs, checkpoints) lives here too, so
+// that each program only parses flags.
+#pragma once
+#include <string>
+
+#include "libcommon/engine/simulation.hpp"
+#include "libcommon/scene/config.hpp"
+
+namespace lsc {
+
+// The Verlet skin of the scene: run.skin times the mean constituent-sphere
+// diameter of the particles.
+Scalar scene_skin(const SceneConfig& c, const State& s);
+
+struct FillResult {
+  State state;
+  Scalar settle_time = 0;    // simulated time until the criterion held [s]
+  Scalar kinetic_ratio = 0;  // E_kin / (N m g <d>) at the end
+};
+
+// Builds the cell, places the particles and lets them settle under gravity
+// until E_kin < fill_kinetic_tolerance * N <m> g <d> (after fill_min_time,
+// checked every fill_check_interval); throws when fill_max_time passes first.
+// With the output's name, a thermo log (thermo.hpp) goes to <output>.log.
+FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters, bool progress,
+                     const std::string& output = "");
+
+struct ShearOptions {
+  std::string output;   // sheared.h5
+  bool resume = false;  // continue from the last complete checkpoint
+  std::string extend;   // a previous sheared.h5 to continue (optional)
+  std::string command_line;
+  bool progress = true;
+};
+
+// Shears `initial` (time reset to 0 unless extending) to c.end_time, with
+// the scene's material and gravity applied to it (apply_physics). The run
+// is cut into checkpoint segments written to <output>.partial/; each segment
+// restarts the engine from the stored state, so a resumed run equals an
+// uninterrupted one bit for bit. At the end the segments are merged into
+// <output> (atomic rename) and the partial folder is removed. A resume whose
+// settings differ from the checkpoints' (other than run.threads), and an
+// extension that changes anything but shear.end_time and run.threads, are
+// refused (UsageError naming the settings).
+void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& o);
+
+}  // namespace lsc

@@ -1,0 +1,85 @@
+#include "libcommon/scene/thermo.hpp"
+
+#include <fmt/core.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "libcommon/scene/shear_cell.hpp"
+#include "libcommon/scene/steady.hpp"
+
+namespace lsc {
+
+ThermoRow thermo_row(const Simulation& sim, const SceneConfig& c, Scalar v0) {
+  const State& s = sim.state();
+  ThermoRow r;
+  r.time = s.time;
+  r.strain = v0 * s.time / c.wall_diameter;
+  r.kinetic_energy = sim.kinetic_energy();
+  std::size_t particles = 0;
+  for (std::size_t b = 0; b < s.num_bodies(); ++b) particles += !s.bodies.kinematic[b];
+  const std::vector<Contact> cs = sim.contacts();
+  r.contacts_per_particle = particles ? Scalar(cs.size()) / Scalar(particles) : 0;
+  for (const Contact& k : cs) {
+    const Scalar rel = overlap(s, k) / (2 * std::min(s.spheres.r[k.si], s.spheres.r[k.sj]));
+    r.mean_overlap += rel;
+    r.max_overlap = std::max(r.max_overlap, rel);
+  }
+  if (!cs.empty()) r.mean_overlap /= Scalar(cs.size());
+  const WallForces w = wall_forces(s, sim.sphere_forces());
+  r.wall_shear = wall_shear_force(w.lower, w.upper);
+  r.wall_normal = -(w.lower.z() + w.upper.z());
+  return r;
+}
+
+std::string run_header(const std::string& program, const std::string& output, const SceneConfig& c,
+                       const State& s, Scalar dt, Scalar t_end) {
+  std::size_t particles = 0, particle_spheres = 0;
+  for (std::size_t b = 0; b < s.num_bodies(); ++b)
+    if (!s.bodies.kinematic[b]) {
+      ++particles;
+      particle_spheres += std::size_t(s.bodies.count[b]);
+    }
+  return fmt::format(
+      "{} {}: AR {}, {} particles ({} spheres), {} wall spheres, mu = {:g}, E = {:g} Pa, A_n = {:g} s, "
+      "dt = {:.4g} s (bound {:.4g} s), {} threads, t = {:g} -> {:g} s",
+      program, output, c.aspect_ratio, particles, particle_spheres, s.num_spheres() - particle_spheres,
+      c.material.friction, c.material.youngs, c.material.damping, dt, scene_step_bound(c).bound.dt,
+      omp_get_max_threads(), s.time, t_end);
+}
+
+std::string thermo_header() {
+  return fmt::format("{:>10} {:>9} {:>11} {:>10} {:>10} {:>10} {:>11} {:>11} {:>9}", "time[s]", "strain",
+                     "E_kin[J]", "contacts/N", "ovl/d", "ovl/d_max", "F_shear[N]", "F_normal[N]", "steps/s");
+}
+
+std::string thermo_line(const ThermoRow& r, double steps_per_s) {
+  return fmt::format(
+      "{:>10.7g} {:>9.3f} {:>11.4e} {:>10.3f} {:>10.3e} {:>10.3e} {:>11.4e} {:>11.4e} {:>9.3g}", r.time,
+      r.strain, r.kinetic_energy, r.contacts_per_particle, r.mean_overlap, r.max_overlap, r.wall_shear,
+      r.wall_normal, steps_per_s);
+}
+
+ThermoLog::ThermoLog(const std::string& path, bool append, bool echo, std::string label)
+    : path_(path), label_(std::move(label)), echo_(echo) {
+  f_ = std::fopen(path.c_str(), append ? "a" : "w");
+  if (!f_) throw Error(path + ": cannot write the log (" + std::strerror(errno) + ")");
+}
+
+ThermoLog::~ThermoLog() {
+  if (f_) std::fclose(f_);
+}
+
+void ThermoLog::line(const std::string& text) {
+  if (std::fprintf(f_, "%s\n", text.c_str()) < 0 || std::fflush(f_) != 0)
+    throw Error(path_ + ": cannot write the log (" + std::strerror(errno) + ")");
+  if (echo_) {
+    // On a terminal, first clear the progress line that Progress redraws.
+    std::fprintf(stderr, "%s%s| %s\n", isatty(STDERR_FILENO) ? "\r\033[K" : "", label_.c_str(), text.c_str());
+    std::fflush(stderr);
+  }
+}
+
+}  // namespace lsc

@@ -1,0 +1,222 @@
+// The Hertz-Mindlin law against independent calculations: the normal ODE
+// integrated to high accuracy here, the Hertz closed form, and the
+// stick-slip and oblique-impact relations.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "libcommon/engine/contact_law.hpp"
+#include "libcommon/engine/validation.hpp"
+
+using namespace lsc;
+
+namespace {
+
+struct OdeResult {
+  double restitution, contact_time;
+};
+
+// m* xi'' = -max(0, k xi^1.5 + 1.5 A_n k sqrt(xi) xi') from xi = 0, xi' = v,
+// by classical RK4 with a tiny fixed step; contact ends when xi returns to 0
+// (end point found by linear interpolation).
+OdeResult integrate_normal_ode(double m, double k, double an, double v) {
+  auto acc = [&](double xi, double xd) {
+    if (xi <= 0) return 0.0;
+    const double f = k * std::pow(xi, 1.5) + 1.5 * an * k * std::sqrt(xi) * xd;
+    return -std::max(0.0, f) / m;
+  };
+  const double xi_max = std::pow(5 * m * v * v / (4 * k), 0.4);
+  const double h = xi_max / v / 20000;
+  double xi = 0, xd = v, t = 0;
+  for (;;) {
+    const double k1x = xd, k1v = acc(xi, xd);
+    const double k2x = xd + 0.5 * h * k1v, k2v = acc(xi + 0.5 * h * k1x, xd + 0.5 * h * k1v);
+    const double k3x = xd + 0.5 * h * k2v, k3v = acc(xi + 0.5 * h * k2x, xd + 0.5 * h * k2v);
+    const double k4x = xd + h * k3v, k4v = acc(xi + h * k3x, xd + h * k3v);
+    const double nxi = xi + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double nxd = xd + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (t > 0 && nxi <= 0) {
+      const double frac = xi / (xi - nxi);
+      return {-(xd + frac * (nxd - xd)) / v, t + frac * h};
+    }
+    xi = nxi;
+    xd = nxd;
+    t += h;
+  }
+}
+
+CollisionSetup setup(double r, double an, double v) {
+  CollisionSetup c;
+  c.radius = r;
+  c.material.damping = an;
+  c.speed = v;
+  return c;
+}
+
+double effective_mass(const CollisionSetup& c) {
+  return 0.5 * c.material.density * 4.0 / 3.0 * M_PI * std::pow(c.radius, 3);
+}
+double stiffness(const CollisionSetup& c) {
+  const double e_star = c.material.youngs / (2 * (1 - c.material.poisson * c.material.poisson));
+  return 4.0 / 3.0 * e_star * std::sqrt(c.radius / 2);
+}
+
+}  // namespace
+
+class NormalLaw : public ::testing::TestWithParam<std::tuple<double, double, double>> {};
+
+TEST_P(NormalLaw, RestitutionAndDurationMatchIndependentOde) {
+  const auto [r, an, v] = GetParam();
+  CollisionSetup c = setup(r, an, v);
+  const OdeResult ode = integrate_normal_ode(effective_mass(c), stiffness(c), an, v);
+  c.dt = ode.contact_time / 2000;
+  const CollisionResult sim = simulate_collision(c);
+  EXPECT_NEAR(sim.restitution, ode.restitution, 2e-4) << "R=" << r << " An=" << an << " v=" << v;
+  EXPECT_NEAR(sim.contact_time / ode.contact_time, 1.0, 2e-4);
+}
+
+INSTANTIATE_TEST_SUITE_P(Range, NormalLaw,
+                         ::testing::Combine(::testing::Values(1e-3, 2.5e-3, 5e-3),
+                                            ::testing::Values(0.0, 1e-5, 6e-5, 2e-4),
+                                            ::testing::Values(0.1, 2.0, 5.0)));
+
+TEST(NormalLaw, SpecCaseRestitution) {
+  // SPEC: A_n = 6e-5 s, R = 2.5 mm, E = 10 MPa, 2 m/s between two free spheres.
+  CollisionSetup c = setup(2.5e-3, 6e-5, 2.0);
+  const OdeResult ode = integrate_normal_ode(effective_mass(c), stiffness(c), 6e-5, 2.0);
+  c.dt = ode.contact_time / 2000;
+  const CollisionResult sim = simulate_collision(c);
+  EXPECT_NEAR(sim.restitution, ode.restitution, 2e-4);
+  // The restitution of this pair impact lies near the paper's 0.4.
+  EXPECT_GT(sim.restitution, 0.35);
+  EXPECT_LT(sim.restitution, 0.45);
+}
+
+TEST(NormalLaw, ElasticContactTimeIsHertz) {
+  for (double v : {0.05, 1.0, 4.0}) {
+    CollisionSetup c = setup(2.5e-3, 0.0, v);
+    const double m = effective_mass(c), k = stiffness(c);
+    // t_c = 2 (xi_max / v) * (2/5) B(2/5, 1/2), xi_max = (5 m v^2 / 4k)^(2/5).
+    const double xi_max = std::pow(5 * m * v * v / (4 * k), 0.4);
+    const double beta = std::tgamma(0.4) * std::tgamma(0.5) / std::tgamma(0.9);
+    const double tc = 2 * xi_max / v * 0.4 * beta;
+    c.dt = tc / 4000;
+    const CollisionResult sim = simulate_collision(c);
+    EXPECT_NEAR(sim.contact_time / tc, 1.0, 1e-5) << "v=" << v;
+    EXPECT_NEAR(sim.max_overlap / xi_max, 1.0, 1e-5);
+    EXPECT_NEAR(sim.restitution, 1.0, 1e-6);
+    EXPECT_NEAR(hertz_contact_time(m, 2.5e-3 / 2, k / (4.0 / 3.0 * std::sqrt(2.5e-3 / 2)), v) / tc, 1.0,
+                1e-9);
+  }
+}
+
+TEST(TangentialLaw, StickThenSlideAtExactlyMuFn) {
+  Material mat;
+  mat.friction = 0.3;
+  const PairMaterial pm = mix(mat, mat);
+  ContactGeometry c{Vec3(0, 0, 1), 1e-4, 1.25e-3, Vec3(0.01, 0, 0)};
+  const double dt = 1e-6;
+  Vec3 spring = Vec3::Zero();
+  const double fn = 4.0 / 3.0 * pm.e_star * std::sqrt(c.r_star) * std::pow(c.xi, 1.5);
+  const double kt = 8 * pm.g_star * std::sqrt(c.r_star * c.xi);
+  const double damp = pm.a_t * std::sqrt(c.r_star * c.xi) * 0.01;
+  int stick_steps = 0;
+  bool slid = false;
+  for (int n = 1; n <= 20000; ++n) {
+    const Vec3 f = contact_force<true, false>(pm, c, dt, spring);
+    const double ft = std::hypot(f.x(), f.y());
+    EXPECT_NEAR(f.z(), fn, 1e-12 * fn);  // no damping: normal force is pure Hertz
+    EXPECT_LE(f.x(), 0.0);               // opposes the sliding direction
+    const double stick = kt * 0.01 * dt * n + damp;
+    if (!slid && stick < mat.friction * fn) {
+      EXPECT_NEAR(ft, stick, 1e-9 * stick);  // linear spring build-up
+      ++stick_steps;
+    } else {
+      slid = true;
+      EXPECT_NEAR(ft, mat.friction * fn, 1e-12 * fn);
+    }
+  }
+  EXPECT_GT(stick_steps, 10);
+  EXPECT_TRUE(slid);
+}
+
+TEST(TangentialLaw, SpringStaysTangentAndBoundedAsContactRotates) {
+  Material mat;
+  mat.friction = 0.5;
+  const PairMaterial pm = mix(mat, mat);
+  Vec3 spring = Vec3::Zero();
+  const double dt = 1e-6;
+  // The normal turns steadily about z while the pair slides tangentially.
+  for (int n = 0; n < 5000; ++n) {
+    const double a = 1e-3 * n;
+    ContactGeometry c{Vec3(std::cos(a), std::sin(a), 0), 5e-5, 1e-3,
+                      Vec3(-std::sin(a), std::cos(a), 0.5) * 0.02};
+    const Vec3 f = contact_force<true, true>(pm, c, dt, spring);
+    EXPECT_NEAR(spring.dot(c.n), 0.0, 1e-12 * (1 + spring.norm()));
+    const double fn = f.dot(c.n);
+    const double damp = pm.a_t * std::sqrt(c.r_star * c.xi) * (c.v_rel - c.v_rel.dot(c.n) * c.n).norm();
+    EXPECT_LE(spring.norm(), mat.friction * fn + damp + 1e-12);
+    EXPECT_LE((f - fn * c.n).norm(), mat.friction * fn * (1 + 1e-12));
+  }
+}
+
+TEST(TangentialLaw, RigidRotationOfThePairRotatesTheForce) {
+  Material mat;
+  const PairMaterial pm = mix(mat, mat);
+  const Quat rot(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()));
+  ContactGeometry a{Vec3(0, 0, 1), 1e-4, 1e-3, Vec3(0.01, -0.02, -0.1)};
+  ContactGeometry b{rot * a.n, a.xi, a.r_star, rot * a.v_rel};
+  Vec3 sa = Vec3(1e-3, 2e-3, 0), sb = rot * sa;
+  for (int n = 0; n < 10; ++n) {
+    const Vec3 fa = contact_force<true, true>(pm, a, 1e-6, sa);
+    const Vec3 fb = contact_force<true, true>(pm, b, 1e-6, sb);
+    EXPECT_LT((rot * fa - fb).norm(), 1e-12 * fa.norm());
+  }
+}
+
+TEST(TangentialLaw, ObliqueSlidingImpactMatchesImpulseBalance) {
+  // Sliding throughout: tangential impulse = mu * normal impulse, so the
+  // contact-point tangential speed of two solid spheres drops by
+  // 7/2 mu (1 + e) v_n (impulse on both spheres, lever arm R, I = 2/5 m R^2).
+  // A stiff elastic material keeps the overlap (and the turn of the normal
+  // during the contact, which the balance neglects) small: xi_max/R ~ 4e-5;
+  // what is left of that turn is below 1 % (a missing rotational share, 2/7,
+  // or a wrong cap would be far outside).
+  CollisionSetup c = setup(2.5e-3, 0.0, std::hypot(0.05, 0.1));
+  c.material.youngs = 1e12;
+  c.friction = true;
+  c.material.friction = 0.1;
+  c.angle_deg = std::atan2(0.1, 0.05) * 180 / M_PI;
+  const CollisionResult coarse = simulate_collision(c);
+  c.dt = coarse.contact_time / 2000;
+  const CollisionResult r = simulate_collision(c);
+  const double drop = 3.5 * 0.1 * (1 + r.restitution) * 0.05 / 0.1;
+  ASSERT_LT(drop, 0.9);  // the contact point keeps sliding
+  EXPECT_NEAR((1 - r.tangential_ratio) / drop, 1.0, 1e-2);
+  // The spin is the tangential impulse mu J_n times R over I, for each sphere.
+  const double m = 850.0 * 4.0 / 3.0 * M_PI * std::pow(2.5e-3, 3);
+  const double jn = 0.5 * m * (1 + r.restitution) * 0.05;
+  EXPECT_NEAR(r.spin / (0.1 * jn * 2.5e-3 / (0.4 * m * 2.5e-3 * 2.5e-3)), 1.0, 1e-2);
+}
+
+// The velocities the damping sees at a step's end: predicted with the old
+// forces (the default) against the half-step ones. Against the independent
+// ODE, the half-step scheme's contact-time error falls only as dt (about 2x
+// per halving of the step), and the predicted one's is several times smaller
+// at every step. (The restitution converges irregularly in both: its error
+// is dominated by where in a step the contact begins.)
+TEST(NormalLaw, PredictedDampingVelocityResolvesTheContactTime) {
+  CollisionSetup c = setup(2.5e-3, 6e-5, 0.5);
+  const OdeResult ode = integrate_normal_ode(effective_mass(c), stiffness(c), 6e-5, 0.5);
+  auto error = [&](bool predicted, double steps) {
+    c.predicted_velocities = predicted;
+    c.dt = ode.contact_time / steps;
+    return std::abs(simulate_collision(c).contact_time / ode.contact_time - 1);
+  };
+  for (double n : {20.0, 40.0, 80.0}) {
+    const double h = error(false, n), h2 = error(false, 2 * n), p = error(true, n);
+    EXPECT_GT(h / h2, 1.6) << n << " steps";
+    EXPECT_LT(h / h2, 2.6) << n << " steps";
+    EXPECT_LT(3 * p, h) << n << " steps";
+  }
+}

@@ -1,0 +1,119 @@
+// Whole-engine properties: energy conservation of elastic gases, and
+// results that do not depend on the neighbour skin or the thread count.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include "libcommon/engine/simulation.hpp"
+#include "scenes.hpp"
+
+using namespace lsc;
+using lsc::test::random_gas;
+
+namespace {
+
+double total_energy(const Simulation& sim) {
+  return sim.kinetic_energy() + sim.elastic_energy() + sim.potential_energy();
+}
+
+void expect_energy_conserved(State s, double dt, int steps, double tol, int min_contacts) {
+  s.material.damping = 0;
+  s.material.friction = 0;
+  s.gravity = Vec3::Zero();
+  Simulation sim(s, dt, 0.3e-3);
+  ASSERT_FALSE(sim.effects().friction || sim.effects().damping || sim.effects().gravity);
+  const double e0 = total_energy(sim);
+  int64_t contact_steps = 0;
+  double worst = 0;
+  for (int n = 0; n < steps / 50; ++n) {
+    sim.run(50);
+    contact_steps += static_cast<int64_t>(sim.contacts().size());
+    worst = std::max(worst, std::abs(total_energy(sim) / e0 - 1));
+  }
+  EXPECT_LT(worst, tol);
+  EXPECT_GT(contact_steps, min_contacts);  // many collisions took place
+}
+
+}  // namespace
+
+TEST(Simulation, ElasticSphereGasConservesEnergy) {
+  // 200 spheres of ~1 mm, ~10 % solid fraction, speeds ~0.5 m/s.
+  State s = random_gas(200, 1, 1e-3, 8e-3, 0.5, 1);
+  expect_energy_conserved(s, 2e-7, 40000, 2e-3, 2000);
+}
+
+TEST(Simulation, ElasticRodGasConservesEnergy) {
+  State s = random_gas(60, 4, 1e-3, 8e-3, 0.5, 2);
+  expect_energy_conserved(s, 1e-7, 40000, 2e-3, 1000);
+}
+
+namespace {
+// Over 512 spheres, so that the loops really run on several threads.
+State dense_frictional_gas() {
+  State s = random_gas(700, 1, 1e-3, 12e-3, 0.3, 3, {true, false, false});
+  s.material.friction = 0.5;
+  s.gravity = Vec3(0, 0, -9.81);
+  // Floor of wall spheres, moving in x, so contacts last and springs load.
+  for (int i = 0; i < 24; ++i)
+    for (int j = 0; j < 24; ++j)
+      add_wall_sphere(s, Vec3((i + 0.5) * 0.5e-3, (j + 0.5) * 0.5e-3, -0.25e-3), 0.25e-3, Vec3(0.01, 0, 0));
+  return s;
+}
+
+void run_state(State& s, double skin, int steps) {
+  Simulation sim(s, 2e-7, skin);
+  sim.run(steps);
+}
+}  // namespace
+
+TEST(Simulation, ResultsDoNotDependOnSkin) {
+  State a = dense_frictional_gas(), b = a;
+  run_state(a, 0.05e-3, 20000);
+  run_state(b, 0.5e-3, 20000);
+  double scale = 0;
+  for (std::size_t k = 0; k < a.num_bodies(); ++k) {
+    const Vec3 d = minimum_image(a.bodies.x[k] - b.bodies.x[k], a.domain);
+    EXPECT_LT(d.norm(), 1e-10) << "body " << k;
+    scale = std::max(scale, (a.bodies.v[k] - b.bodies.v[k]).norm());
+  }
+  EXPECT_LT(scale, 1e-7);
+}
+
+TEST(Simulation, ResultsDoNotDependOnThreadCount) {
+  State a = dense_frictional_gas(), b = a;
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  Simulation sa(a, 2e-7, 0.2e-3);
+  sa.run(5000);
+  sa.store_history();
+  omp_set_num_threads(2);
+  Simulation sb(b, 2e-7, 0.2e-3);
+  sb.run(5000);
+  sb.store_history();
+  omp_set_num_threads(before);
+  // The compared state has contacts with live tangential springs.
+  ASSERT_GT(sa.contacts().size(), 10u);
+  ASSERT_GT(a.history.i.size(), 10u);
+  // Pair forces are gathered per sphere in a fixed order: bitwise identical.
+  for (std::size_t k = 0; k < a.num_bodies(); ++k) {
+    EXPECT_EQ(a.bodies.x[k], b.bodies.x[k]);
+    EXPECT_EQ(a.bodies.w[k], b.bodies.w[k]);
+  }
+  ASSERT_EQ(a.history.i, b.history.i);
+  ASSERT_EQ(a.history.j, b.history.j);
+  for (std::size_t k = 0; k < a.history.i.size(); ++k) EXPECT_EQ(a.history.spring[k], b.history.spring[k]);
+}
+
+// with_flags hands each combination of run-time flags to the matching
+// compile-time instance, in order.
+TEST(Dispatch, EveryCombinationReachesItsInstance) {
+  for (int m = 0; m < 8; ++m) {
+    const bool a = m & 1, b = m & 2, c = m & 4;
+    int got = -1;
+    lsc::with_flags(
+        [&](auto x, auto y, auto z) {
+          got = int(decltype(x)::value) + 2 * decltype(y)::value + 4 * decltype(z)::value;
+        },
+        a, b, c);
+    EXPECT_EQ(got, m);
+  }
+}

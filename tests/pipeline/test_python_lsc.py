@@ -1,0 +1,144 @@
+"""The Python reader module python/lsc on fixtures written here with h5py:
+rod sphere positions from the bodies (against a rotation matrix built
+here), snapshot frames, contacts and series, profiles, summaries, and the
+errors for a missing file, a non-HDF5 file and a file of another kind."""
+import json
+import math
+import os
+import sys
+import tempfile
+import unittest
+
+import h5py
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python"))
+import lsc  # noqa: E402
+
+
+def matrix(q):
+    w, x, y, z = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def root(f, kind):
+    f.attrs["schema"] = "lsc"
+    f.attrs["schema_version"] = 1
+    f.attrs["kind"] = kind
+    f["config"] = "[material]\nfriction = 0.4\n[particles]\naspect_ratio = 3\n"
+
+
+def state_group(g, x, q):
+    """One wall sphere and one rod of three spheres along its body z."""
+    b = g.create_group("bodies")
+    b["x"], b["q"] = x, q
+    b["v"] = b["w"] = np.zeros((2, 3))
+    b["mass"], b["inertia"] = [np.inf, 1.0], [[np.inf] * 3, [1, 1, 0.2]]
+    b["first"], b["count"], b["kinematic"] = np.array([0, 1], np.int32), np.array([1, 3], np.int32), np.array([1, 0], np.uint8)
+    s = g.create_group("spheres")
+    s["r"] = [1.0, 0.5, 0.5, 0.5]
+    s["body"] = np.array([0, 1, 1, 1], np.int32)
+    s["offset"] = [[0, 0, 0], [0, 0, -1], [0, 0, 0], [0, 0, 1]]
+    s["x"] = np.zeros((4, 3))
+    g["domain/lo"], g["domain/hi"], g["domain/periodic"] = [0, 0, 0], [10, 10, 10], np.array([1, 0, 0], np.uint8)
+    m = g.create_group("material")
+    for k, v in {"E": 1e7, "nu": 0.35, "rho": 850, "mu": 0.4, "A_n": 6e-5}.items():
+        m.attrs[k] = v
+    g.attrs["time"] = 2.5
+
+
+class Reader(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.TemporaryDirectory()
+        self.q = np.array([math.cos(0.4), math.sin(0.4) * 0.6, 0.0, math.sin(0.4) * 0.8])
+        self.x = np.array([[5.0, 5.0, 0.0], [3.0, 4.0, 5.0]])
+
+    def tearDown(self):
+        self.dir.cleanup()
+
+    def path(self, name):
+        return os.path.join(self.dir.name, name)
+
+    def test_state_gives_rod_sphere_positions(self):
+        with h5py.File(self.path("s.h5"), "w") as f:
+            root(f, "state")
+            state_group(f.create_group("state"), self.x, [[1, 0, 0, 0], self.q])
+        s = lsc.read_state(self.path("s.h5"))
+        R = matrix(self.q)
+        for k, off in enumerate([[0, 0, -1], [0, 0, 0], [0, 0, 1]]):
+            np.testing.assert_allclose(s.sphere_x[1 + k], self.x[1] + R @ off, atol=1e-14)
+        np.testing.assert_allclose(s.rod_axis[1], R[:, 2], atol=1e-14)
+        self.assertEqual(list(s.particles), [1])
+        self.assertEqual(s.material["rho"], 850)
+        self.assertEqual(s.time, 2.5)
+        self.assertEqual(lsc.kind(self.path("s.h5")), "state")
+        self.assertEqual(lsc.config(self.path("s.h5"))["material"]["friction"], 0.4)
+
+    def test_snapshots_frames_contacts_series(self):
+        with h5py.File(self.path("sh.h5"), "w") as f:
+            root(f, "snapshots")
+            state_group(f.create_group("initial"), self.x, [[1, 0, 0, 0], [1, 0, 0, 0]])
+            g = f.create_group("snapshots")
+            g["time"], g["step"] = [0.0, 1.0], np.array([0, 100], np.int64)
+            g["x"] = np.stack([self.x, self.x + [0.5, 0, 0]])
+            g["v"] = g["w"] = np.zeros((2, 2, 3))
+            g["q"] = np.array([[[1, 0, 0, 0], [1, 0, 0, 0]], [[1, 0, 0, 0], self.q]])
+            c = g.create_group("contacts")
+            c["offset"] = np.array([0, 1, 3], np.int64)
+            for n, dt in (("si", np.int32), ("sj", np.int32), ("bi", np.int32), ("bj", np.int32)):
+                c[n] = np.array([0, 0, 1], dt)
+            for n in ("point", "force", "shift"):
+                c[n] = np.arange(9.0).reshape(3, 3)
+            f["series/time"] = [0.0, 0.5]
+            f["series/kinetic_energy"] = [1.0, 2.0]
+        r = lsc.Snapshots(self.path("sh.h5"))
+        self.assertEqual(len(r), 2)
+        fr = r.frame(1)
+        self.assertEqual((fr.time, fr.step), (1.0, 100))
+        np.testing.assert_allclose(fr.sphere_x[3], self.x[1] + [0.5, 0, 0] + matrix(self.q) @ [0, 0, 1], atol=1e-14)
+        np.testing.assert_allclose(r.frame(0).sphere_x[2], self.x[1])
+        self.assertEqual(r.contacts(1)["force"].shape, (2, 3))
+        self.assertEqual(list(r.series()["kinetic_energy"]), [1.0, 2.0])
+        s = lsc.read_state(self.path("sh.h5"), group="initial")
+        self.assertEqual(s.x.shape, (2, 3))
+
+    def test_profiles_and_summary(self):
+        with h5py.File(self.path("p.h5"), "w") as f:
+            root(f, "profiles")
+            f["positions/A/pressure"] = np.ones((4, 6))
+            f.create_group("band").attrs["width"] = 0.012
+        p = lsc.read_profiles(self.path("p.h5"))
+        self.assertEqual(p["positions/A/pressure"].shape, (4, 6))
+        self.assertEqual(p["attrs"]["band"]["width"], 0.012)
+        self.assertEqual(p["config"]["particles"]["aspect_ratio"], 3)
+        with open(self.path("summary.json"), "w") as fh:
+            json.dump({"p_A": 1.5}, fh)
+        self.assertEqual(lsc.read_summary(self.path("summary.json"))["p_A"], 1.5)
+
+    def test_particles(self):
+        with h5py.File(self.path("p.h5"), "w") as f:
+            root(f, "particles")
+            f["particles/diameter"] = [7e-3, 8e-3]
+        self.assertEqual(list(lsc.read_particles(self.path("p.h5"))), [7e-3, 8e-3])
+        with self.assertRaises(lsc.LscFileError):
+            lsc.read_state(self.path("p.h5"))
+
+    def test_errors_name_the_file(self):
+        with open(self.path("junk.h5"), "w") as fh:
+            fh.write("not hdf5")
+        with h5py.File(self.path("other.h5"), "w") as f:
+            root(f, "fields")
+        for path, message in ((self.path("none.h5"), "no such file"), (self.path("junk.h5"), "not an HDF5 file"),
+                              (self.path("other.h5"), "is a 'fields' file")):
+            with self.assertRaises(lsc.LscFileError) as e:
+                lsc.read_state(path)
+            self.assertIn(message, str(e.exception))
+            self.assertIn(path, str(e.exception))
+        with self.assertRaises(lsc.LscFileError):
+            lsc.read_summary(self.path("junk.h5"))
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,133 @@
+#!/usr/bin/python3
+"""Verdict rules of lsc-report and the seed combination of lsc-summary, on
+summaries made here with known numbers."""
+import importlib.machinery
+import importlib.util
+import math
+import os
+import sys
+import unittest
+
+TOOLS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools")
+
+
+def load(name):
+    loader = importlib.machinery.SourceFileLoader(name.replace("-", "_"), os.path.join(TOOLS, name))
+    spec = importlib.util.spec_from_loader(loader.name, loader)
+    mod = importlib.util.module_from_spec(spec)
+    loader.exec_module(mod)
+    return mod
+
+
+report = load("lsc-report")
+summary = load("lsc-summary")
+TARGETS = report.load_targets(os.path.join(TOOLS, "..", "data", "paper_targets.toml"))
+
+
+def case(ar, mu, **kw):
+    """A steady per-case summary with every key lsc-report reads."""
+    s = {"aspect_ratio": ar, "mu": mu, "window": [8, 14], "window_before_steady": 0, "steady_from": 2.0,
+         "delta_p": [10.0, 10.0, 10.0], "delta_p_se": [1.0, 1.0, 1.0], "delta_phi": 0.01, "delta_phi_se": 0.001,
+         "theta_x_A_deg": 22.0, "theta_x_A_deg_se": 0.5, "theta_x_A_count": 30,
+         "theta_x_B_change_deg": 0.5, "theta_x_B_change_deg_se": 0.5,
+         "sigma_yy_minus_xx_A": 5.0, "sigma_yy_minus_xx_A_se": 1.0,
+         "sigma_zz_minus_xx_A": 5.0, "sigma_zz_minus_xx_A_se": 1.0,
+         "p_A": 100.0, "p_A_se": 1.0, "p_B": 100.0, "p_B_se": 1.0, "band_width": 0.02, "band_width_se": 0.001}
+    s.update(kw)
+    return s
+
+
+class Rules(unittest.TestCase):
+    def test_positive(self):
+        self.assertEqual(report.positive(3, 1, 2), report.HOLDS)
+        self.assertEqual(report.positive(1, 1, 2), report.OPEN)
+        self.assertEqual(report.positive(-3, 1, 2), report.FAILS)
+        self.assertEqual(report.positive(3, None, 2), report.OPEN)
+
+    def test_within_and_small(self):
+        self.assertEqual(report.within(22, 0.5, 20, 25, 2), report.HOLDS)
+        self.assertEqual(report.within(22, 5, 20, 25, 2), report.OPEN)  # too uncertain to tell
+        self.assertEqual(report.within(40, 1, 20, 25, 2), report.FAILS)
+        self.assertEqual(report.within(19.5, 1, 20, 25, 2), report.OPEN)
+        self.assertEqual(report.small(1, 1, 5, 2), report.HOLDS)
+        self.assertEqual(report.small(10, 1, 5, 2), report.FAILS)
+        self.assertEqual(report.small(4, 1, 5, 2), report.OPEN)
+
+    def test_slope(self):
+        slope, se = report.weighted_slope([0, 1, 2], [1, 3, 5], [1, 1, 1])
+        self.assertAlmostEqual(slope, 2)
+        self.assertAlmostEqual(se, math.sqrt(1 / 2))
+        self.assertEqual(report.weighted_slope([1, 1], [1, 2], [1, 1]), (None, None))
+        # A point without an error is left out, not given an arbitrary weight.
+        self.assertEqual(report.weighted_slope([0, 1, 2], [1, 3, 500], [1, 1, None])[0], 2)
+        self.assertEqual(report.weighted_slope([0, 1], [1, 3], [1, None]), (None, None))
+
+
+class Claims(unittest.TestCase):
+    def test_a_study_that_shows_every_claim(self):
+        cases = [case(5, 0.1, delta_p=[5.0] * 3, band_width=0.03), case(5, 0.8, delta_p=[20.0] * 3),
+                 case(1, 0.1, band_width=0.03), case(1, 0.8)]
+        for claim, numbers, v in report.claims(cases, TARGETS):
+            self.assertEqual(v, report.HOLDS, f"{claim}: {numbers}")
+
+    def test_failures_and_missing_cases(self):
+        rows = {c: v for c, _, v in report.claims([case(5, 0.4, delta_p=[-10.0, 10.0, 10.0], theta_x_A_deg=40.0)],
+                                                  TARGETS)}
+        self.assertEqual(rows["AR 5: P_A > P_B at every slice j of the middle layer"], report.FAILS)
+        self.assertEqual(rows["AR 5: ⟨θ_x⟩ at A in 20–25°"], report.FAILS)
+        self.assertEqual(rows["AR 5: ΔP grows with μ"], report.UNTESTED)
+        self.assertTrue(any(c.startswith("AR 1") and v == report.UNTESTED for c, v in rows.items()))
+
+    def test_window_before_steady_state_is_not_resolved(self):
+        rows = report.claims([case(5, 0.4, window_before_steady=1, theta_x_A_deg=40.0)], TARGETS)
+        per_case = [r for r in rows if r[2] != report.UNTESTED and "grows" not in r[0] and "band" not in r[0]]
+        self.assertTrue(per_case)
+        for claim, numbers, v in per_case:
+            self.assertEqual(v, report.OPEN, claim)
+            self.assertIn("before steady state", numbers)
+
+
+class Seeds(unittest.TestCase):
+    def test_combination(self):
+        a = {"aspect_ratio": 5, "mu": 0.4, "window": [8, 14], "seed": 1, "p_A": 100.0, "p_A_se": 3.0,
+             "delta_p": [1.0, 2.0, 3.0], "delta_p_se": [1.0, 1.0, 1.0], "steady_from": 2.0, "window_before_steady": 0}
+        b = dict(a, seed=2, p_A=110.0, p_A_se=4.0, delta_p=[3.0, 2.0, None], steady_from=None)
+        c = summary.combine_summaries([a, b])
+        self.assertEqual(c["seeds"], 2)
+        self.assertAlmostEqual(c["p_A"], 105)
+        self.assertAlmostEqual(c["p_A_se_between"], 5)  # sample std 7.07 / sqrt 2
+        self.assertAlmostEqual(c["p_A_se_within"], 2.5)  # sqrt(9 + 16) / 2
+        self.assertAlmostEqual(c["p_A_se"], math.sqrt(25 + 6.25))
+        self.assertEqual(c["delta_p"][2], 3.0)  # one finite seed
+        self.assertIsNone(c["steady_from"])  # one seed not steady
+        with self.assertRaises(ValueError):
+            summary.combine_summaries([a, dict(a, mu=0.8)])
+        # Seeds stopped at their own steady times keep their own windows.
+        w = summary.combine_summaries([a, dict(a, window=[9, 15])])
+        self.assertEqual(w["window"], [8, 15])
+        self.assertEqual(w["window_list"], [[8, 14], [9, 15]])
+
+    def test_one_seed_is_copied(self):
+        a = {"aspect_ratio": 1, "mu": 0.1, "window": [1, 2], "p_A": 7.0, "p_A_se": 0.5}
+        c = summary.combine_summaries([a])
+        self.assertEqual((c["p_A"], c["p_A_se"]), (7.0, 0.5))
+
+    def test_output_that_is_an_input_or_in_no_folder_is_refused(self):
+        import contextlib, io, json, tempfile
+        with tempfile.TemporaryDirectory() as d:
+            seed = os.path.join(d, "summary.json")
+            text = json.dumps({"aspect_ratio": 1, "mu": 0.1, "window": [1, 2], "p_A": 7.0})
+            with open(seed, "w") as fh:
+                fh.write(text)
+            err = io.StringIO()
+            with contextlib.redirect_stderr(err):
+                self.assertEqual(summary.main(["lsc-summary", seed, "-o", seed]), 2)
+                self.assertEqual(summary.main(["lsc-summary", seed, "-o", os.path.join(d, "no", "s.json")]), 2)
+            self.assertIn("also an input", err.getvalue())
+            self.assertIn("does not exist", err.getvalue())
+            with open(seed) as fh:
+                self.assertEqual(fh.read(), text)  # untouched
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,550 @@
+// The generate, fill and shear programs on a small cell: statistics of the
+// sizes, a settled bed, walls dragging their neighbours, bitwise resume after
+// a kill, and the one-line errors that leave existing outputs untouched.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <thread>
+
+#include "libcommon/base/cli.hpp"
+#include "libcommon/engine/rigid_body.hpp"
+#include "libcommon/io/h5.hpp"
+#include "libcommon/io/schema.hpp"
+#include "libcommon/scene/config.hpp"
+#include "libcommon/scene/shear_cell.hpp"
+#include "libcommon/scene/steady.hpp"
+
+using namespace lsc;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string bin = LSC_BIN_DIR;
+const std::string kCell = " --set cell.size=[6,7,8] --count 150 ";
+
+fs::path workdir() {
+  static const fs::path d = [] {
+    fs::path p = fs::temp_directory_path() / ("lsc_stages_" + std::to_string(getpid()));
+    fs::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+std::string at(const std::string& name) { return (workdir() / name).string(); }
+
+int sh(const std::string& cmd) {
+  const int rc = std::system((cmd + " 2>" + at("stderr.txt")).c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+std::string last_stderr() {
+  std::ifstream in(at("stderr.txt"));
+  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return all;
+}
+
+// particles.h5 and filled.h5 of the small cell, made once.
+void make_filled() {
+  static bool done = false;
+  if (done) return;
+  ASSERT_EQ(sh(bin + "/lsc-generate" + kCell + "-o " + at("particles.h5")), 0) << last_stderr();
+  ASSERT_EQ(sh(bin + "/lsc-fill -q -i " + at("particles.h5") + " -o " + at("filled.h5") + " --mu 0.3"), 0)
+      << last_stderr();
+  done = true;
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+TEST(Generate, DiametersHaveTheRequestedRangeMeanAndSeed) {
+  SceneConfig c;
+  c.count = 20000;
+  const auto d = generate_diameters(c);
+  double mean = 0, lo = 1, hi = 0;
+  for (double v : d) mean += v, lo = std::min(lo, v), hi = std::max(hi, v);
+  mean /= d.size();
+  EXPECT_GE(lo, 0.8 * 7.6e-3);
+  EXPECT_LE(hi, 1.2 * 7.6e-3);
+  EXPECT_LT(lo, 0.801 * 7.6e-3);  // the whole range is used
+  EXPECT_GT(hi, 1.199 * 7.6e-3);
+  // Uniform: standard error of the mean = width / sqrt(12 N).
+  EXPECT_NEAR(mean, 7.6e-3, 4 * 0.4 * 7.6e-3 / std::sqrt(12.0 * d.size()));
+  EXPECT_EQ(generate_diameters(c), d);
+  c.seed = 2;
+  EXPECT_NE(generate_diameters(c), d);
+}
+
+TEST(Generate, RodVolumeEqualsSphereVolume) {
+  std::vector<Vec3> off;
+  std::vector<Scalar> rad;
+  rod_shape(7.6e-3, 5, off, rad);
+  double v = 0;
+  for (double r : rad) v += 4.0 / 3.0 * M_PI * r * r * r;
+  EXPECT_NEAR(v, M_PI / 6 * std::pow(7.6e-3, 3), 1e-15);
+  EXPECT_NEAR((off[1] - off[0]).norm(), 2 * rad[0], 1e-15);  // touching chain
+}
+
+TEST(Fill, SmallCellSettlesWithoutOverlapsAtTheExpectedHeight) {
+  make_filled();
+  const h5::File f = open_checked(at("filled.h5"), "state");
+  const State s = read_state(f.open_group("state"));
+  const SceneConfig c = parse_config(read_provenance(f).config_toml, "filled.h5");
+  EXPECT_EQ(c.material.friction, 0.3);
+  EXPECT_LT(max_relative_overlap(s), 0.05);  // stated bound: 5 % of the smaller radius
+  double vmax = 0, volume = 0;
+  for (std::size_t b = 0; b < s.num_bodies(); ++b)
+    if (!s.bodies.kinematic[b]) {
+      vmax = std::max(vmax, s.bodies.v[b].norm());
+      volume += s.bodies.mass[b] / c.material.density;
+    }
+  EXPECT_LT(vmax, 0.02);  // at rest (free fall over one diameter: 0.39 m/s)
+  // H from the particle volume for packing fractions 0.5-0.65 over the
+  // floor inside the side walls, plus half a wall sphere below z = 0.
+  const Vec3 L = c.cell_length();
+  const double area = L[0] * (L[1] - c.wall_diameter);
+  const double H = f.open_group("fill").attr_double("height");
+  EXPECT_GT(H, volume / (0.70 * area));
+  EXPECT_LT(H, volume / (0.45 * area) + c.wall_diameter);
+}
+
+TEST(Shear, ParticlesTouchingEachWallMoveWithIt) {
+  make_filled();
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + at("sheared.h5") +
+               " --end-time 0.4 --set shear.output_interval=0.1"),
+            0)
+      << last_stderr();
+  const h5::File f = open_checked(at("sheared.h5"), "snapshots");
+  const SnapshotReader r(f);
+  ASSERT_EQ(r.size(), 5u);
+  const State init = r.initial();
+  const Snapshot last = r.read(r.size() - 1);
+  // Mean x velocity of the particles in contact with each wall.
+  double sum[2] = {0, 0};
+  int n[2] = {0, 0};
+  for (const Contact& k : last.contacts) {
+    const bool wi = init.bodies.kinematic[k.bi], wj = init.bodies.kinematic[k.bj];
+    if (wi == wj) continue;
+    const int32_t wall = wi ? k.bi : k.bj, particle = wi ? k.bj : k.bi;
+    const int side = last.x[wall][1] < 0 ? 0 : 1;
+    sum[side] += last.v[particle][0];
+    ++n[side];
+  }
+  ASSERT_GT(n[0], 10);
+  ASSERT_GT(n[1], 10);
+  EXPECT_NEAR(sum[0] / n[0], +0.019, 0.006);
+  EXPECT_NEAR(sum[1] / n[1], -0.019, 0.006);
+  // Each wall sphere moved by +-V0/2 t along x (modulo the period).
+  const double t = last.time, Lx = init.domain.length()[0];
+  for (std::size_t b = 0; b < init.num_bodies(); ++b)
+    if (init.bodies.kinematic[b]) {
+      const double want = (init.bodies.x[b][1] < 0 ? 0.019 : -0.019) * t;
+      const double got = std::remainder(last.x[b][0] - init.bodies.x[b][0] - want, Lx);
+      ASSERT_NEAR(got, 0.0, 1e-9);
+    }
+}
+
+// Every physics override of lsc-shear changes what the engine integrates and
+// is what the output records; settings fixed by the fill are refused.
+TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
+  make_filled();
+  const std::string out = at("thermo.h5");
+  ASSERT_EQ(sh(bin + "/lsc-shear -i " + at("filled.h5") + " -o " + out +
+               " --end-time 0.3 --set run.thermo_interval=0.1"),
+            0)
+      << last_stderr();
+  std::ifstream in(out + ".log");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 6u);  // the run, the columns, t = 0, 0.1, 0.2, 0.3
+  EXPECT_EQ(lines[0].rfind("lsc-shear " + out + ": AR 1, 150 particles", 0), 0u) << lines[0];
+  for (const char* what : {"mu = 0.3", "dt = ", "(bound ", "threads", "t = 0 -> 0.3 s"})
+    EXPECT_NE(lines[0].find(what), std::string::npos) << what << " in " << lines[0];
+  EXPECT_NE(lines[1].find("E_kin[J]"), std::string::npos) << lines[1];
+  // Each row: the time, the strain V0 t / d_p and the kinetic energy of the
+  // series row at that time.
+  const h5::File f = open_checked(out, "snapshots");
+  const Series se = SnapshotReader(f).series();
+  const SceneConfig c = parse_config(read_provenance(f).config_toml, out);
+  int on_series = 0;
+  for (int k = 0; k <= 3; ++k) {
+    double t = 0, strain = 0, ekin = 0;
+    ASSERT_EQ(std::sscanf(lines[2 + k].c_str(), "%lf %lf %lf", &t, &strain, &ekin), 3) << lines[2 + k];
+    EXPECT_NEAR(t, 0.1 * k, 5e-4);  // dt fits the output interval, not 0.1 s
+    EXPECT_NEAR(strain, c.shear_speed * t / c.wall_diameter, 1e-3);
+    const auto row = std::find_if(se.time.begin(), se.time.end(),
+                                  [&](double x) { return std::abs(x - t) < 1e-6 * (1 + t); });
+    if (row == se.time.end()) continue;  // the last step need not be a series row
+    ++on_series;
+    EXPECT_NEAR(ekin, se.kinetic_energy[std::size_t(row - se.time.begin())], 1e-4 * ekin);
+  }
+  EXPECT_GE(on_series, 3);
+  // Not quiet: the same lines on the terminal (stderr), each after the output's name.
+  const std::string err = last_stderr();
+  EXPECT_NE(err.find(out + "| " + lines[0]), std::string::npos) << err;
+  EXPECT_NE(err.find(out + "| " + lines[5]), std::string::npos) << err;
+}
+
+TEST(Shear, PhysicsOverridesTakeEffectAndAreRecorded) {
+  make_filled();
+  const std::string common =
+      bin + "/lsc-shear -q -i " + at("filled.h5") +
+      " --end-time 0.1 --set shear.output_interval=0.05 --set shear.checkpoint_interval=0.05";
+  ASSERT_EQ(sh(common + " -o " + at("base.h5")), 0) << last_stderr();
+  const h5::File bf = open_checked(at("base.h5"), "snapshots");
+  const State base = read_state(bf.open_group("final"));
+  EXPECT_EQ(base.material.friction, 0.3);  // the fill's value
+  struct Override {
+    std::string flag;
+    std::function<double(const State&)> used;            // what the engine integrated
+    std::function<double(const SceneConfig&)> recorded;  // /config
+    double want;
+  };
+  const std::vector<Override> overrides{
+      {"--mu 0.8", [](const State& s) { return s.material.friction; },
+       [](const SceneConfig& c) { return c.material.friction; }, 0.8},
+      {"--set material.youngs=4e6", [](const State& s) { return s.material.youngs; },
+       [](const SceneConfig& c) { return c.material.youngs; }, 4e6},
+      {"--set material.poisson=0.2", [](const State& s) { return s.material.poisson; },
+       [](const SceneConfig& c) { return c.material.poisson; }, 0.2},
+      {"--set material.damping=2e-5", [](const State& s) { return s.material.damping; },
+       [](const SceneConfig& c) { return c.material.damping; }, 2e-5},
+      {"--set material.density=1700", [](const State& s) { return s.material.density; },
+       [](const SceneConfig& c) { return c.material.density; }, 1700},
+      {"--set run.gravity=4.0", [](const State& s) { return -s.gravity.z(); },
+       [](const SceneConfig& c) { return c.gravity; }, 4.0},
+  };
+  for (const Override& o : overrides) {
+    const std::string out = at("override.h5");
+    ASSERT_EQ(sh(common + " " + o.flag + " -o " + out), 0) << o.flag << ": " << last_stderr();
+    const h5::File f = open_checked(out, "snapshots");
+    const State fin = read_state(f.open_group("final"));
+    EXPECT_EQ(o.used(fin), o.want) << o.flag;
+    EXPECT_EQ(o.recorded(parse_config(read_provenance(f).config_toml, out)), o.want) << o.flag;
+    EXPECT_NE(fin.bodies.x, base.bodies.x) << o.flag << " did not change the trajectory";
+  }
+  for (const std::string flag :
+       {"--set particles.aspect_ratio=5", "--set particles.count=10", "--set particles.seed=9",
+        "--set cell.size=[6,7,9]", "--set cell.wall_diameter=0.009", "--set particles.spread=0.1",
+        "--set fill.min_time=0.5"}) {
+    EXPECT_EQ(sh(common + " " + flag + " -o " + at("refused.h5")), kExitUsage) << flag;
+    const std::string key = flag.rfind("--set ", 0) == 0 ? flag.substr(6, flag.find('=') - 6) : "particles.";
+    EXPECT_NE(last_stderr().find(key), std::string::npos) << flag << ": " << last_stderr();
+    EXPECT_NE(last_stderr().find("fixed by"), std::string::npos) << flag << ": " << last_stderr();
+    EXPECT_FALSE(fs::exists(at("refused.h5"))) << flag;
+  }
+  // Flags of settings the shear cannot change are not offered at all.
+  for (const std::string flag : {"--aspect-ratio 5", "--count 10", "--seed 9"}) {
+    EXPECT_EQ(sh(common + " " + flag + " -o " + at("refused.h5")), kExitUsage) << flag;
+    EXPECT_NE(last_stderr().find("not expected"), std::string::npos) << flag << ": " << last_stderr();
+  }
+}
+
+TEST(Shear, DensityOverrideScalesMassesAndInertia) {
+  make_filled();
+  const h5::File in = open_checked(at("filled.h5"), "state");
+  const State filled = read_state(in.open_group("state"));
+  SceneConfig c = parse_config(read_provenance(in).config_toml, "filled.h5");
+  State s = filled;
+  c.material.density = 2 * filled.material.density;
+  apply_physics(s, c);
+  for (std::size_t b = 0; b < s.num_bodies(); ++b) {
+    if (filled.bodies.kinematic[b]) {
+      EXPECT_EQ(s.bodies.mass[b], filled.bodies.mass[b]);
+      continue;
+    }
+    EXPECT_DOUBLE_EQ(s.bodies.mass[b], 2 * filled.bodies.mass[b]);
+    EXPECT_TRUE(s.bodies.inertia[b].isApprox(2 * filled.bodies.inertia[b], 1e-15));
+  }
+}
+
+// shear.stop_steady_strain ends the run at the first checkpoint at which the
+// monitored series have been steady for that strain, and the output records
+// the time reached and the window (the last stop_steady_strain of the run).
+TEST(Shear, StopsOnceSteadyForTheGivenStrain) {
+  make_filled();
+  const std::string out = at("stop.h5");
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + out +
+               " --end-time 3 --set shear.checkpoint_interval=0.1 --set shear.output_interval=0.025"
+               " --set shear.stop_steady_strain=0.5"),
+            0)
+      << last_stderr();
+  const h5::File f = open_checked(out, "snapshots");
+  const State fin = read_state(f.open_group("final"));
+  const SceneConfig c = parse_config(read_provenance(f).config_toml, out);
+  const double steady = f.open_group("final").attr_double("steady_from");
+  const double strain = 0.5 * c.wall_diameter / c.shear_speed;  // 0.5 d_p of wall travel [s]
+  EXPECT_LT(fin.time, 3.0);
+  EXPECT_GE(fin.time - steady, strain - 1e-9);
+  EXPECT_LT(fin.time - steady, strain + 0.1 + 1e-9);  // the first checkpoint after
+  EXPECT_DOUBLE_EQ(c.end_time, fin.time);
+  EXPECT_DOUBLE_EQ(c.window_end, fin.time);
+  EXPECT_NEAR(c.window_begin, fin.time - strain, 1e-12);
+  // Steady by the same rule on the recorded series.
+  EXPECT_EQ(steady_state_of(SnapshotReader(f).series()).steady_from, steady);
+}
+
+TEST(Shear, ExtendContinuesAPreviousRun) {
+  make_filled();
+  const std::string first = at("extend_a.h5"), second = at("extend_b.h5");
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + first +
+               " --end-time 0.2 --set shear.output_interval=0.1"),
+            0)
+      << last_stderr();
+  ASSERT_EQ(sh(bin + "/lsc-shear -q --extend " + first + " -o " + second + " --end-time 0.4"), 0)
+      << last_stderr();
+  const h5::File a = open_checked(first, "snapshots"), b = open_checked(second, "snapshots");
+  const SnapshotReader ra(a), rb(b);
+  ASSERT_EQ(ra.size(), 3u);
+  ASSERT_EQ(rb.size(), 5u);
+  for (std::size_t k = 0; k < rb.size(); ++k) EXPECT_NEAR(rb.times()[k], 0.1 * k, 1e-12);
+  for (std::size_t k = 0; k < ra.size(); ++k) EXPECT_EQ(ra.read(k).x, rb.read(k).x);  // the old part is kept
+  // The continuation starts from the previous run's final state.
+  const State fin = read_state(a.open_group("final"));
+  EXPECT_EQ(fin.time, ra.times().back());
+  EXPECT_GT(read_state(b.open_group("final")).time, fin.time);
+  // And equals one straight run to the same end (its checkpoint where the
+  // first run ended: a fresh engine there as in the extension).
+  const std::string straight = at("extend_straight.h5");
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + straight +
+               " --end-time 0.4 --set shear.output_interval=0.1 --set shear.checkpoint_interval=0.2"),
+            0)
+      << last_stderr();
+  const h5::File c = open_checked(straight, "snapshots");
+  const State se = read_state(b.open_group("final")), ss = read_state(c.open_group("final"));
+  ASSERT_EQ(se.num_bodies(), ss.num_bodies());
+  EXPECT_EQ(se.step, ss.step);
+  for (std::size_t k = 0; k < se.num_bodies(); ++k) {
+    EXPECT_EQ(se.bodies.x[k], ss.bodies.x[k]) << "body " << k;
+    EXPECT_EQ(se.bodies.v[k], ss.bodies.v[k]) << "body " << k;
+  }
+}
+
+TEST(Shear, ResumeAfterAKillEqualsAnUninterruptedRun) {
+  make_filled();
+  const std::string settings =
+      " -q -i " + at("filled.h5") + " --set shear.output_interval=0.05 --set shear.checkpoint_interval=0.15";
+  const std::string common = settings + " --end-time 0.6";
+  ASSERT_EQ(sh(bin + "/lsc-shear" + common + " -o " + at("straight.h5")), 0) << last_stderr();
+  // Start a second run, kill it hard once two segments are on disk.
+  const std::string out = at("killed.h5");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl((bin + "/lsc-shear").c_str(), "lsc-shear", "-q", "-i", at("filled.h5").c_str(), "--end-time", "0.6",
+          "--set", "shear.output_interval=0.05", "--set", "shear.checkpoint_interval=0.15", "-o", out.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(out + ".partial/seg_00001.h5") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run finished before it could be killed";
+  EXPECT_FALSE(fs::exists(out));  // nothing that looks complete
+  // A resume with other settings is refused, naming them; the checkpoints stay.
+  for (const auto& [flags, key] : std::vector<std::pair<std::string, std::string>>{
+           {settings + " --end-time 1.0", "shear.end_time"}, {common + " --mu 0.5", "material.friction"}}) {
+    EXPECT_EQ(sh(bin + "/lsc-shear" + flags + " --resume -o " + out), kExitUsage);
+    EXPECT_NE(last_stderr().find(key), std::string::npos) << last_stderr();
+    EXPECT_NE(last_stderr().find("--extend"), std::string::npos) << last_stderr();
+    EXPECT_TRUE(fs::exists(out + ".partial/seg_00000.h5"));
+  }
+  ASSERT_EQ(sh(bin + "/lsc-shear" + common + " --resume -o " + out), 0) << last_stderr();
+  EXPECT_NE(last_stderr().find("resuming"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out + ".partial"));
+  const h5::File a = open_checked(at("straight.h5"), "snapshots"), b = open_checked(out, "snapshots");
+  const SnapshotReader ra(a), rb(b);
+  ASSERT_EQ(ra.size(), 13u);
+  ASSERT_EQ(ra.size(), rb.size());
+  for (std::size_t k = 0; k < ra.size(); ++k) {
+    const Snapshot sa = ra.read(k), sb = rb.read(k);
+    EXPECT_EQ(sa.time, sb.time);
+    EXPECT_EQ(sa.x, sb.x) << "snapshot " << k;
+    EXPECT_EQ(sa.w, sb.w) << "snapshot " << k;
+    EXPECT_EQ(sa.contacts.size(), sb.contacts.size());
+  }
+}
+
+TEST(Stages, BadInputGivesOneLineErrorAndLeavesOutputsUntouched) {
+  make_filled();
+  // An existing output that must survive every failed run.
+  const std::string out = at("keep.h5");
+  { std::ofstream(out) << "precious"; }
+  const std::string before = file_bytes(out);
+  std::ofstream(at("garbage.h5")) << "not hdf5";
+  const std::string fill = bin + "/lsc-fill -q -i " + at("particles.h5") + " -o " + out;
+  const std::string shear = bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + out + " --end-time 0.01";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {bin + "/lsc-fill -q -i " + at("missing.h5") + " -o " + out, "missing.h5"},
+      {bin + "/lsc-fill -q -i " + at("garbage.h5") + " -o " + out, "garbage.h5"},
+      {bin + "/lsc-shear -q -i " + at("particles.h5") + " -o " + out, "expected 'state'"},
+      {fill + " --mu -0.1", "friction"},
+      {fill + " --mu nan", "friction"},
+      {bin + "/lsc-generate --aspect-ratio 0 -o " + out, "aspect"},
+      {shear + " --dt 0.001", "stability"},
+      {shear + " --dt -1", "dt"},
+      {bin + "/lsc-generate --set particles.spread=2 -o " + out, "spread"},
+      {bin + "/lsc-fill -q --set cell.size=[3,3,2] -i " + at("particles.h5") + " -o " + out, "cannot place"},
+      // A_n = 0.01 s sheared to 17 km/s before the bound knew the damping.
+      {shear + " --set material.damping=0.01", "stability bound"},
+      {bin + "/lsc-generate --count 4294967356 -o " + out, "out of range"},
+      {bin + "/lsc-generate --aspect-ratio 4294967297 -o " + out, "out of range"},
+      {bin + "/lsc-generate --config " + workdir().string() + " -o " + out, "not a scene file"},
+  };
+  for (const auto& [cmd, word] : cases) {
+    const int rc = sh(cmd);
+    const std::string err = last_stderr();
+    EXPECT_NE(rc, 0) << cmd;
+    EXPECT_NE(err.find(word), std::string::npos) << cmd << "\n" << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << cmd << "\n" << err;
+    EXPECT_EQ(file_bytes(out), before) << cmd;
+  }
+  // Overlapping initial particles are refused by lsc-shear.
+  {
+    h5::File f = h5::File::open(at("filled.h5"));
+    State s = read_state(f.open_group("state"));
+    const SceneConfig c = parse_config(read_provenance(f).config_toml, "filled");
+    for (std::size_t b = 0; b < s.num_bodies(); ++b)
+      if (!s.bodies.kinematic[b]) {
+        s.bodies.x[b + 1] = s.bodies.x[b] + Vec3(1e-3, 0, 0);
+        break;
+      }
+    update_sphere_positions(s);
+    h5::AtomicFile bad(at("overlap.h5"));
+    write_provenance(bad.file(), "state", {"test", "test", c.to_toml()});
+    write_state(bad.file().create_group("state"), s);
+    bad.commit();
+  }
+  // A file of another schema version is refused by name.
+  fs::copy_file(at("filled.h5"), at("version.h5"), fs::copy_options::overwrite_existing);
+  h5::File::open(at("version.h5"), h5::Mode::ReadWrite).set_attr("schema_version", int64_t(99));
+  EXPECT_NE(sh(bin + "/lsc-shear -q -i " + at("version.h5") + " -o " + out), 0);
+  EXPECT_NE(last_stderr().find("version"), std::string::npos) << last_stderr();
+  EXPECT_EQ(file_bytes(out), before);
+  EXPECT_NE(sh(bin + "/lsc-shear -q -i " + at("overlap.h5") + " -o " + out), 0);
+  EXPECT_NE(last_stderr().find("overlapping"), std::string::npos) << last_stderr();
+  EXPECT_EQ(file_bytes(out), before);
+}
+
+// A particle thrown at 50 m/s (above 10 x the largest physical speed) stops
+// the shear with one line naming it; nothing is written; a NaN in a
+// snapshot is refused by the readers downstream.
+TEST(Stages, GuardsStopABrokenRunAndReadersRefuseNaN) {
+  make_filled();
+  {
+    h5::File f = h5::File::open(at("filled.h5"));
+    State s = read_state(f.open_group("state"));
+    const SceneConfig c = parse_config(read_provenance(f).config_toml, "filled");
+    std::size_t b = 0;
+    while (s.bodies.kinematic[b]) ++b;
+    s.bodies.v[b] = Vec3(0, 0, 50);
+    h5::AtomicFile bad(at("thrown.h5"));
+    write_provenance(bad.file(), "state", {"test", "test", c.to_toml()});
+    write_state(bad.file().create_group("state"), s);
+    bad.commit();
+  }
+  const std::string out = at("guarded.h5");
+  EXPECT_EQ(sh(bin + "/lsc-shear -q -i " + at("thrown.h5") + " -o " + out + " --end-time 0.2"), 1);
+  const std::string err = last_stderr();
+  EXPECT_NE(err.find("guard: body"), std::string::npos) << err;
+  EXPECT_NE(err.find("speed"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(out));
+  // NaN in one velocity of a snapshot: lsc-coarsegrain refuses the file.
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + at("nan.h5") +
+               " --end-time 0.1 --set shear.output_interval=0.05"),
+            0);
+  if (sh("/usr/bin/python3 -c 'import h5py'") != 0) GTEST_SKIP() << "no h5py to write the NaN";
+  ASSERT_EQ(sh("/usr/bin/python3 -c \"import h5py; f = h5py.File('" + at("nan.h5") +
+               "', 'r+'); f['snapshots/v'][1, 200, 0] = float('nan')\""),
+            0);
+  EXPECT_EQ(sh(bin + "/lsc-coarsegrain --window 0 0.1 --input " + at("nan.h5") + " --output " +
+               at("nan_fields.h5")),
+            1);
+  EXPECT_NE(last_stderr().find("snapshots/v"), std::string::npos) << last_stderr();
+  EXPECT_NE(last_stderr().find("non-finite"), std::string::npos) << last_stderr();
+  EXPECT_FALSE(fs::exists(at("nan_fields.h5")));
+}
+
+// Faults that must lose nothing: a full disk (a file-size limit here), a
+// stop signal, a second writer, an output that is an input or lies in a
+// missing folder, and temporaries left by a killed run.
+TEST(Stages, FaultsAreCleanStopsThatKeepTheRun) {
+  make_filled();
+  const std::string dir = at("faults");
+  fs::create_directories(dir);
+  const std::string out = dir + "/s.h5", common = " -q -i " + at("filled.h5") + " -o " + out +
+                                                  " --end-time 0.6 --set shear.output_interval=0.05"
+                                                  " --set shear.checkpoint_interval=0.15";
+  auto leftovers = [&] {
+    std::vector<std::string> found;
+    for (const auto& e : fs::recursive_directory_iterator(dir)) {
+      const std::string n = e.path().filename().string();
+      if (n.find(".tmp.") != std::string::npos || n.find(".lock") != std::string::npos) found.push_back(n);
+    }
+    return found;
+  };
+  // Full disk: writes fail with EFBIG under a file-size limit.
+  EXPECT_EQ(sh("bash -c \"ulimit -f 100; trap '' XFSZ; exec " + bin + "/lsc-shear" + common + "\""), 1);
+  const std::string full = last_stderr();
+  EXPECT_NE(full.find("File too large"), std::string::npos) << full;
+  EXPECT_EQ(std::count(full.begin(), full.end(), '\n'), 1) << full;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(leftovers().empty()) << leftovers()[0];
+  // A stop signal once a checkpoint is on disk: exit 128 + 15, checkpoints kept.
+  const std::string err_file = at("signal.txt");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (!std::freopen(err_file.c_str(), "w", stderr)) _exit(126);
+    execl((bin + "/lsc-shear").c_str(), "lsc-shear", "-q", "-i", at("filled.h5").c_str(), "-o", out.c_str(),
+          "--end-time", "0.6", "--set", "shear.output_interval=0.05", "--set",
+          "shear.checkpoint_interval=0.15", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(out + ".partial/seg_00000.h5") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM);
+  std::ifstream sig(err_file);
+  const std::string msg((std::istreambuf_iterator<char>(sig)), {});
+  EXPECT_NE(msg.find("stopped by signal 15"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("--resume"), std::string::npos) << msg;
+  EXPECT_TRUE(fs::exists(out + ".partial/seg_00000.h5"));
+  EXPECT_TRUE(leftovers().empty()) << leftovers()[0];
+  // A temporary of a killed run (its process gone) is removed by the next run.
+  { std::ofstream(out + ".tmp.4194303") << "left by a SIGKILL"; }
+  ASSERT_EQ(sh(bin + "/lsc-shear" + common + " --resume"), 0) << last_stderr();
+  EXPECT_NE(last_stderr().find("resuming"), std::string::npos) << last_stderr();
+  EXPECT_TRUE(leftovers().empty()) << leftovers()[0];
+  // A second writer of the same output is refused at once.
+  const int fd = ::open((out + ".lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+  EXPECT_EQ(sh(bin + "/lsc-generate -o " + out), 1);
+  EXPECT_NE(last_stderr().find("another process"), std::string::npos) << last_stderr();
+  ::close(fd);
+  // An output that is an input, or in a folder that does not exist.
+  const std::string before = file_bytes(out);
+  EXPECT_EQ(sh(bin + "/lsc-coarsegrain --input " + out + " --output " + out), kExitUsage);
+  EXPECT_NE(last_stderr().find("also an input"), std::string::npos) << last_stderr();
+  EXPECT_EQ(file_bytes(out), before);
+  EXPECT_EQ(sh(bin + "/lsc-fill -q -i " + at("particles.h5") + " -o " + at("no/such/dir/f.h5")), kExitUsage);
+  EXPECT_NE(last_stderr().find("does not exist"), std::string::npos) << last_stderr();
+}
