@@ -27,9 +27,12 @@ dt.reference := dt/spc80
 dt.points := dt/spc10 base dt/spc40 dt/spc80
 $(foreach n,10 40 80,$(eval dt/spc$(n).ars := 1)$(eval dt/spc$(n).seeds := 1 2)\
   $(eval dt/spc$(n).shear := --set run.steps_per_contact=$(n)))
+# Rods: 10 steps per contact (2.3e-5 s, about the 2e-5 s LIGGGHTS and LAMMPS
+# users take) is refused by the engine's step bound (1.65e-5 s: the damping
+# rate of the smallest pair at 50 % overlap), so 15, 20 and 40.
 dt_rods.reference := dt_rods/spc40
-dt_rods.points := $(foreach n,10 20 40,dt_rods/spc$(n))
-$(foreach n,10 20 40,$(eval dt_rods/spc$(n).ars := 5)$(eval dt_rods/spc$(n).seeds := 1)\
+dt_rods.points := $(foreach n,15 20 40,dt_rods/spc$(n))
+$(foreach n,15 20 40,$(eval dt_rods/spc$(n).ars := 5)$(eval dt_rods/spc$(n).seeds := 1)\
   $(eval dt_rods/spc$(n).set := $(ROD_SHORT))$(eval dt_rods/spc$(n).shear := --set run.steps_per_contact=$(n)))
 
 # Stiffness: Young's modulus of particles and walls, from the fill on (the
@@ -52,18 +55,14 @@ size/x25.set := --set cell.size=[25,25,20] --set particles.count=4500
 
 # Time-step rule from the collision speeds measured in the sheared bed: the
 # fastest normal relative speed of a contact in base's window snapshots is
-# 0.025-0.042 m/s (rods at mu = 0.8: 0.046 m/s); twice it, 0.1 m/s, as the
+# 0.025-0.051 m/s (rods at mu = 0.8: 0.046 m/s); about twice it, 0.1 m/s, as the
 # rule's reference speed (t_c ~ v^(-1/5): dt 1.58x the 1 m/s rule's). The
 # fill keeps the 1 m/s rule (particles fall at up to ~2 m/s).
 dt.points += dt/v0.1
 dt/v0.1.ars := 1
 dt/v0.1.seeds := 1 2
 dt/v0.1.shear := --set run.reference_speed=0.1
-dt_rods.points += dt_rods/v0.1
-dt_rods/v0.1.ars := 5
-dt_rods/v0.1.seeds := 1
-dt_rods/v0.1.set := $(ROD_SHORT)
-dt_rods/v0.1.shear := --set run.reference_speed=0.1
+# (For rods the same rule, 1.8e-5 s, lies beyond the step bound: refused.)
 
 # Integrator: velocity Verlet whose damping and friction forces see the
 # velocities predicted for the step's end (the default) against the same
@@ -91,7 +90,7 @@ columns.points := cg/column5 base cg/column20
 cg/column5.cg := --set profiles.column_width=0.005
 cg/column20.cg := --set profiles.column_width=0.02
 
-ACC_SWEEPS := stiffness size dt dt_rods cg columns integrator
+ACC_SWEEPS := stiffness size dt cg columns integrator dt_rods
 # Each point once, in the order of the sweeps.
 acc_uniq = $(if $(1),$(firstword $(1)) $(call acc_uniq,$(filter-out $(firstword $(1)),$(1))))
 ACC_POINTS := $(call acc_uniq,$(foreach w,$(ACC_SWEEPS),$($(w).points)))

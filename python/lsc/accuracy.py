@@ -157,9 +157,14 @@ def read_seed(seed_dir):
     obs["mean_overlap"], obs["max_overlap"] = snap.pop("mean_overlap"), snap.pop("max_overlap")
     with lsc._open(os.path.join(seed_dir, "filled.h5"), "state") as f:
         fill_x = f["state/bodies/x"][()]
+        fill_steps = int(f["state"].attrs.get("step", 0))
+    # The work of fill and shear in sphere-steps (spheres, walls included,
+    # times steps): a cost that does not depend on what else ran on the machine.
+    work = (fill_steps + final.step) * len(final.sphere_r)
     threads = int(cfg["run"]["threads"]) or os.cpu_count()
     return {"dir": seed_dir, "seed": int(cfg["particles"]["seed"]), "config": cfg, "window": window,
-            "run": os.path.realpath(sheared),
+            "run": os.path.realpath(sheared), "work": work,
+            "own_run": not os.path.islink(sheared),
             "dt": _used_dt(sheared), "particles": n, "obs": obs, "speeds": snap, "timing": _timing(seed_dir),
             "threads": threads, "fill_x": fill_x}
 
@@ -190,10 +195,21 @@ def value(point, key):
     return combine([v for v, _ in have], [0.0 if math.isnan(e) else e for _, e in have])
 
 
-def core_hours(point):
-    """Core-hours of the stages the point ran itself (a point that analyses
-    another's runs: coarse-graining and profiles only), per seed."""
-    t = [sum(s["timing"].values()) * s["threads"] for s in point["seeds"]]
+def core_hours(point, rate=None):
+    """Core-hours per seed of the stages the point ran itself: measured
+    (wall time x threads), or, with `rate` (sphere-steps per core-second,
+    measured on an unloaded machine), the fill and shear modelled from their
+    work plus the measured analysis stages. A point that analyses another's
+    runs has only its coarse-graining and profiles."""
+    t = []
+    for s in point["seeds"]:
+        stages = s["timing"]
+        if rate and s.get("own_run", True):
+            run = s["work"] / rate
+            rest = sum(v for k, v in stages.items() if k not in ("fill", "shear")) * s["threads"]
+            t.append(run + rest)
+        else:
+            t.append(sum(stages.values()) * s["threads"])
     return float(np.mean(t)) / 3600
 
 
