@@ -195,16 +195,20 @@ def value(point, key):
     return combine([v for v, _ in have], [0.0 if math.isnan(e) else e for _, e in have])
 
 
-def core_hours(point, rate=None):
+def core_hours(point, rate=None, analysis_only=False):
     """Core-hours per seed of the stages the point ran itself: measured
     (wall time x threads), or, with `rate` (sphere-steps per core-second,
     measured on an unloaded machine), the fill and shear modelled from their
     work plus the measured analysis stages. A point that analyses another's
-    runs has only its coarse-graining and profiles."""
+    runs has only its coarse-graining and profiles; `analysis_only` counts
+    only those for every point (a sweep of the analysis)."""
     t = []
     for s in point["seeds"]:
         stages = s["timing"]
-        if rate and s.get("own_run", True):
+        if analysis_only:
+            stages = {k: v for k, v in stages.items() if k in ("coarsegrain", "profiles")}
+            t.append(sum(stages.values()) * s["threads"])
+        elif rate and s.get("own_run", True):
             run = s["work"] / rate
             rest = sum(v for k, v in stages.items() if k not in ("fill", "shear")) * s["threads"]
             t.append(run + rest)
