@@ -251,6 +251,8 @@ CgMethod cg_method(const SceneConfig& cfg) {
 }
 
 Scalar cg_kernel_radius(const SceneConfig& cfg) {
+  require(cfg.cg_kernel_radius == 0 || cfg.cg_method == "lucy", "coarsegrain.kernel_radius",
+          "applies only to coarsegrain.method = \"lucy\"", cfg.cg_kernel_radius);
   return cfg.cg_kernel_radius > 0 ? cfg.cg_kernel_radius : cfg.mean_diameter;
 }
 

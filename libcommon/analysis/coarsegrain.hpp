@@ -79,7 +79,9 @@ struct Fields {
 // radius kernel_radius sampled at the cell centres).
 enum class CgMethod { kExact, kCentre, kLucy };
 CgMethod cg_method(const SceneConfig& cfg);
-// coarsegrain.kernel_radius, or when 0 the mean diameter <d>.
+// coarsegrain.kernel_radius, or when 0 the mean diameter <d>; a radius with
+// another method is refused (UsageError). The cell-centre sum of the kernel
+// conserves a sphere's volume to 0.06 % on cells of c/4, to about 2 % on c/2.
 Scalar cg_kernel_radius(const SceneConfig& cfg);
 
 // Coarse-grains snapshots of one system. The static parts (radii, sphere ->

@@ -312,8 +312,6 @@ void SceneConfig::validate(bool step_bound) const {
   if (cg_method != "exact" && cg_method != "centre" && cg_method != "lucy")
     throw UsageError("coarsegrain.method = \"" + cg_method + "\": must be \"exact\", \"centre\" or \"lucy\"");
   require_nonnegative("coarsegrain.kernel_radius", cg_kernel_radius);
-  require(cg_kernel_radius == 0 || cg_method == "lucy", "coarsegrain.kernel_radius",
-          "applies only to coarsegrain.method = \"lucy\"", cg_kernel_radius);
   require(std::isfinite(window_begin) && std::isfinite(window_end) && window_begin < window_end,
           "coarsegrain.window", "must be [begin, end] with begin < end", window_begin);
   require(std::isfinite(position_a) && std::isfinite(position_b), "profiles.position_a/b", "must be finite",

@@ -13,6 +13,7 @@ import glob
 import json
 import math
 import os
+import re
 
 import numpy as np
 
@@ -161,12 +162,22 @@ def read_seed(seed_dir):
     # The work of fill and shear in sphere-steps (spheres, walls included,
     # times steps): a cost that does not depend on what else ran on the machine.
     work = (fill_steps + final.step) * len(final.sphere_r)
-    threads = int(cfg["run"]["threads"]) or os.cpu_count()
+    threads = int(cfg["run"]["threads"]) or int(re.search(r"--threads (\d+)", lsc._text(
+        _root_attr(sheared, "command_line")) + " --threads 0").group(1)) or 1
+    # The analysis settings are those of this point's profiles (its runs may
+    # be another point's, linked).
+    analysis = lsc.config(os.path.join(seed_dir, "profiles.h5"))
     return {"dir": seed_dir, "seed": int(cfg["particles"]["seed"]), "config": cfg, "window": window,
+            "analysis_config": analysis,
             "run": os.path.realpath(sheared), "work": work,
             "own_run": not os.path.islink(sheared),
             "dt": _used_dt(sheared), "particles": n, "obs": obs, "speeds": snap, "timing": _timing(seed_dir),
             "threads": threads, "fill_x": fill_x}
+
+
+def _root_attr(path, name):
+    with lsc._open(path) as f:
+        return f.attrs.get(name, "")
 
 
 def _used_dt(sheared):
@@ -198,8 +209,8 @@ def value(point, key):
 def core_hours(point, rate=None, analysis_only=False):
     """Core-hours per seed of the stages the point ran itself: measured
     (wall time x threads), or, with `rate` (sphere-steps per core-second,
-    measured on an unloaded machine), the fill and shear modelled from their
-    work plus the measured analysis stages. A point that analyses another's
+    measured on an unloaded machine), the fill and shear modelled from
+    their work. A point that analyses another's
     runs has only its coarse-graining and profiles; `analysis_only` counts
     only those for every point (a sweep of the analysis)."""
     t = []
@@ -209,9 +220,7 @@ def core_hours(point, rate=None, analysis_only=False):
             stages = {k: v for k, v in stages.items() if k in ("coarsegrain", "profiles")}
             t.append(sum(stages.values()) * s["threads"])
         elif rate and s.get("own_run", True):
-            run = s["work"] / rate
-            rest = sum(v for k, v in stages.items() if k not in ("fill", "shear")) * s["threads"]
-            t.append(run + rest)
+            t.append(s["work"] / rate)  # fill and shear, modelled
         else:
             t.append(sum(stages.values()) * s["threads"])
     return float(np.mean(t)) / 3600
@@ -226,9 +235,10 @@ def error(point, ref, key):
     comes from the spread of the differences over seeds alone); else the
     difference of the two means."""
     ref_by_seed = {s["seed"]: s for s in ref["seeds"]}
-    pairs = [(s, ref_by_seed.get(s["seed"])) for s in point["seeds"]]
-    have = [(s, r) for s, r in pairs if r is not None and key in s["obs"] and key in r["obs"]]
-    same_fill = len(have) == len(pairs) and all(
+    # Paired over the fills both points have (base has a third the others lack).
+    have = [(s, ref_by_seed[s["seed"]]) for s in point["seeds"]
+            if s["seed"] in ref_by_seed and key in s["obs"] and key in ref_by_seed[s["seed"]]["obs"]]
+    same_fill = bool(have) and all(
         r["fill_x"].shape == s["fill_x"].shape and np.array_equal(r["fill_x"], s["fill_x"]) for s, r in have)
     same_run = same_fill and all(s.get("run") is not None and s.get("run") == r.get("run") for s, r in have)
     if same_fill and have:

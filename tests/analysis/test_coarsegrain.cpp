@@ -869,7 +869,9 @@ TEST(CoarseGrainMethods, SceneNamesTheMethod) {
   EXPECT_EQ(cg_kernel_radius(c), 0.004);
   EXPECT_THROW(set_value(c, "coarsegrain.method", "gauss"), UsageError);
   SceneConfig d = default_config();
-  EXPECT_THROW(set_value(d, "coarsegrain.kernel_radius", "0.004"), UsageError);  // only with lucy
+  set_value(d, "coarsegrain.kernel_radius", "0.004");  // either order of --set; refused where applied
+  EXPECT_THROW(cg_kernel_radius(d), UsageError);
+  d.cg_kernel_radius = 0;
   set_value(d, "coarsegrain.method", "\"centre\"");
   EXPECT_EQ(cg_method(d), CgMethod::kCentre);
 }
