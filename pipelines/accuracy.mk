@@ -29,10 +29,13 @@ $(foreach n,10 40 80,$(eval dt/spc$(n).ars := 1)$(eval dt/spc$(n).seeds := 1 2)\
   $(eval dt/spc$(n).shear := --set run.steps_per_contact=$(n)))
 # Rods: 10 steps per contact (2.3e-5 s, about the 2e-5 s LIGGGHTS and LAMMPS
 # users take) is refused by the engine's step bound (1.65e-5 s: the damping
-# rate of the smallest pair at 50 % overlap), so 15, 20 and 40.
+# rate of the smallest pair at 50 % overlap). 15 steps (1.55e-5 s) was run
+# and stopped by the overlap guard at t = 0.53 s: a rod sphere pressed into
+# the bottom wall sphere beside the split to half its radius
+# (docs/accuracy.md). So 20 and 40.
 dt_rods.reference := dt_rods/spc40
-dt_rods.points := $(foreach n,15 20 40,dt_rods/spc$(n))
-$(foreach n,15 20 40,$(eval dt_rods/spc$(n).ars := 5)$(eval dt_rods/spc$(n).seeds := 1)\
+dt_rods.points := $(foreach n,20 40,dt_rods/spc$(n))
+$(foreach n,20 40,$(eval dt_rods/spc$(n).ars := 5)$(eval dt_rods/spc$(n).seeds := 2)\
   $(eval dt_rods/spc$(n).set := $(ROD_SHORT))$(eval dt_rods/spc$(n).shear := --set run.steps_per_contact=$(n)))
 
 # Stiffness: Young's modulus of particles and walls, from the fill on (the
