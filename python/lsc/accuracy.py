@@ -26,6 +26,7 @@ OBSERVABLES = {
     "delta_p_1": "ΔP_1 (lowest slice of the middle layer) [Pa]",
     "delta_p_mid": "ΔP_2 (middle slice) [Pa]",
     "delta_p_3": "ΔP_3 (highest slice) [Pa]",
+    "delta_p_start_mid": "ΔP_2 of the filled bed (t = 0) [Pa]",
     "p_A": "⟨P⟩_z at A [Pa]",
     "p_B": "⟨P⟩_z at B [Pa]",
     "delta_phi": "φ_A − φ_B",
@@ -42,7 +43,8 @@ OBSERVABLES = {
 }
 # Errors relative to the reference's value, except these, relative to the
 # reference's p_A (a difference of pressures) and phi_A (of packings).
-RELATIVE_TO = {"delta_p_1": "p_A", "delta_p_mid": "p_A", "delta_p_3": "p_A", "delta_phi": "phi_A"}
+RELATIVE_TO = {"delta_p_1": "p_A", "delta_p_mid": "p_A", "delta_p_3": "p_A", "delta_p_start_mid": "p_A",
+               "delta_phi": "phi_A"}
 
 
 def mean_se(y, batches=10):
@@ -152,6 +154,7 @@ def read_seed(seed_dir):
             obs[key] = (summary[key], summary.get(key + "_se") or math.nan)
     for j, key in enumerate(("delta_p_1", "delta_p_mid", "delta_p_3")):
         obs[key] = (summary["delta_p"][j], summary["delta_p_se"][j])
+    obs["delta_p_start_mid"] = (summary["delta_p_start"][1], summary["delta_p_start_se"][1])
     obs["phi_A"] = (summary["phi_A"], summary["phi_A_se"])
     obs.update(_series_observables(sheared, window, n))
     snap = _snapshot_overlaps(sheared, window)
