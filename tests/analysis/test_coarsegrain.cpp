@@ -233,25 +233,36 @@ TEST(CoarseGrain, EmptyCellsHaveNaNVelocityAndZeroStress) {
   }
 }
 
-TEST(CoarseGrain, PressedPairContactStressCellByCell) {
+// Two spheres of radius 1 along y, overlapping by 0.15, pressed apart by F,
+// on a row of 7 cells of 0.6 along y.
+struct PressedPair {
+  static constexpr Scalar F = 2.5, yi = 1.1, yj = -0.75, xi = 0.15;
   State s;
-  s.domain.lo = Vec3(0, -3, -1);
-  s.domain.hi = Vec3(3, 3, 2);
-  // Two spheres of radius 1 along y, overlapping by 0.15, pressed apart by F.
-  const Scalar F = 2.5, yi = 1.1, yj = -0.75, xi = 0.15;
-  add_sphere(s, Vec3(0.37, yi, 0.5), 1);
-  add_sphere(s, Vec3(0.37, yj, 0.5), 1);
-  const Vec3 p(0.37, yi - (1 - 0.5 * xi), 0.5);  // contact point x_i - (R_i - xi/2) n
-  const std::vector<Contact> contacts = {{0, 1, 0, 1, p, Vec3(0, F, 0), Vec3::Zero()}};
+  Vec3 p;  // contact point x_i - (R_i - xi/2) n
+  std::vector<Contact> contacts;
   Grid g;
-  g.x_length = 3;
-  g.y0 = -2;
-  g.hy = 0.6;
-  g.ny = 7;
-  g.z0 = 0;
-  g.hz = 1;
-  g.nz = 1;
-  const Fields f = CoarseGrainer(s, g).compute(s, contacts);
+  PressedPair() {
+    s.domain.lo = Vec3(0, -3, -1);
+    s.domain.hi = Vec3(3, 3, 2);
+    add_sphere(s, Vec3(0.37, yi, 0.5), 1);
+    add_sphere(s, Vec3(0.37, yj, 0.5), 1);
+    p = Vec3(0.37, yi - (1 - 0.5 * xi), 0.5);
+    contacts = {{0, 1, 0, 1, p, Vec3(0, F, 0), Vec3::Zero()}};
+    g.x_length = 3;
+    g.y0 = -2;
+    g.hy = 0.6;
+    g.ny = 7;
+    g.z0 = 0;
+    g.hz = 1;
+    g.nz = 1;
+  }
+};
+
+TEST(CoarseGrain, PressedPairContactStressCellByCell) {
+  const PressedPair pair;
+  const Scalar F = pair.F, yi = pair.yi, yj = pair.yj;
+  const Grid& g = pair.g;
+  const Fields f = CoarseGrainer(pair.s, g).compute(pair.s, pair.contacts);
   const Scalar V = g.cell_volume();
   Scalar total_yy = 0;
   for (int iy = 0; iy < g.ny; ++iy) {
@@ -786,23 +797,12 @@ TEST_F(Tool, BadInputLeavesExistingOutputUntouched) {
 // Centre binning: each sphere's whole volume and mass in the cell of its
 // centre, a pressed pair's f (x) l in the cells of the two centres.
 TEST(CoarseGrainMethods, CentreBinsWholeSpheresAndBranches) {
-  State s;
-  s.domain.lo = Vec3(0, -3, -1);
-  s.domain.hi = Vec3(3, 3, 2);
-  const Scalar F = 2.5, yi = 1.1, yj = -0.75;
-  add_sphere(s, Vec3(0.37, yi, 0.5), 1);
-  add_sphere(s, Vec3(0.37, yj, 0.5), 1);
-  const Vec3 p(0.37, yi - 0.925, 0.5);
-  const std::vector<Contact> contacts = {{0, 1, 0, 1, p, Vec3(0, F, 0), Vec3::Zero()}};
-  Grid g;
-  g.x_length = 3;
-  g.y0 = -2;
-  g.hy = 0.6;
-  g.ny = 7;
-  g.z0 = 0;
-  g.hz = 1;
-  g.nz = 1;
-  const Fields f = CoarseGrainer(s, g, CgMethod::kCentre).compute(s, contacts);
+  const PressedPair pair;
+  const State& s = pair.s;
+  const Scalar F = pair.F, yi = pair.yi, yj = pair.yj;
+  const Vec3& p = pair.p;
+  const Grid& g = pair.g;
+  const Fields f = CoarseGrainer(s, g, CgMethod::kCentre).compute(s, pair.contacts);
   const int ci = int(std::floor((yi - g.y0) / g.hy)), cj = int(std::floor((yj - g.y0) / g.hy));
   const Scalar V = g.cell_volume(), m = s.bodies.mass[0];
   for (int iy = 0; iy < g.ny; ++iy) {
