@@ -31,6 +31,7 @@ std::vector<Field> fields(SceneConfig& c) {
       {"cell", "wall_diameter", &c.wall_diameter},
       {"cell", "size", std::vector<Scalar*>{&c.size[0], &c.size[1], &c.size[2]}},
       {"cell", "shear_speed", &c.shear_speed},
+      {"cell", "wall_lattice", &c.wall_lattice},
       {"particles", "count", &c.count},
       {"particles", "mean_diameter", &c.mean_diameter},
       {"particles", "spread", &c.spread},
@@ -275,6 +276,8 @@ std::string SceneStepBound::describe() const {
 
 void SceneConfig::validate(bool step_bound) const {
   require_positive("cell.wall_diameter", wall_diameter);
+  if (wall_lattice != "square" && wall_lattice != "triangular")
+    throw UsageError("cell.wall_lattice = \"" + wall_lattice + "\": must be \"square\" or \"triangular\"");
   for (int a = 0; a < 3; ++a) require_positive("cell.size", size[a]);
   require_nonnegative("cell.shear_speed", shear_speed);
   require(count > 0, "particles.count", "must be > 0", count);

@@ -14,6 +14,9 @@ struct SceneConfig {
   Scalar wall_diameter = 8.55e-3;
   Vec3 size{25, 25, 20};  // in wall diameters
   Scalar shear_speed = 0.038;
+  // The lattice of the bottom halves' wall spheres (make_cell): "square" or
+  // "triangular". Files written before the setting existed used "square".
+  std::string wall_lattice = "square";
   // [particles]
   int count = 4500;
   Scalar mean_diameter = 7.6e-3;

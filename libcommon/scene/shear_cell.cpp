@@ -26,24 +26,29 @@ State make_cell(const SceneConfig& c) {
   const Scalar dp = c.wall_diameter;
   const Vec3 L = c.cell_length();
   const int nx = static_cast<int>(std::lround(c.size[0]));
-  const int ny_half = static_cast<int>(std::ceil(c.size[1] / 2));
   const int nz = static_cast<int>(std::lround(c.size[2]));
   s.domain.lo = Vec3(0, -L[1] / 2 - dp, -dp);
   s.domain.hi = Vec3(L[0], L[1] / 2 + dp, L[2]);
   s.domain.periodic = {true, false, false};
   const Scalar ywall = L[1] / 2;
-  // Bottom halves: rows at |y| = (m + 1/2) d_p inside the side walls; side
-  // walls: columns at y = +-Ly/2 from z = 0 up to Lz, on the same x lattice.
+  // Bottom halves: rows j at y = (j + 1/2) h inside the side walls, h = d_p
+  // (square) or sqrt(3)/2 d_p with the odd rows shifted by half a sphere in
+  // x (triangular); side walls: columns at y = +-Ly/2 from z = 0 up to Lz, on
+  // the same x lattice.
+  const bool triangular = c.wall_lattice == "triangular";
+  const Scalar h = triangular ? std::sqrt(Scalar(3)) / 2 * dp : dp;
+  const int rows_half = static_cast<int>(std::ceil(ywall / h));
   for (int i = 0; i < nx; ++i) {
-    const Scalar x = (i + 0.5) * L[0] / nx;
-    for (int m = 0; m <= ny_half; ++m)
+    for (int m = 0; m <= rows_half; ++m)
       for (int sign : {-1, 1}) {
-        const Scalar y = sign * (m + 0.5) * dp;
+        const int j = sign > 0 ? m : -(m + 1);
+        const Scalar x = (i + (triangular && (j & 1) ? 0.0 : 0.5)) * L[0] / nx, y = (j + 0.5) * h;
         // Up to the side wall, leaving no gap a particle could fall through.
         if (std::abs(y) < ywall - 0.25 * dp) add_wall_sphere(s, Vec3(x, y, 0), dp / 2, Vec3::Zero());
       }
     for (int k = 0; k < nz; ++k)
-      for (int sign : {-1, 1}) add_wall_sphere(s, Vec3(x, sign * ywall, k * dp), dp / 2, Vec3::Zero());
+      for (int sign : {-1, 1})
+        add_wall_sphere(s, Vec3((i + 0.5) * L[0] / nx, sign * ywall, k * dp), dp / 2, Vec3::Zero());
   }
   return s;
 }

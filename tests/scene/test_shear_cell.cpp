@@ -1,0 +1,116 @@
+// The geometry of the cell's walls: how deep the smallest rod sphere can sit
+// in the bottom lattice, across the split, at every offset of the two walls
+// (the pinch of docs/reliability.md), computed here from the wall spheres
+// that make_cell places.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "libcommon/scene/config.hpp"
+#include "libcommon/scene/shear_cell.hpp"
+
+using namespace lsc;
+
+namespace {
+
+struct Pocket {
+  Scalar z = 1e9;          // the lowest height a sphere of radius r rests at [m]
+  Scalar elevation = 0;    // its contact normals' angle above the horizontal [deg]
+  Scalar fraction_up = 0;  // z over the sphere's radius
+};
+
+// The lowest resting height of a sphere of radius r over the bottom |y| <
+// y_max: on a grid of positions (x, y), the height where the sphere touches
+// the highest wall sphere below it; the y > 0 wall moved by `offset` in x.
+Pocket deepest_pocket(const State& s, Scalar r, Scalar offset, Scalar y_max) {
+  const Scalar Lx = s.domain.hi[0] - s.domain.lo[0];
+  Pocket p;
+  const int n = 240;
+  const Scalar R_max = 2 * s.spheres.r[0] + r;
+  for (int ix = 0; ix < n; ++ix)
+    for (int iy = 0; iy <= n; ++iy) {
+      const Scalar x = Lx * ix / n, y = y_max * (2.0 * iy / n - 1);
+      Scalar z = -1e9, reach = 0;
+      for (std::size_t k = 0; k < s.num_spheres(); ++k) {
+        const Vec3& c = s.spheres.x[k];
+        if (c[2] != 0 || std::abs(c[1] - y) > R_max) continue;  // side walls above the bottom row
+        Scalar dx = std::remainder(x - c[0] - (c[1] > 0 ? offset : 0), Lx);
+        const Scalar R = s.spheres.r[k], d2 = dx * dx + (y - c[1]) * (y - c[1]);
+        if (d2 < (R + r) * (R + r) && std::sqrt((R + r) * (R + r) - d2) > z) {
+          z = std::sqrt((R + r) * (R + r) - d2);
+          reach = R + r;
+        }
+      }
+      if (z < p.z) {
+        p.z = z;
+        p.elevation = std::asin(z / reach) * 180 / kPi;
+      }
+    }
+  p.fraction_up = p.z / r;
+  return p;
+}
+
+}  // namespace
+
+TEST(ShearCell, TriangularBottomKeepsTheSmallestRodSphereOutOfThePocketsAtTheSplit) {
+  SceneConfig c;
+  c.size = Vec3(5, 25, 20);
+  // The smallest constituent sphere of AR 5: d_min / 5^(1/3) (SPEC §1).
+  const Scalar r = 0.5 * c.mean_diameter * (1 - c.spread) / std::cbrt(5.0);
+  const Scalar dp = c.wall_diameter;
+  Scalar square_worst = 90, triangular_worst = 90;
+  for (const char* lattice : {"square", "triangular"}) {
+    c.wall_lattice = lattice;
+    c.validate(false);
+    const State s = make_cell(c);
+    for (int k = 0; k < 8; ++k) {
+      const Scalar offset = dp * k / 8;
+      // At the split: pockets made of spheres of both walls.
+      const Pocket split = deepest_pocket(s, r, offset, 1.2 * dp);
+      // Nowhere does the sphere pass through the bottom (z > 0 everywhere).
+      EXPECT_GT(split.z, 0) << lattice << " offset " << offset;
+      Scalar& worst = c.wall_lattice == "square" ? square_worst : triangular_worst;
+      worst = std::min(worst, split.elevation);
+    }
+    // The whole bottom up to the side walls, at the start.
+    EXPECT_GT(deepest_pocket(s, r, 0, 0.5 * c.cell_length()[1] - 0.5 * dp).z, 0) << lattice;
+  }
+  // Square: the sphere sinks almost into the plane of the wall-sphere centres
+  // (hole 3.54 mm for a 3.56 mm sphere), its contacts nearly horizontal: a
+  // closing pocket squeezes it sideways (the jam). Triangular: the deepest
+  // pocket is the aligned d_p x sqrt(3)/2 d_p rectangle, contacts at
+  // asin(sqrt((R + r)^2 - d_p^2 / 4 - 3 d_p^2 / 16) / (R + r)) ~ 21 deg.
+  const Scalar R = dp / 2;
+  const Scalar rect =
+      std::asin(std::sqrt((R + r) * (R + r) - dp * dp / 4 - 3 * dp * dp / 16) / (R + r)) * 180 / kPi;
+  std::printf(
+      "deepest contact elevation at the split: square %.1f deg, triangular %.1f deg (rectangle %.1f)\n",
+      square_worst, triangular_worst, rect);
+  EXPECT_LT(square_worst, 5);
+  EXPECT_NEAR(triangular_worst, rect, 0.5);
+  EXPECT_GT(triangular_worst, 20);
+}
+
+TEST(ShearCell, TriangularBottomIsAClosedLatticeOfWallSpheresAtZero) {
+  SceneConfig c;
+  c.size = Vec3(5, 25, 20);
+  c.wall_lattice = "triangular";
+  const State s = make_cell(c);
+  const Scalar dp = c.wall_diameter, h = std::sqrt(3.0) / 2 * dp;
+  int bottom = 0;
+  for (std::size_t k = 0; k < s.num_spheres(); ++k) {
+    const Vec3& x = s.spheres.x[k];
+    if (x[2] != 0 || std::abs(x[1]) >= 0.5 * c.cell_length()[1]) continue;
+    ++bottom;
+    // Rows at (j + 1/2) h; odd rows shifted by half a sphere in x.
+    const Scalar j = x[1] / h - 0.5;
+    ASSERT_NEAR(j, std::round(j), 1e-9);
+    const bool odd = (static_cast<int>(std::lround(j)) & 1) != 0;
+    EXPECT_NEAR(std::remainder(x[0] / dp - (odd ? 0.0 : 0.5), 1.0), 0, 1e-9);
+    EXPECT_EQ(wall_side(s, s.spheres.body[k]), x[1] < 0 ? 1 : -1);
+  }
+  // 5 spheres per row; rows up to a quarter sphere inside the side walls.
+  const int rows = 2 * static_cast<int>(std::ceil((0.5 * c.cell_length()[1] - 0.25 * dp) / h - 0.5));
+  EXPECT_EQ(bottom, 5 * rows);
+}
