@@ -96,7 +96,7 @@ int run(int argc, char** argv) {
       "lsc-profiles: %zu snapshots (%zu in [%g, %g] s), H = %.4g m, "
       "P_A = %.4g +- %.2g Pa, P_B = %.4g +- %.2g Pa (window), W = %.4g m, steady from %.4g s, "
       "Voronoi: %s, %.2f s\n",
-      p.time.size(), p.window.size(), cfg.window_begin, cfg.window_end, p.layers.H, p.wA.pressure.mean,
+      p.time.size(), p.window.size(), cfg.window_begin, cfg.window_end, p.bed.layers.H, p.wA.pressure.mean,
       p.wA.pressure.se, p.wB.pressure.mean, p.wB.pressure.se, p.band_width_w.mean, p.steady.steady_from,
       p.have_voronoi ? "yes" : "absent", omp_get_wtime() - t_start);
   return 0;

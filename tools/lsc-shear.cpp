@@ -1,6 +1,7 @@
 // lsc-shear: move the walls at +-V0/2 and run to the end time -> sheared.h5.
 #include <fmt/core.h>
 
+#include "libcommon/analysis/shear_monitor.hpp"
 #include "libcommon/base/cli.hpp"
 #include "libcommon/base/output_claim.hpp"
 #include "libcommon/io/h5.hpp"
@@ -51,6 +52,13 @@ int run(int argc, char** argv) {
   o.extend = extend;
   o.command_line = command_line(argc, argv);
   o.progress = !quiet;
+  // The stop rule (shear.stop_steady_strain) waits for the A/B series too.
+  ShearMonitor monitor(c);
+  if (c.stop_steady_strain > 0) monitor.check(initial);
+  o.watch = [&monitor](const std::vector<std::string>& files, SteadyState& s) {
+    for (const std::string& f : files) monitor.add_file(f);
+    monitor.add_to(s);
+  };
   shear_cell(initial, c, o);
   return 0;
 }

@@ -697,6 +697,14 @@ std::vector<Scalar> vx_of(const Fields& f) {
 
 }  // namespace
 
+std::vector<BandFit> fit_band_rows(const Grid& g, const Fields& f, Scalar v0) {
+  return fit_band(g.y_centres(), g.nz, f.phi, vx_of(f), v0);
+}
+
+BandWidth middle_band_width(const Grid& g, const std::vector<BandFit>& fits, Scalar H) {
+  return mean_band_width(fits, g.z_centres(), H / 3, 2 * H / 3);
+}
+
 std::vector<int64_t> window_snapshots(const std::vector<Scalar>& times, const SceneConfig& cfg,
                                       const std::string& where) {
   if (times.empty()) throw Error(where + ": no snapshots");
@@ -777,7 +785,7 @@ FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, c
     d_sc.write(k, fk.stress_contact);
     d_sk.write(k, fk.stress_kinetic);
     d_p.write(k, fk.pressure);
-    const std::vector<BandFit> fits = fit_band(yc, g.nz, fk.phi, vx_of(fk), v0);
+    const std::vector<BandFit> fits = fit_band_rows(g, fk, v0);
     const BandColumns bc = columns(fits);
     d_yc.write(k, bc.y_c);
     d_w.write(k, bc.width);
@@ -790,7 +798,7 @@ FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, c
     update_sphere_positions(st);
     bed[k] = bed_height(st, cfg);
     outside[k] = fk.particle_volume > 0 ? fk.outside_volume / fk.particle_volume : 0;
-    mean_width[k] = mean_band_width(fits, zc, bed[k] / 3, 2 * bed[k] / 3).mean;
+    mean_width[k] = middle_band_width(g, fits, bed[k]).mean;
     if (next < in_window.size() && in_window[next] == int64_t(k)) {
       acc.add(fk);
       h_sum += bed[k];
@@ -827,7 +835,7 @@ FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, c
   const Scalar H = h_sum / nw;  // window mean of the snapshots' bed heights
   avg.set_attr("bed_height", H, "m");
   avg.set_attr("bed_height_std", std::sqrt(std::max(Scalar(0), h_sum2 / nw - H * H)), "m");
-  const std::vector<BandFit> fits = fit_band(yc, g.nz, mean.phi, vx_of(mean), v0);
+  const std::vector<BandFit> fits = fit_band_rows(g, mean, v0);
   const BandColumns bc = columns(fits);
   const h5::Group band = avg.create_group("band");
   band.write("y_c", bc.y_c, "m");
@@ -835,7 +843,7 @@ FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, c
   band.write("r2", bc.r2, "1");
   band.write("rms", bc.rms, "1");
   band.write("status", bc.status);
-  const BandWidth mw = mean_band_width(fits, zc, H / 3, 2 * H / 3);
+  const BandWidth mw = middle_band_width(g, fits, H);
   band.set_attr("z_lo", H / 3, "m");
   band.set_attr("z_hi", 2 * H / 3, "m");
   band.set_attr("mean_width", mw.mean, "m");

@@ -138,6 +138,13 @@ class FieldsAccumulator {
   std::size_t n_ = 0;
 };
 
+// The shear-band fit (band_fit.hpp) of every z row of one snapshot's or a
+// window's fields: v_x(y) against the wall speed v0.
+std::vector<BandFit> fit_band_rows(const Grid& g, const Fields& f, Scalar v0);
+// The mean width of those fits over the middle layer H/3 .. 2H/3 of a bed of
+// height H (mean_band_width).
+BandWidth middle_band_width(const Grid& g, const std::vector<BandFit>& fits, Scalar H);
+
 // x-y averaged packing fraction of each z row: sum_y phi(y, z) hy / (ny hy).
 std::vector<Scalar> row_mean_phi(const Grid& g, const std::vector<Scalar>& phi);
 

@@ -218,31 +218,29 @@ std::vector<Scalar> PositionSeries::stress_component(int a) const {
   return r;
 }
 
-namespace {
+BedGeometry bed_geometry(Scalar H, const std::vector<Scalar>& z_edges) {
+  BedGeometry g;
+  g.layers = make_layers(H);
+  g.middle = rows_between(z_edges, g.layers.layer_edges[1], g.layers.layer_edges[2]);
+  for (int j = 0; j < 3; ++j)
+    g.slices[j] = rows_between(z_edges, g.layers.slice_edges[j], g.layers.slice_edges[j + 1]);
+  return g;
+}
 
-constexpr Scalar kDeg = 180.0 / kPi;
-
-// One snapshot's fields, flat [ny][nz] (stress [ny][nz][9]).
-struct Frame {
-  std::vector<Scalar> P, phi, S;
-  std::vector<Vec3> x;
-  std::vector<Quat> q;
-};
-
-PositionSample sample(const Frame& f, int nz, const Column& col, const Profiles& p, const State& st) {
+PositionSample sample_position(const FieldsFrame& f, int nz, const Column& col, const BedGeometry& bed,
+                               const State& st) {
   PositionSample s;
-  s.pressure = column_mean(f.P, nz, col, p.middle);
-  s.phi = column_mean(f.phi, nz, col, p.middle);
-  for (int a = 0; a < 3; ++a) s.stress[a] = column_mean(f.S, nz, col, p.middle, 9, 4 * a);  // sigma_aa
-  for (int j = 0; j < 3; ++j) s.slice_pressure[j] = column_mean(f.P, nz, col, p.slices[j]);
-  const Selection sel{col.lo, col.hi, p.layers.layer_edges[1], p.layers.layer_edges[2]};
+  s.pressure = column_mean(f.P, nz, col, bed.middle);
+  s.phi = column_mean(f.phi, nz, col, bed.middle);
+  for (int a = 0; a < 3; ++a) s.stress[a] = column_mean(f.S, nz, col, bed.middle, 9, 4 * a);  // sigma_aa
+  for (int j = 0; j < 3; ++j) s.slice_pressure[j] = column_mean(f.P, nz, col, bed.slices[j]);
+  const Selection sel{col.lo, col.hi, bed.layers.layer_edges[1], bed.layers.layer_edges[2]};
   const MeanSpread t = mean_theta_x(f.x, f.q, st.bodies.count, st.bodies.kinematic, sel);
-  s.theta_x = t.mean * kDeg;
+  s.theta_x = t.mean * (180.0 / kPi);  // [deg]
   s.rods = t.n;
   return s;
 }
 
-// B: the union of the two mirror columns (equal weights; rods of both).
 PositionSample union_of(const PositionSample& a, const PositionSample& b) {
   auto avg = [](Scalar x, Scalar y) {
     if (!std::isfinite(x)) return y;
@@ -259,6 +257,18 @@ PositionSample union_of(const PositionSample& a, const PositionSample& b) {
     u.theta_x = ((a.rods ? a.rods * a.theta_x : 0) + (b.rods ? b.rods * b.theta_x : 0)) / Scalar(u.rods);
   return u;
 }
+
+namespace {
+
+constexpr Scalar kDeg = 180.0 / kPi;
+
+// One snapshot's fields with its bodies.
+struct Frame {
+  std::vector<Scalar> P, phi, S;
+  std::vector<Vec3> x;
+  std::vector<Quat> q;
+  FieldsFrame view() const { return {P, phi, S, x, q}; }
+};
 
 std::vector<Scalar> pick(const std::vector<Scalar>& v, const std::vector<int64_t>& idx) {
   std::vector<Scalar> r;
@@ -346,11 +356,9 @@ void set_geometry(const ProfilesInput& in, const SceneConfig& cfg, Profiles& p) 
   const Scalar H = p.bed_height[0];  // the filling height: bed height of the filled state
   if (!(std::isfinite(H) && H > 0))
     throw Error(in.fields_path + ": /snapshots/bed_height: snapshot 0 has no bed height");
-  p.layers = make_layers(H);
-  p.middle = rows_between(p.z_edges, p.layers.layer_edges[1], p.layers.layer_edges[2]);
-  for (int j = 0; j < 3; ++j)
-    p.slices[j] = rows_between(p.z_edges, p.layers.slice_edges[j], p.layers.slice_edges[j + 1]);
-  if (p.middle.count == 0) throw Error(in.fields_path + ": /grid: the middle layer lies outside the grid");
+  p.bed = bed_geometry(H, p.z_edges);
+  if (p.bed.middle.count == 0)
+    throw Error(in.fields_path + ": /grid: the middle layer lies outside the grid");
   try {
     p.col_A = make_column(p.y_edges, cfg.position_a, cfg.column_width);
     p.col_Bm = make_column(p.y_edges, -cfg.position_b, cfg.column_width);
@@ -442,14 +450,15 @@ void scan_snapshots(const ProfilesInput& in, const SnapshotReader& reader, Profi
             read_row(in.fields, "snapshots/stress", k), reader.positions(k), reader.orientations(k)};
     if (f.P.size() != nc || f.phi.size() != nc || f.S.size() != 9 * nc)
       throw Error(in.fields_path + ": /snapshots: snapshot " + std::to_string(k) + " has the wrong size");
-    const PositionSample a = sample(f, nz, p.col_A, p, st), bm = sample(f, nz, p.col_Bm, p, st),
-                         bp = sample(f, nz, p.col_Bp, p, st);
+    const PositionSample a = sample_position(f.view(), nz, p.col_A, p.bed, st),
+                         bm = sample_position(f.view(), nz, p.col_Bm, p.bed, st),
+                         bp = sample_position(f.view(), nz, p.col_Bp, p.bed, st);
     p.A.push(a);
     p.Bm.push(bm);
     p.Bp.push(bp);
     p.B.push(union_of(bm, bp));
-    const std::vector<Scalar> prof_p = layer_profile(f.P, ny, nz, p.middle);
-    const std::vector<Scalar> prof_phi = layer_profile(f.phi, ny, nz, p.middle);
+    const std::vector<Scalar> prof_p = layer_profile(f.P, ny, nz, p.bed.middle);
+    const std::vector<Scalar> prof_phi = layer_profile(f.phi, ny, nz, p.bed.middle);
     const std::vector<Scalar> h = surface_profile(p.z_centres, ny, f.phi);
     if (k == 0) {
       p.pressure_start = prof_p;
@@ -491,7 +500,8 @@ void read_velocity(const h5::Group& ff, Profiles& p) {
   for (std::size_t iy = 0; iy < ny; ++iy) v[iy] = read_row(ff, "average/v", iy);
   p.velocity_x.clear();
   for (int j = 0; j < 3; ++j) {
-    const RowRange r = rows_between(p.z_edges, p.layers.slice_centre(j), p.layers.slice_centre(j) + 1e-12);
+    const RowRange r =
+        rows_between(p.z_edges, p.bed.layers.slice_centre(j), p.bed.layers.slice_centre(j) + 1e-12);
     p.velocity_rows[j] = r.first;
     for (std::size_t iy = 0; iy < ny; ++iy)
       p.velocity_x.push_back(v[iy][std::size_t(r.first) * 3] / p.cfg.shear_speed);
@@ -504,7 +514,7 @@ void read_band(const h5::Group& ff, Profiles& p) {
   p.band_w = fband.read_f64("width");
   p.band_status = fband.read_i32("status");
   std::vector<Scalar> mid_w, mid_yc;
-  for (int iz = p.middle.first; iz < p.middle.first + p.middle.count; ++iz)
+  for (int iz = p.bed.middle.first; iz < p.bed.middle.first + p.bed.middle.count; ++iz)
     if (iz < int(p.band_status.size()) && p.band_status[iz] == 0) {
       mid_w.push_back(p.band_w[iz]);
       mid_yc.push_back(p.band_y_c[iz]);
@@ -516,7 +526,7 @@ void read_band(const h5::Group& ff, Profiles& p) {
 // Laguerre-cell packing fraction at snapshot 0 and evenly spaced window
 // snapshots, at A and B (both sides).
 void laguerre_packing(const SnapshotReader& reader, const ProfilesOptions& opt, Profiles& p) {
-  p.z_top = p.layers.H + 2 * p.cfg.mean_diameter;
+  p.z_top = p.bed.layers.H + 2 * p.cfg.mean_diameter;
   p.have_voronoi = opt.cell_volumes != nullptr && opt.voronoi_snapshots > 0;
   if (!opt.cell_volumes)
     p.voronoi_reason = "built without CGAL";
@@ -531,7 +541,7 @@ void laguerre_packing(const SnapshotReader& reader, const ProfilesOptions& opt, 
     if (k != picked.back()) picked.push_back(k);
   }
   State st = reader.initial();
-  const Scalar z0 = p.layers.layer_edges[1], z1 = p.layers.layer_edges[2];
+  const Scalar z0 = p.bed.layers.layer_edges[1], z1 = p.bed.layers.layer_edges[2];
   std::vector<Scalar> a_win, b_win;
   for (int64_t k : picked) {
     st.bodies.x = reader.positions(k);
@@ -621,7 +631,7 @@ void write_geometry(const h5::Group& f, const Profiles& p) {
   grid.write("z_edges", p.z_edges, "m");
   grid.write("y_centres", p.y_centres, "m");
   grid.write("z_centres", p.z_centres, "m");
-  const Layers& L = p.layers;
+  const Layers& L = p.bed.layers;
   const h5::Group lay = f.create_group("layers");
   lay.set_attr("bed_height", L.H, "m");
   lay.set_attr("bed_height_window", p.bed_height_window.mean, "m");
@@ -629,10 +639,12 @@ void write_geometry(const h5::Group& f, const Profiles& p) {
   lay.write("layer_edges", std::vector<Scalar>(L.layer_edges.begin(), L.layer_edges.end()), "m");
   lay.write("slice_edges", std::vector<Scalar>(L.slice_edges.begin(), L.slice_edges.end()), "m");
   lay.write("slice_z", {L.slice_centre(0), L.slice_centre(1), L.slice_centre(2)}, "m");
-  lay.write("slice_row_first", std::vector<int32_t>{p.slices[0].first, p.slices[1].first, p.slices[2].first});
-  lay.write("slice_row_count", std::vector<int32_t>{p.slices[0].count, p.slices[1].count, p.slices[2].count});
-  lay.set_attr("middle_row_first", int64_t(p.middle.first));
-  lay.set_attr("middle_row_count", int64_t(p.middle.count));
+  lay.write("slice_row_first",
+            std::vector<int32_t>{p.bed.slices[0].first, p.bed.slices[1].first, p.bed.slices[2].first});
+  lay.write("slice_row_count",
+            std::vector<int32_t>{p.bed.slices[0].count, p.bed.slices[1].count, p.bed.slices[2].count});
+  lay.set_attr("middle_row_first", int64_t(p.bed.middle.first));
+  lay.set_attr("middle_row_count", int64_t(p.bed.middle.count));
   const h5::Group pos = f.create_group("positions");
   pos.set_attr("y_A", p.cfg.position_a, "m");
   pos.set_attr("y_B", p.cfg.position_b, "m");
@@ -676,7 +688,8 @@ void write_window(const h5::Group& f, const Profiles& p) {
   write_estimate(wa, "theta_x_B_change", p.theta_x_B_change, "deg");
   write_estimate(wa, "band_width", p.band_width_w, "m");
   const h5::Group sl = f.create_group("slices");
-  sl.write("z", {p.layers.slice_centre(0), p.layers.slice_centre(1), p.layers.slice_centre(2)}, "m");
+  sl.write("z", {p.bed.layers.slice_centre(0), p.bed.layers.slice_centre(1), p.bed.layers.slice_centre(2)},
+           "m");
   write_estimates(sl, "pressure_A", list(p.wA.slice_pressure), "Pa");
   write_estimates(sl, "pressure_B", list(p.wB.slice_pressure), "Pa");
   write_estimates(sl, "delta_P", list(p.delta_P), "Pa");

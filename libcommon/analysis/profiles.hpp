@@ -151,6 +151,30 @@ struct PositionSample {
   std::array<Scalar, 3> slice_pressure{kProfilesNaN, kProfilesNaN, kProfilesNaN};
 };
 
+// The bed's layers with the grid rows of the middle layer and of its three
+// slices (make_layers, rows_between), from the filling height H.
+struct BedGeometry {
+  Layers layers;
+  RowRange middle;
+  std::array<RowRange, 3> slices;
+};
+BedGeometry bed_geometry(Scalar H, const std::vector<Scalar>& z_edges);
+
+// One snapshot's fields, flat [ny][nz] (stress [ny][nz][9]), with the body
+// centres and orientations.
+struct FieldsFrame {
+  const std::vector<Scalar>&P, &phi, &S;
+  const std::vector<Vec3>& x;
+  const std::vector<Quat>& q;
+};
+// The sample of the column `col` over the middle layer (slice pressures over
+// the slices; theta_x of the rods of `st` whose centre lies in the column
+// and the middle layer).
+PositionSample sample_position(const FieldsFrame& f, int nz, const Column& col, const BedGeometry& bed,
+                               const State& st);
+// B: the union of the two mirror columns (equal weights; the rods of both).
+PositionSample union_of(const PositionSample& a, const PositionSample& b);
+
 // The time series of one position.
 struct PositionSeries {
   std::vector<Scalar> pressure, phi, theta_x;
@@ -200,10 +224,8 @@ struct Profiles {
   std::vector<Scalar> y_edges, z_edges, y_centres, z_centres;  // fields.h5's grid
 
   // layers and slices of the bed 0 .. H, H = bed height of snapshot 0
-  Layers layers;
+  BedGeometry bed;
   MeanSpread bed_height_window;
-  RowRange middle;
-  std::array<RowRange, 3> slices;
   Column col_A, col_Bm, col_Bp;
 
   // the averaging window

@@ -134,24 +134,31 @@ void copy_series(SnapshotWriter& out, const SnapshotReader& in) {
                        se.wall_force_lower[k], se.wall_force_upper[k]});
 }
 
-// The per-step series of the run so far: the extended run's (if any), then
+// The snapshot files of the run so far: the extended run (if any), then
 // segments 0 .. n-1.
-Series series_so_far(const ShearOptions& o, const std::string& partial, int n) {
-  Series all;
-  if (!o.extend.empty()) all = SnapshotReader(open_checked(o.extend, "snapshots")).series();
-  for (int k = 0; k < n; ++k)
-    all.append(SnapshotReader(open_checked(segment_path(partial, k), "snapshots")).series());
-  return all;
+std::vector<std::string> files_so_far(const ShearOptions& o, const std::string& partial, int n) {
+  std::vector<std::string> files;
+  if (!o.extend.empty()) files.push_back(o.extend);
+  for (int k = 0; k < n; ++k) files.push_back(segment_path(partial, k));
+  return files;
 }
 
-// With shear.stop_steady_strain > 0: the time the monitored series became
-// steady, when they have been steady for that strain by time t; else NaN.
-Scalar steady_long_enough(const SceneConfig& c, const ShearOptions& o, const std::string& partial,
-                          int segments, Scalar t) {
-  if (c.stop_steady_strain <= 0 || segments == 0) return kNaN;
-  const Scalar from = steady_state_of(series_so_far(o, partial, segments)).steady_from;
-  const Scalar strain = (t - from) * c.shear_speed / c.wall_diameter;
-  return std::isfinite(from) && strain >= c.stop_steady_strain ? from : kNaN;
+// With shear.stop_steady_strain > 0: the steady state of the run so far,
+// from its per-step series and the series o.watch adds.
+SteadyState steady_so_far(const ShearOptions& o, const std::string& partial, int segments) {
+  const std::vector<std::string> files = files_so_far(o, partial, segments);
+  Series all;
+  for (const std::string& f : files) all.append(SnapshotReader(open_checked(f, "snapshots")).series());
+  SteadyState s = steady_state_of(all);
+  if (o.watch) o.watch(files, s);
+  return s;
+}
+
+// Whether the run has been steady for stop_steady_strain by time t.
+bool steady_long_enough(const SceneConfig& c, const SteadyState& s, Scalar t) {
+  if (c.stop_steady_strain <= 0) return false;
+  const Scalar strain = (t - s.steady_from) * c.shear_speed / c.wall_diameter;
+  return std::isfinite(s.steady_from) && strain >= c.stop_steady_strain;
 }
 
 // The start of a shear: the filled state at t = 0, or a previous run's final
@@ -277,7 +284,7 @@ void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, cons
 // Merges the previous run (when extending) and every segment into
 // <output>, with the final state.
 void merge_segments(const ShearOptions& o, const std::string& partial, int segments, const Provenance& prov,
-                    const State& state, Scalar steady_from) {
+                    const State& state, const SteadyState* steady, bool stopped) {
   h5::AtomicFile out(o.output);
   write_provenance(out.file(), "snapshots", prov);
   {
@@ -298,7 +305,14 @@ void merge_segments(const ShearOptions& o, const std::string& partial, int segme
     w->flush();
   }
   write_state(out.file().create_group("final"), state);
-  if (std::isfinite(steady_from)) out.file().open_group("final").set_attr("steady_from", steady_from, "s");
+  // The stop rule: the series it watched, and when they were all steady if
+  // it stopped the run.
+  if (steady) {
+    std::string names;
+    for (const std::string& n : steady->names) names += (names.empty() ? "" : ",") + n;
+    out.file().open_group("final").set_attr("steady_series", names);
+    if (stopped) out.file().open_group("final").set_attr("steady_from", steady->steady_from, "s");
+  }
   out.commit();
 }
 
@@ -317,24 +331,28 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   if (seg > 0) log.line(fmt::format("# resumed at t = {:.7g} s from the checkpoint", state.time));
   log.line(run_header("lsc-shear", o.output, c, state, plan.dt, c.end_time));
   log.line(thermo_header());
-  Scalar steady_from = steady_long_enough(c, o, partial, seg, state.time);
-  while (state.step < plan.last_step && !std::isfinite(steady_from)) {
+  const bool stops = c.stop_steady_strain > 0;
+  SteadyState steady;
+  if (stops && seg > 0) steady = steady_so_far(o, partial, seg);
+  while (state.step < plan.last_step && !steady_long_enough(c, steady, state.time)) {
     run_segment(state, c, o, plan, partial, seg, bar, log);
     ++seg;
-    steady_from = steady_long_enough(c, o, partial, seg, state.time);
+    if (stops) steady = steady_so_far(o, partial, seg);
   }
   if (o.progress) bar.finish(state.time, state.step - plan.first_step);
   // Stopped once steady: the output records the time reached and, as the
   // averaging window, the last stop_steady_strain of the run.
   SceneConfig used = c;
-  if (std::isfinite(steady_from)) {
+  const bool stopped = steady_long_enough(c, steady, state.time);
+  if (stopped) {
     used.end_time = state.time;
     used.window_end = state.time;
     used.window_begin = state.time - c.stop_steady_strain * c.wall_diameter / c.shear_speed;
     std::fprintf(stderr, "lsc-shear: steady since t = %.4g s; stopped at t = %.4g s, window %.4g-%.4g s\n",
-                 steady_from, state.time, used.window_begin, used.window_end);
+                 steady.steady_from, state.time, used.window_begin, used.window_end);
   }
-  merge_segments(o, partial, seg, {"lsc-shear", o.command_line, used.to_toml()}, state, steady_from);
+  merge_segments(o, partial, seg, {"lsc-shear", o.command_line, used.to_toml()}, state,
+                 stops ? &steady : nullptr, stopped);
   fs::remove_all(partial);
 }
 

@@ -2,10 +2,12 @@
 // the tests. File handling (atomic outputs, checkpoints) lives here too, so
 // that each program only parses flags.
 #pragma once
+#include <functional>
 #include <string>
 
 #include "libcommon/engine/simulation.hpp"
 #include "libcommon/scene/config.hpp"
+#include "libcommon/scene/steady.hpp"
 
 namespace lsc {
 
@@ -32,6 +34,11 @@ struct ShearOptions {
   std::string extend;   // a previous sheared.h5 to continue (optional)
   std::string command_line;
   bool progress = true;
+  // With shear.stop_steady_strain: more series for the stop rule to watch
+  // besides the per-step ones (lsc-shear: the A/B series of the analysis
+  // part, analysis/shear_monitor.hpp). Called at each checkpoint with the
+  // snapshot files of the run so far, in order; adds its series to `s`.
+  std::function<void(const std::vector<std::string>& files, SteadyState& s)> watch;
 };
 
 // Shears `initial` (time reset to 0 unless extending) to c.end_time, with
