@@ -282,101 +282,139 @@ CoarseGrainer::CoarseGrainer(const State& st, const Grid& grid, CgMethod method,
   }
 }
 
+// The arrays of one compute() call: inputs, sphere motion, and the per-block
+// sums of each pass (a fixed split, summed in block order: the result does
+// not depend on the thread count).
+struct CoarseGrainer::Work {
+  const std::vector<Vec3>& x;
+  const std::vector<Contact>& contacts;
+  Scalar ytop, ztop, ly, lz;
+  bool py, pz;
+  std::vector<Vec3> xs{}, vs{};                   // particle spheres' positions and velocities
+  std::vector<std::vector<Share>> shares{};       // per block: sphere-cell volumes
+  std::vector<std::vector<Scalar>> acc{};         // per block, per cell: V, m, m v (5)
+  std::vector<Scalar> outside{};                  // per block: volume outside the grid
+  std::vector<std::vector<Scalar>> kin{}, con{};  // per block, per cell: 6 and 9 stress sums
+};
+
 Fields CoarseGrainer::compute(const std::vector<Vec3>& x, const std::vector<Vec3>& v,
                               const std::vector<Vec3>& w, const std::vector<Quat>& q,
                               const std::vector<Contact>& contacts) const {
   const Grid& g = grid_;
-  const std::size_t nc = g.size();
-  const std::size_t np = particle_spheres_.size();
-  const Scalar vcell = g.cell_volume();
-  const Scalar ytop = g.y0 + g.ny * g.hy, ztop = g.z0 + g.nz * g.hz;
-  const bool py = domain_.periodic[1], pz = domain_.periodic[2];
-  const Scalar ly = domain_.length().y(), lz = domain_.length().z();
   if (x.size() != wall_.size() || v.size() != x.size() || w.size() != x.size() || q.size() != x.size())
     throw Error("coarse-graining: body arrays do not match the static state");
-
+  Work k{x,
+         contacts,
+         g.y0 + g.ny * g.hy,
+         g.z0 + g.nz * g.hz,
+         domain_.length().y(),
+         domain_.length().z(),
+         domain_.periodic[1],
+         domain_.periodic[2]};
   // Sphere positions and velocities: x_s = x_b + q_b o_s, v_s = v_b + w_b x (x_s - x_b).
-  std::vector<Vec3> xs(np), vs(np);
+  const std::size_t np = particle_spheres_.size();
+  k.xs.resize(np);
+  k.vs.resize(np);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < np; ++i) {
     const int32_t s = particle_spheres_[i], b = body_[s];
     const Vec3 arm = q[b] * offset_[s];
-    xs[i] = x[b] + arm;
-    vs[i] = v[b] + w[b].cross(arm);
+    k.xs[i] = x[b] + arm;
+    k.vs[i] = v[b] + w[b].cross(arm);
   }
+  Fields f;
+  share_volumes(k);
+  mass_and_velocity(k, f);
+  kinetic_stress(k, f);
+  contact_stress(k);
+  total_stress(k, f);
+  return f;
+}
 
-  // Pass 1: exact sphere-cell volumes; per block volume, mass and momentum per cell.
-  std::vector<std::vector<Share>> shares(kBlocks);
-  std::vector<std::vector<Scalar>> acc(kBlocks);  // per cell: V, m, m v (5)
-  std::vector<Scalar> outside(kBlocks, 0);
+// Pass 1: each sphere's volume shared among the cells; per block volume,
+// mass and momentum per cell.
+void CoarseGrainer::share_volumes(Work& k) const {
+  const Grid& g = grid_;
+  const std::size_t nc = g.size(), np = particle_spheres_.size();
+  k.shares.assign(kBlocks, {});
+  k.acc.assign(kBlocks, {});
+  k.outside.assign(kBlocks, 0);
 #pragma omp parallel for schedule(dynamic)
   for (int blk = 0; blk < kBlocks; ++blk) {
-    std::vector<Share>& sh = shares[blk];
-    std::vector<Scalar>& a = acc[blk];
+    std::vector<Share>& sh = k.shares[blk];
+    std::vector<Scalar>& a = k.acc[blk];
     a.assign(nc * 5, 0);
     for (std::size_t i = block_begin(np, blk); i < block_begin(np, blk + 1); ++i) {
       const int32_t s = particle_spheres_[i];
       const Scalar r = radius_[s], vs_ball = ball_volume(r);
       const Scalar rho = sphere_mass_[s] / vs_ball;
       const Scalar reach = method_ == CgMethod::kLucy ? kernel_radius_ : r;
+      const Vec3& xs = k.xs[i];
       const std::size_t first = sh.size();
       Scalar inside = 0;
       int ky0, ky1, kz0, kz1;
-      image_range(py, ly, xs[i].y() - reach, xs[i].y() + reach, g.y0, ytop, ky0, ky1);
-      image_range(pz, lz, xs[i].z() - reach, xs[i].z() + reach, g.z0, ztop, kz0, kz1);
+      image_range(k.py, k.ly, xs.y() - reach, xs.y() + reach, g.y0, k.ytop, ky0, ky1);
+      image_range(k.pz, k.lz, xs.z() - reach, xs.z() + reach, g.z0, k.ztop, kz0, kz1);
       for (int ky = ky0; ky <= ky1; ++ky)
         for (int kz = kz0; kz <= kz1; ++kz) {
-          const Scalar cy = xs[i].y() + ky * ly, cz = xs[i].z() + kz * lz;
+          const Scalar cy = xs.y() + ky * k.ly, cz = xs.z() + kz * k.lz;
           const int32_t id = static_cast<int32_t>(i);
           inside += method_ == CgMethod::kExact    ? exact_shares(g, cy, cz, r, id, sh)
                     : method_ == CgMethod::kCentre ? centre_shares(g, cy, cz, r, id, sh)
                                                    : lucy_shares(g, cy, cz, r, kernel_radius_, id, sh);
         }
-      for (std::size_t k = first; k < sh.size(); ++k) {
-        const int32_t c = sh[k].cell;
-        const Scalar vol = sh[k].volume, m = rho * vol;  // m_sc = m_s V_sc / V_s
+      for (std::size_t e = first; e < sh.size(); ++e) {
+        const int32_t c = sh[e].cell;
+        const Scalar vol = sh[e].volume, m = rho * vol;  // m_sc = m_s V_sc / V_s
         a[5 * c] += vol;
         a[5 * c + 1] += m;
-        a[5 * c + 2] += m * vs[i].x();
-        a[5 * c + 3] += m * vs[i].y();
-        a[5 * c + 4] += m * vs[i].z();
+        a[5 * c + 2] += m * k.vs[i].x();
+        a[5 * c + 3] += m * k.vs[i].y();
+        a[5 * c + 4] += m * k.vs[i].z();
       }
-      outside[blk] += std::max(Scalar(0), vs_ball - inside);
+      k.outside[blk] += std::max(Scalar(0), vs_ball - inside);
     }
   }
+}
 
-  Fields f;
+// phi = sum V_sc / V and v = sum m v / sum m (SPEC §3) from pass 1.
+void CoarseGrainer::mass_and_velocity(const Work& k, Fields& f) const {
+  const std::size_t nc = grid_.size();
   f.phi.assign(nc, 0);
   f.mass.assign(nc, 0);
   f.v.assign(nc * 3, 0);
   std::vector<Scalar> mom(nc * 3, 0);
   for (int blk = 0; blk < kBlocks; ++blk) {
-    const std::vector<Scalar>& a = acc[blk];
+    const std::vector<Scalar>& a = k.acc[blk];
     for (std::size_t c = 0; c < nc; ++c) {
       f.phi[c] += a[5 * c];
       f.mass[c] += a[5 * c + 1];
       for (int d = 0; d < 3; ++d) mom[3 * c + d] += a[5 * c + 2 + d];
     }
-    f.outside_volume += outside[blk];
+    f.outside_volume += k.outside[blk];
   }
-  for (std::size_t i = 0; i < np; ++i) f.particle_volume += ball_volume(radius_[particle_spheres_[i]]);
+  for (int32_t s : particle_spheres_) f.particle_volume += ball_volume(radius_[s]);
+  const Scalar vcell = grid_.cell_volume();
   for (std::size_t c = 0; c < nc; ++c) {
-    f.phi[c] /= vcell;  // phi = sum V_sc / V
-    for (int d = 0; d < 3; ++d)
-      f.v[3 * c + d] = f.mass[c] > 0 ? mom[3 * c + d] / f.mass[c] : kNaN;  // v = sum m v / sum m
+    f.phi[c] /= vcell;
+    for (int d = 0; d < 3; ++d) f.v[3 * c + d] = f.mass[c] > 0 ? mom[3 * c + d] / f.mass[c] : kNaN;
   }
+}
 
-  // Pass 2: kinetic stress sum m_sc dv (x) dv / V (6 independent components per block).
-  std::vector<std::vector<Scalar>> kin(kBlocks);
+// Pass 2: kinetic stress sum m_sc dv (x) dv / V (6 independent components per block).
+void CoarseGrainer::kinetic_stress(Work& k, const Fields& f) const {
+  const std::size_t nc = grid_.size();
+  k.kin.assign(kBlocks, {});
 #pragma omp parallel for schedule(dynamic)
   for (int blk = 0; blk < kBlocks; ++blk) {
-    std::vector<Scalar>& a = kin[blk];
+    std::vector<Scalar>& a = k.kin[blk];
     a.assign(nc * 6, 0);
-    for (const Share& e : shares[blk]) {
+    for (const Share& e : k.shares[blk]) {
       const int32_t s = particle_spheres_[e.sphere];
       const Scalar m = sphere_mass_[s] / ball_volume(radius_[s]) * e.volume;
       const Scalar* vc = &f.v[3 * e.cell];
-      const Vec3 dv(vs[e.sphere].x() - vc[0], vs[e.sphere].y() - vc[1], vs[e.sphere].z() - vc[2]);
+      const Vec3& v = k.vs[e.sphere];
+      const Vec3 dv(v.x() - vc[0], v.y() - vc[1], v.z() - vc[2]);
       Scalar* t = &a[6 * e.cell];
       t[0] += m * dv.x() * dv.x();
       t[1] += m * dv.y() * dv.y();
@@ -386,13 +424,16 @@ Fields CoarseGrainer::compute(const std::vector<Vec3>& x, const std::vector<Vec3
       t[5] += m * dv.y() * dv.z();
     }
   }
+}
 
-  // Contact stress: pieces x_b -> p with force f_b on body b, split over cells by length.
-  const std::size_t nk = contacts.size();
-  std::vector<std::vector<Scalar>> con(kBlocks);
+// Contact stress: pieces x_b -> p with force f_b on body b, split over cells by length.
+void CoarseGrainer::contact_stress(Work& k) const {
+  const Grid& g = grid_;
+  const std::size_t nc = g.size(), nk = k.contacts.size();
+  k.con.assign(kBlocks, {});
 #pragma omp parallel for schedule(dynamic)
   for (int blk = 0; blk < kBlocks; ++blk) {
-    std::vector<Scalar>& a = con[blk];
+    std::vector<Scalar>& a = k.con[blk];
     a.assign(nc * 9, 0);
     std::vector<Scalar> ts;
     std::vector<Piece> pieces;
@@ -403,13 +444,13 @@ Fields CoarseGrainer::compute(const std::vector<Vec3>& x, const std::vector<Vec3
       const Vec3 d = p - xb;
       const Scalar reach = method_ == CgMethod::kLucy ? kernel_radius_ : 0;
       int ky0, ky1, kz0, kz1;
-      image_range(py, ly, std::min(xb.y(), p.y()) - reach, std::max(xb.y(), p.y()) + reach, g.y0, ytop, ky0,
-                  ky1);
-      image_range(pz, lz, std::min(xb.z(), p.z()) - reach, std::max(xb.z(), p.z()) + reach, g.z0, ztop, kz0,
-                  kz1);
+      image_range(k.py, k.ly, std::min(xb.y(), p.y()) - reach, std::max(xb.y(), p.y()) + reach, g.y0, k.ytop,
+                  ky0, ky1);
+      image_range(k.pz, k.lz, std::min(xb.z(), p.z()) - reach, std::max(xb.z(), p.z()) + reach, g.z0, k.ztop,
+                  kz0, kz1);
       for (int ky = ky0; ky <= ky1; ++ky)
         for (int kz = kz0; kz <= kz1; ++kz) {
-          const Vec3 a0 = xb + Vec3(0, ky * ly, kz * lz);
+          const Vec3 a0 = xb + Vec3(0, ky * k.ly, kz * k.lz);
           pieces.clear();
           if (method_ == CgMethod::kExact)
             exact_pieces(g, a0, d, ts, pieces);
@@ -424,18 +465,22 @@ Fields CoarseGrainer::compute(const std::vector<Vec3>& x, const std::vector<Vec3
           }
         }
     };
-    for (std::size_t k = block_begin(nk, blk); k < block_begin(nk, blk + 1); ++k) {
-      const Contact& c = contacts[k];
-      if (!wall_[c.bi]) piece(x[c.bi], c.point, c.force);
-      if (!wall_[c.bj]) piece(x[c.bj] + c.shift, c.point, -c.force);
+    for (std::size_t n = block_begin(nk, blk); n < block_begin(nk, blk + 1); ++n) {
+      const Contact& c = k.contacts[n];
+      if (!wall_[c.bi]) piece(k.x[c.bi], c.point, c.force);
+      if (!wall_[c.bj]) piece(k.x[c.bj] + c.shift, c.point, -c.force);
     }
   }
+}
 
+// sigma = (kinetic + contact sums) / V and P = tr(sigma) / 3 (SPEC §3).
+void CoarseGrainer::total_stress(const Work& k, Fields& f) const {
+  const std::size_t nc = grid_.size();
   f.stress_kinetic.assign(nc * 9, 0);
   f.stress_contact.assign(nc * 9, 0);
   for (int blk = 0; blk < kBlocks; ++blk)
     for (std::size_t c = 0; c < nc; ++c) {
-      const Scalar* t = &kin[blk][6 * c];
+      const Scalar* t = &k.kin[blk][6 * c];
       Scalar* s = &f.stress_kinetic[9 * c];
       s[0] += t[0];
       s[4] += t[1];
@@ -446,8 +491,9 @@ Fields CoarseGrainer::compute(const std::vector<Vec3>& x, const std::vector<Vec3
       s[6] += t[4];
       s[5] += t[5];
       s[7] += t[5];
-      for (int e = 0; e < 9; ++e) f.stress_contact[9 * c + e] += con[blk][9 * c + e];
+      for (int e = 0; e < 9; ++e) f.stress_contact[9 * c + e] += k.con[blk][9 * c + e];
     }
+  const Scalar vcell = grid_.cell_volume();
   f.stress.resize(nc * 9);
   f.pressure.resize(nc);
   for (std::size_t c = 0; c < nc; ++c) {
@@ -459,7 +505,6 @@ Fields CoarseGrainer::compute(const std::vector<Vec3>& x, const std::vector<Vec3
     const Scalar* s = &f.stress[9 * c];
     f.pressure[c] = (s[0] + s[4] + s[8]) / 3;  // P = tr(sigma) / 3
   }
-  return f;
 }
 
 // ---- FieldsAccumulator ----

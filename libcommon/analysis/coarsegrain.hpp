@@ -105,6 +105,13 @@ class CoarseGrainer {
   }
 
  private:
+  struct Work;  // one call's intermediate arrays (coarsegrain.cpp)
+  void share_volumes(Work& k) const;
+  void mass_and_velocity(const Work& k, Fields& f) const;
+  void kinetic_stress(Work& k, const Fields& f) const;
+  void contact_stress(Work& k) const;
+  void total_stress(const Work& k, Fields& f) const;
+
   Grid grid_;
   CgMethod method_;
   Scalar kernel_radius_;
