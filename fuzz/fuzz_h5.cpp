@@ -44,7 +44,7 @@ void read_as_its_kind(const std::string& path) {
     const std::size_t n = f.read_f64("snapshots/time").size();
     for (std::size_t k = 0; k < n; ++k)
       for (const char* name : {"snapshots/phi", "snapshots/pressure", "snapshots/stress"})
-        (void)read_row(f, name, k);
+        (void)f.read_row_f64(name, k);
   }
 }
 

@@ -609,106 +609,6 @@ Scalar bed_height(const std::vector<Scalar>& z, const std::vector<Scalar>& phi) 
   return kNaN;
 }
 
-// ---- HDF5 helpers ----
-
-namespace {
-
-void h5check(herr_t status, const std::string& where, const char* what) {
-  if (status < 0) throw Error(where + ": " + what);
-}
-hid_t h5check_id(hid_t id, const std::string& where, const char* what) {
-  if (id < 0) throw Error(where + ": " + what);
-  return id;
-}
-
-h5::Handle create_dataset(const h5::Group& g, const std::string& name, hid_t ftype,
-                          const std::vector<hsize_t>& dims, bool compress) {
-  const std::string w = g.where(name);
-  if (g.exists(name)) g.remove(name);
-  h5::Handle sp(
-      h5check_id(H5Screate_simple(int(dims.size()), dims.data(), nullptr), w, "cannot create dataspace"));
-  h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
-  hsize_t n = 1;
-  for (hsize_t d : dims) n *= d;
-  if (compress && n > 0 && !dims.empty()) {
-    std::vector<hsize_t> ch = dims;
-    ch[0] = 1;  // one leading row per chunk
-    h5check(H5Pset_chunk(dcpl.id(), int(ch.size()), ch.data()), w, "cannot set chunks");
-    H5Pset_shuffle(dcpl.id());
-    H5Pset_deflate(dcpl.id(), 4);
-  }
-  h5::Handle lcpl(H5Pcreate(H5P_LINK_CREATE));
-  H5Pset_create_intermediate_group(lcpl.id(), 1);
-  return h5::Handle(
-      h5check_id(H5Dcreate2(g.id(), name.c_str(), ftype, sp.id(), lcpl.id(), dcpl.id(), H5P_DEFAULT), w,
-                 "cannot create dataset"));
-}
-
-}  // namespace
-
-RowDataset::RowDataset(const h5::Group& g, const std::string& name, hsize_t rows,
-                       const std::vector<hsize_t>& row_dims, const std::string& units)
-    : where_(g.where(name)) {
-  dims_ = {rows};
-  dims_.insert(dims_.end(), row_dims.begin(), row_dims.end());
-  d_ = create_dataset(g, name, H5T_IEEE_F64LE, dims_, true);
-  g.set_units(name, units);
-}
-
-RowDataset RowDataset::int32(const h5::Group& g, const std::string& name, hsize_t rows,
-                             const std::vector<hsize_t>& row_dims) {
-  RowDataset r;
-  r.where_ = g.where(name);
-  r.dims_ = {rows};
-  r.dims_.insert(r.dims_.end(), row_dims.begin(), row_dims.end());
-  r.d_ = create_dataset(g, name, H5T_STD_I32LE, r.dims_, true);
-  return r;
-}
-
-void RowDataset::write_raw(hsize_t row, hid_t mtype, const void* data, std::size_t n) const {
-  hsize_t per_row = 1;
-  for (std::size_t i = 1; i < dims_.size(); ++i) per_row *= dims_[i];
-  if (row >= dims_[0] || n != per_row) throw Error(where_ + ": row out of range or wrong size");
-  h5::Handle fs(H5Dget_space(d_.id()));
-  std::vector<hsize_t> start(dims_.size(), 0), count = dims_;
-  start[0] = row;
-  count[0] = 1;
-  h5check(H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), where_,
-          "cannot select row");
-  h5::Handle ms(H5Screate_simple(int(count.size()), count.data(), nullptr));
-  h5check(H5Dwrite(d_.id(), mtype, ms.id(), fs.id(), H5P_DEFAULT, data), where_, "cannot write row");
-}
-
-void RowDataset::write(hsize_t row, const std::vector<Scalar>& data) const {
-  write_raw(row, H5T_NATIVE_DOUBLE, data.data(), data.size());
-}
-void RowDataset::write(hsize_t row, const std::vector<int32_t>& data) const {
-  write_raw(row, H5T_NATIVE_INT32, data.data(), data.size());
-}
-
-void write_array(const h5::Group& g, const std::string& name, const std::vector<Scalar>& a,
-                 const std::vector<hsize_t>& dims, const std::string& units) {
-  hsize_t n = 1;
-  for (hsize_t d : dims) n *= d;
-  if (n != a.size()) throw Error(g.where(name) + ": data size does not match the shape");
-  h5::Handle d = create_dataset(g, name, H5T_IEEE_F64LE, dims, n * 8 >= 64 * 1024);
-  if (n > 0)
-    h5check(H5Dwrite(d.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data()), g.where(name),
-            "cannot write dataset");
-  g.set_units(name, units);
-}
-
-void write_array(const h5::Group& g, const std::string& name, const std::vector<int32_t>& a,
-                 const std::vector<hsize_t>& dims) {
-  hsize_t n = 1;
-  for (hsize_t d : dims) n *= d;
-  if (n != a.size()) throw Error(g.where(name) + ": data size does not match the shape");
-  h5::Handle d = create_dataset(g, name, H5T_STD_I32LE, dims, n * 4 >= 64 * 1024);
-  if (n > 0)
-    h5check(H5Dwrite(d.id(), H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data()), g.where(name),
-            "cannot write dataset");
-}
-
 namespace {
 
 std::string num(double v) {
@@ -805,17 +705,17 @@ FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, c
   const h5::Group snap = out.create_group("snapshots");
   snap.write("time", reader.times(), "s");
   snap.write("step", reader.steps());
-  const RowDataset d_phi(snap, "phi", hn, {ny, nz}, "1");
-  const RowDataset d_v(snap, "v", hn, {ny, nz, 3}, "m/s");
-  const RowDataset d_s(snap, "stress", hn, {ny, nz, 9}, "Pa");
-  const RowDataset d_sc(snap, "stress_contact", hn, {ny, nz, 9}, "Pa");
-  const RowDataset d_sk(snap, "stress_kinetic", hn, {ny, nz, 9}, "Pa");
-  const RowDataset d_p(snap, "pressure", hn, {ny, nz}, "Pa");
-  const RowDataset d_yc(snap, "band/y_c", hn, {nz}, "m");
-  const RowDataset d_w(snap, "band/width", hn, {nz}, "m");
-  const RowDataset d_r2(snap, "band/r2", hn, {nz}, "1");
-  const RowDataset d_rms(snap, "band/rms", hn, {nz}, "1");
-  const RowDataset d_st = RowDataset::int32(snap, "band/status", hn, {nz});
+  const h5::RowDataset d_phi(snap, "phi", hn, {ny, nz}, "1");
+  const h5::RowDataset d_v(snap, "v", hn, {ny, nz, 3}, "m/s");
+  const h5::RowDataset d_s(snap, "stress", hn, {ny, nz, 9}, "Pa");
+  const h5::RowDataset d_sc(snap, "stress_contact", hn, {ny, nz, 9}, "Pa");
+  const h5::RowDataset d_sk(snap, "stress_kinetic", hn, {ny, nz, 9}, "Pa");
+  const h5::RowDataset d_p(snap, "pressure", hn, {ny, nz}, "Pa");
+  const h5::RowDataset d_yc(snap, "band/y_c", hn, {nz}, "m");
+  const h5::RowDataset d_w(snap, "band/width", hn, {nz}, "m");
+  const h5::RowDataset d_r2(snap, "band/r2", hn, {nz}, "1");
+  const h5::RowDataset d_rms(snap, "band/rms", hn, {nz}, "1");
+  const h5::RowDataset d_st = h5::RowDataset::int32(snap, "band/status", hn, {nz});
   std::vector<Scalar> bed(n), outside(n), mean_width(n);
   Scalar h_sum = 0, h_sum2 = 0;
 
@@ -863,18 +763,18 @@ FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, c
   avg.set_attr("count", int64_t(acc.count()));
   avg.write("snapshots", in_window);
   const std::vector<hsize_t> s2{ny, nz}, s3{ny, nz, 3}, s9{ny, nz, 9};
-  write_array(avg, "phi", mean.phi, s2, "1");
-  write_array(avg, "phi_std", sd.phi, s2, "1");
-  write_array(avg, "v", mean.v, s3, "m/s");
-  write_array(avg, "v_std", sd.v, s3, "m/s");
-  write_array(avg, "stress", mean.stress, s9, "Pa");
-  write_array(avg, "stress_std", sd.stress, s9, "Pa");
-  write_array(avg, "stress_contact", mean.stress_contact, s9, "Pa");
-  write_array(avg, "stress_contact_std", sd.stress_contact, s9, "Pa");
-  write_array(avg, "stress_kinetic", mean.stress_kinetic, s9, "Pa");
-  write_array(avg, "stress_kinetic_std", sd.stress_kinetic, s9, "Pa");
-  write_array(avg, "pressure", mean.pressure, s2, "Pa");
-  write_array(avg, "pressure_std", sd.pressure, s2, "Pa");
+  avg.write("phi", mean.phi, s2, "1");
+  avg.write("phi_std", sd.phi, s2, "1");
+  avg.write("v", mean.v, s3, "m/s");
+  avg.write("v_std", sd.v, s3, "m/s");
+  avg.write("stress", mean.stress, s9, "Pa");
+  avg.write("stress_std", sd.stress, s9, "Pa");
+  avg.write("stress_contact", mean.stress_contact, s9, "Pa");
+  avg.write("stress_contact_std", sd.stress_contact, s9, "Pa");
+  avg.write("stress_kinetic", mean.stress_kinetic, s9, "Pa");
+  avg.write("stress_kinetic_std", sd.stress_kinetic, s9, "Pa");
+  avg.write("pressure", mean.pressure, s2, "Pa");
+  avg.write("pressure_std", sd.pressure, s2, "Pa");
   avg.write("phi_z", row_mean_phi(g, mean.phi), "1");
   const Scalar nw = Scalar(acc.count());
   const Scalar H = h_sum / nw;  // window mean of the snapshots' bed heights

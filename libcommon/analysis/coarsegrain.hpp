@@ -164,33 +164,6 @@ std::vector<Scalar> row_mean_phi(const Grid& g, const std::vector<Scalar>& phi);
 // at or above it and the next row. NaN for an empty profile.
 Scalar bed_height(const std::vector<Scalar>& z, const std::vector<Scalar>& phi);
 
-// A float64 dataset of shape [rows, row_dims...] under g, chunked one row per
-// chunk, gzip + shuffle, written one leading row at a time.
-class RowDataset {
- public:
-  RowDataset(const h5::Group& g, const std::string& name, hsize_t rows, const std::vector<hsize_t>& row_dims,
-             const std::string& units);
-  void write(hsize_t row, const std::vector<Scalar>& data) const;   // data: one row
-  void write(hsize_t row, const std::vector<int32_t>& data) const;  // int32 dataset
-
-  // int32 variant: units "" and integer storage.
-  static RowDataset int32(const h5::Group& g, const std::string& name, hsize_t rows,
-                          const std::vector<hsize_t>& row_dims);
-
- private:
-  RowDataset() = default;
-  void write_raw(hsize_t row, hid_t mtype, const void* data, std::size_t n) const;
-  h5::Handle d_;
-  std::string where_;
-  std::vector<hsize_t> dims_;
-};
-
-// A whole float64 / int32 dataset of the given shape (gzip when large).
-void write_array(const h5::Group& g, const std::string& name, const std::vector<Scalar>& a,
-                 const std::vector<hsize_t>& dims, const std::string& units);
-void write_array(const h5::Group& g, const std::string& name, const std::vector<int32_t>& a,
-                 const std::vector<hsize_t>& dims);
-
 // Indices of the snapshots whose time lies in the averaging window
 // [cfg.window_begin, cfg.window_end]. Throws lsc::Error, starting with
 // `where` (the file the times came from), when there is none.

@@ -151,26 +151,6 @@ MeanSpread mean_over_bodies(const std::vector<Scalar>& value, const std::vector<
   return mean_spread(v);
 }
 
-std::vector<Scalar> read_row(const h5::Group& g, const std::string& name, hsize_t k) {
-  const std::vector<hsize_t> dims = g.shape(name);
-  if (dims.empty() || k >= dims[0]) throw Error(g.where(name) + ": no row " + std::to_string(k));
-  std::vector<hsize_t> start(dims.size(), 0), count = dims;
-  start[0] = k;
-  count[0] = 1;
-  hsize_t m = 1;
-  for (std::size_t i = 1; i < dims.size(); ++i) m *= dims[i];
-  std::vector<Scalar> out(m);
-  const h5::Handle d(H5Dopen2(g.id(), name.c_str(), H5P_DEFAULT));
-  if (!d.valid()) throw Error(g.where(name) + ": cannot open dataset");
-  const h5::Handle fs(H5Dget_space(d.id()));
-  const h5::Handle ms(H5Screate_simple(1, &m, nullptr));
-  if (!fs.valid() || !ms.valid() ||
-      H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr) < 0 ||
-      H5Dread(d.id(), H5T_NATIVE_DOUBLE, ms.id(), fs.id(), H5P_DEFAULT, out.data()) < 0)
-    throw Error(g.where(name) + ": cannot read row " + std::to_string(k));
-  return out;
-}
-
 Column make_column(const std::vector<Scalar>& y_edges, Scalar centre, Scalar width) {
   require_positive("profiles.column_width", width);
   Column c{centre - width / 2, centre + width / 2, {}, {}};
@@ -446,8 +426,8 @@ void scan_snapshots(const ProfilesInput& in, const SnapshotReader& reader, Profi
   const std::size_t nc = std::size_t(ny) * std::size_t(nz);
   const State st = reader.initial();
   for (std::size_t k = 0; k < p.time.size(); ++k) {
-    Frame f{read_row(in.fields, "snapshots/pressure", k), read_row(in.fields, "snapshots/phi", k),
-            read_row(in.fields, "snapshots/stress", k), reader.positions(k), reader.orientations(k)};
+    Frame f{in.fields.read_row_f64("snapshots/pressure", k), in.fields.read_row_f64("snapshots/phi", k),
+            in.fields.read_row_f64("snapshots/stress", k), reader.positions(k), reader.orientations(k)};
     if (f.P.size() != nc || f.phi.size() != nc || f.S.size() != 9 * nc)
       throw Error(in.fields_path + ": /snapshots: snapshot " + std::to_string(k) + " has the wrong size");
     const PositionSample a = sample_position(f.view(), nz, p.col_A, p.bed, st),
@@ -497,7 +477,7 @@ void read_velocity(const h5::Group& ff, Profiles& p) {
   if (shape != std::vector<hsize_t>{hsize_t(ny), hsize_t(nz), 3})
     throw Error(ff.where("average/v") + ": shape does not match the grid");
   std::vector<std::vector<Scalar>> v(ny);  // v[iy][iz * 3 + a]
-  for (std::size_t iy = 0; iy < ny; ++iy) v[iy] = read_row(ff, "average/v", iy);
+  for (std::size_t iy = 0; iy < ny; ++iy) v[iy] = ff.read_row_f64("average/v", iy);
   p.velocity_x.clear();
   for (int j = 0; j < 3; ++j) {
     const RowRange r =
@@ -614,9 +594,9 @@ void write_estimates(const h5::Group& g, const std::string& name, const std::vec
   for (const Estimate& e : es)
     v.insert(v.end(), {e.mean, e.se, e.se_time, e.se_space, e.tau_int, Scalar(e.n)});
   if (single)
-    write_array(g, name, v, {6}, units);
+    g.write(name, v, {6}, units);
   else
-    write_array(g, name, v, {hsize_t(es.size()), 6}, units);
+    g.write(name, v, {hsize_t(es.size()), 6}, units);
   g.set_attr("estimate_columns", kEstimateColumns);  // of every (.., 6) dataset in g
 }
 void write_estimate(const h5::Group& g, const std::string& name, const Estimate& e,
@@ -670,7 +650,7 @@ void write_position_series(const h5::Group& ts, const std::string& q, const Posi
   std::vector<Scalar> sl;
   for (std::size_t k = 0; k < s.pressure.size(); ++k)
     for (int j = 0; j < 3; ++j) sl.push_back(s.slice_pressure[j][k]);
-  write_array(ts, "slice_pressure_" + q, sl, {hsize_t(s.pressure.size()), 3}, "Pa");
+  ts.write("slice_pressure_" + q, sl, {hsize_t(s.pressure.size()), 3}, "Pa");
 }
 
 void write_window(const h5::Group& f, const Profiles& p) {
@@ -742,7 +722,7 @@ void write_band_field_voronoi(const h5::Group& f, const Profiles& p) {
   vel.write("z", zr, "m");
   vel.write("y_c", ycr, "m");
   vel.write("width", wr, "m");
-  write_array(vel, "vx_over_v0", p.velocity_x, {3, hsize_t(p.y_centres.size())}, "1");
+  vel.write("vx_over_v0", p.velocity_x, {3, hsize_t(p.y_centres.size())}, "1");
   const h5::Group se = f.create_group("series");
   se.set_attr("particles", p.particles);
   se.write("time", p.series.time, "s");
@@ -752,10 +732,10 @@ void write_band_field_voronoi(const h5::Group& f, const Profiles& p) {
   se.write("wall_shear_force", wall_shear_force(p.series), "N");
   const h5::Group fg = f.create_group("field");
   const std::vector<hsize_t> s2{hsize_t(p.y_centres.size()), hsize_t(p.z_centres.size())};
-  write_array(fg, "pressure", p.field_pressure, s2, "Pa");
-  write_array(fg, "pressure_std", p.field_pressure_std, s2, "Pa");
-  write_array(fg, "pressure_start", p.field_pressure_start, s2, "Pa");
-  write_array(fg, "phi", p.field_phi, s2, "1");
+  fg.write("pressure", p.field_pressure, s2, "Pa");
+  fg.write("pressure_std", p.field_pressure_std, s2, "Pa");
+  fg.write("pressure_start", p.field_pressure_start, s2, "Pa");
+  fg.write("phi", p.field_phi, s2, "1");
   const h5::Group vg = f.create_group("voronoi");
   vg.set_attr("available", int64_t(p.have_voronoi ? 1 : 0));
   if (!p.have_voronoi) {

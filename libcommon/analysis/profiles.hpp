@@ -118,11 +118,6 @@ std::vector<Scalar> body_packing_fractions(const State& s, const VoronoiInput& i
 MeanSpread mean_over_bodies(const std::vector<Scalar>& value, const std::vector<Vec3>& x,
                             const std::vector<uint8_t>& kinematic, const Selection& sel);
 
-// Row k (along the first dimension) of a float64 dataset of any rank, e.g.
-// one snapshot (ny * nz * 9 values) of fields.h5's /snapshots/stress.
-// Throws lsc::Error naming the file and dataset.
-std::vector<Scalar> read_row(const h5::Group& g, const std::string& name, hsize_t k);
-
 // A column of the grid: the y interval [lo, hi) = centre -+ width / 2 and
 // the grid columns it covers, each weighted by the fraction of its width
 // inside. Throws lsc::Error when the interval leaves the grid or the width

@@ -488,6 +488,108 @@ std::vector<Quat> Group::read_quat(const std::string& name) const {
   return to_quat(read_block<double>(*this, name, H5T_NATIVE_DOUBLE, {4}, 0, 0, true));
 }
 
+void Group::write(const std::string& name, const std::vector<double>& a, const std::vector<hsize_t>& dims,
+                  const std::string& units, Compress c) const {
+  if (product(dims) != a.size()) fail(where(name), "data size does not match the shape", false);
+  write_block(*this, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, a.data(), dims, units, c);
+}
+void Group::write(const std::string& name, const std::vector<int32_t>& a, const std::vector<hsize_t>& dims,
+                  Compress c) const {
+  if (product(dims) != a.size()) fail(where(name), "data size does not match the shape", false);
+  write_block(*this, name, H5T_STD_I32LE, H5T_NATIVE_INT32, a.data(), dims, "", c);
+}
+
+std::vector<double> Group::read_row_f64(const std::string& name, hsize_t k) const {
+  const std::vector<hsize_t> dims = shape(name);
+  if (dims.empty()) fail(where(name), "no rows to read (a scalar dataset)", false);
+  return read_block<double>(*this, name, H5T_NATIVE_DOUBLE, {dims.begin() + 1, dims.end()}, k, 1, false);
+}
+
+std::vector<double> Group::read_flat_f64(const std::string& name) const {
+  const std::vector<hsize_t> dims = shape(name);
+  if (!dims.empty())
+    return read_block<double>(*this, name, H5T_NATIVE_DOUBLE, {dims.begin() + 1, dims.end()}, 0, 0, true);
+  const std::string w = where(name);
+  Handle d(check(H5Dopen2(id(), name.c_str(), H5P_DEFAULT), w, "cannot open dataset"));
+  std::vector<double> v(1);
+  check_status(H5Dread(d.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), w,
+               "cannot read dataset");
+  return v;
+}
+
+std::vector<std::string> Group::members() const {
+  H5G_info_t info;
+  check_status(H5Gget_info(id(), &info), where(""), "cannot list the group");
+  std::vector<std::string> out;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t n = H5Lget_name_by_idx(id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (n < 0) fail(where(""), "cannot list the group", false);
+    std::string name(std::size_t(n), '\0');
+    H5Lget_name_by_idx(id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), n + 1, H5P_DEFAULT);
+    out.push_back(name);
+  }
+  return out;
+}
+
+// ---- RowDataset ----
+
+namespace {
+Handle create_rows(const Group& g, const std::string& name, hid_t ftype, const std::vector<hsize_t>& dims) {
+  const std::string w = g.where(name);
+  if (g.exists(name)) g.remove(name);
+  Handle sp(check(H5Screate_simple(int(dims.size()), dims.data(), nullptr), w, "cannot create dataspace"));
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
+  if (product(dims) > 0) {
+    std::vector<hsize_t> ch = dims;
+    ch[0] = 1;  // one leading row per chunk
+    check_status(H5Pset_chunk(dcpl.id(), int(ch.size()), ch.data()), w, "cannot set chunks");
+    H5Pset_shuffle(dcpl.id());
+    H5Pset_deflate(dcpl.id(), kGzipLevel);
+  }
+  Handle lcpl = lcpl_intermediate();
+  return Handle(check(H5Dcreate2(g.id(), name.c_str(), ftype, sp.id(), lcpl.id(), dcpl.id(), H5P_DEFAULT), w,
+                      "cannot create dataset"));
+}
+}  // namespace
+
+RowDataset::RowDataset(const Group& g, const std::string& name, hsize_t rows,
+                       const std::vector<hsize_t>& row_dims, const std::string& units)
+    : where_(g.where(name)) {
+  dims_ = {rows};
+  dims_.insert(dims_.end(), row_dims.begin(), row_dims.end());
+  d_ = create_rows(g, name, H5T_IEEE_F64LE, dims_);
+  g.set_units(name, units);
+}
+
+RowDataset RowDataset::int32(const Group& g, const std::string& name, hsize_t rows,
+                             const std::vector<hsize_t>& row_dims) {
+  RowDataset r;
+  r.where_ = g.where(name);
+  r.dims_ = {rows};
+  r.dims_.insert(r.dims_.end(), row_dims.begin(), row_dims.end());
+  r.d_ = create_rows(g, name, H5T_STD_I32LE, r.dims_);
+  return r;
+}
+
+void RowDataset::write_raw(hsize_t row, hid_t mtype, const void* data, std::size_t n) const {
+  if (row >= dims_[0] || n != product(dims_, 1)) fail(where_, "row out of range or of the wrong size", false);
+  Handle fs(H5Dget_space(d_.id()));
+  std::vector<hsize_t> start(dims_.size(), 0), count = dims_;
+  start[0] = row;
+  count[0] = 1;
+  check_status(H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+               where_, "cannot select row");
+  Handle ms(H5Screate_simple(int(count.size()), count.data(), nullptr));
+  check_status(H5Dwrite(d_.id(), mtype, ms.id(), fs.id(), H5P_DEFAULT, data), where_, "cannot write row");
+}
+
+void RowDataset::write(hsize_t row, const std::vector<double>& data) const {
+  write_raw(row, H5T_NATIVE_DOUBLE, data.data(), data.size());
+}
+void RowDataset::write(hsize_t row, const std::vector<int32_t>& data) const {
+  write_raw(row, H5T_NATIVE_INT32, data.data(), data.size());
+}
+
 std::vector<double> Group::read_f64(const std::string& name, hsize_t start, hsize_t count) const {
   return read_block<double>(*this, name, H5T_NATIVE_DOUBLE, {}, start, count, false);
 }

@@ -67,6 +67,11 @@ class Group {
   void write(const std::string& name, const std::vector<Quat>& a,
              Compress c = Compress::Auto) const;                              // (N,4) as w,x,y,z, units "1"
   void write_string(const std::string& name, const std::string& text) const;  // scalar UTF-8
+  // A whole dataset of any shape `dims` from flat, row-major data.
+  void write(const std::string& name, const std::vector<double>& a, const std::vector<hsize_t>& dims,
+             const std::string& units, Compress c = Compress::Auto) const;
+  void write(const std::string& name, const std::vector<int32_t>& a, const std::vector<hsize_t>& dims,
+             Compress c = Compress::Auto) const;
 
   // Whole datasets (any stored numeric type is converted) ...
   std::vector<double> read_f64(const std::string& name) const;
@@ -81,6 +86,13 @@ class Group {
   std::vector<int32_t> read_i32(const std::string& name, hsize_t start, hsize_t count) const;
   std::vector<int64_t> read_i64(const std::string& name, hsize_t start, hsize_t count) const;
   std::vector<Vec3> read_vec3(const std::string& name, hsize_t start, hsize_t count) const;
+  // Row k along the first dimension of a dataset of any rank, flat (e.g. one
+  // snapshot, ny * nz * 9 values, of fields.h5's /snapshots/stress).
+  std::vector<double> read_row_f64(const std::string& name, hsize_t k) const;
+  // A whole dataset of any rank (a scalar too), flat, row-major.
+  std::vector<double> read_flat_f64(const std::string& name) const;
+  // The names of the members, in name order.
+  std::vector<std::string> members() const;
 
   // Extendible datasets (unlimited first dimension, chunked, gzip(4) + shuffle),
   // created on first append. append_rows adds a.size() rows of (), (3).
@@ -113,6 +125,26 @@ class Group {
  protected:
   Handle h_;
   std::string file_, path_;
+};
+
+// A float64 or int32 dataset of shape [rows, row_dims...] made at once
+// (chunked one row per chunk, gzip + shuffle) and written one leading row at
+// a time, in any order.
+class RowDataset {
+ public:
+  RowDataset(const Group& g, const std::string& name, hsize_t rows, const std::vector<hsize_t>& row_dims,
+             const std::string& units);
+  static RowDataset int32(const Group& g, const std::string& name, hsize_t rows,
+                          const std::vector<hsize_t>& row_dims);
+  void write(hsize_t row, const std::vector<double>& data) const;
+  void write(hsize_t row, const std::vector<int32_t>& data) const;
+
+ private:
+  RowDataset() = default;
+  void write_raw(hsize_t row, hid_t mtype, const void* data, std::size_t n) const;
+  Handle d_;
+  std::string where_;
+  std::vector<hsize_t> dims_;
 };
 
 enum class Mode { ReadOnly, ReadWrite };

@@ -228,16 +228,9 @@ namespace {
 
 // Members of group g that are datasets, in name order.
 std::vector<std::string> datasets(const h5::Group& g) {
-  H5G_info_t info;
-  if (H5Gget_info(g.id(), &info) < 0) throw Error(g.where("") + ": cannot list the group");
   std::vector<std::string> out;
-  for (hsize_t i = 0; i < info.nlinks; ++i) {
-    const ssize_t n = H5Lget_name_by_idx(g.id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
-    if (n < 0) throw Error(g.where("") + ": cannot list the group");
-    std::string name(std::size_t(n), '\0');
-    H5Lget_name_by_idx(g.id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), n + 1, H5P_DEFAULT);
+  for (const std::string& name : g.members())
     if (!g.is_group(name)) out.push_back(name);
-  }
   return out;
 }
 
@@ -248,31 +241,14 @@ struct NdArray {
   std::vector<double> data;
 };
 NdArray read_nd(const h5::Group& g, const std::string& name, long row = -1) {
-  const std::string w = g.where(name);
-  h5::Handle d(H5Dopen2(g.id(), name.c_str(), H5P_DEFAULT));
-  if (!d.valid()) throw Error(w + ": cannot open dataset");
-  h5::Handle fs(H5Dget_space(d.id()));
   NdArray a;
-  a.dims.resize(std::max(0, H5Sget_simple_extent_ndims(fs.id())));
-  H5Sget_simple_extent_dims(fs.id(), a.dims.data(), nullptr);
-  h5::Handle ms;
-  if (row >= 0) {
-    if (a.dims.empty() || hsize_t(row) >= a.dims[0])
-      throw Error(w + ": row " + std::to_string(row) + " out of range");
-    std::vector<hsize_t> off(a.dims.size(), 0), cnt(a.dims);
-    off[0] = hsize_t(row);
-    cnt[0] = 1;
-    H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, off.data(), nullptr, cnt.data(), nullptr);
-    a.dims.erase(a.dims.begin());
-    ms = h5::Handle(H5Screate_simple(int(cnt.size()), cnt.data(), nullptr));
-  } else {
-    ms = h5::Handle(H5Scopy(fs.id()));
+  a.dims = g.shape(name);
+  if (row < 0) {
+    a.data = g.read_flat_f64(name);
+    return a;
   }
-  std::size_t n = 1;
-  for (const hsize_t k : a.dims) n *= k;
-  a.data.resize(n);
-  if (n && H5Dread(d.id(), H5T_NATIVE_DOUBLE, ms.id(), fs.id(), H5P_DEFAULT, a.data.data()) < 0)
-    throw Error(w + ": cannot read as numbers");
+  a.data = g.read_row_f64(name, hsize_t(row));
+  a.dims.erase(a.dims.begin());
   return a;
 }
 

@@ -302,9 +302,9 @@ class ProfilesTool : public ::testing::Test {
           S.insert(S.end(), s, s + 9);
         }
     const hsize_t n = kN, ny = kNy, nz = kNz;
-    write_array(f, "snapshots/pressure", P, {n, ny, nz}, "Pa");
-    write_array(f, "snapshots/phi", phi, {n, ny, nz}, "1");
-    write_array(f, "snapshots/stress", S, {n, ny, nz, 9}, "Pa");
+    f.write("snapshots/pressure", P, {n, ny, nz}, "Pa");
+    f.write("snapshots/phi", phi, {n, ny, nz}, "1");
+    f.write("snapshots/stress", S, {n, ny, nz, 9}, "Pa");
     f.write("snapshots/time", std::vector<Scalar>{0, 1, 2, 3}, "s");
     f.write("snapshots/bed_height", std::vector<Scalar>{kH0, 0.127, 0.128, 0.127}, "m");
     f.write("snapshots/band/mean_width", std::vector<Scalar>{std::nan(""), 0.02, 0.021, 0.022}, "m");
@@ -318,7 +318,7 @@ class ProfilesTool : public ::testing::Test {
     std::vector<Scalar> v;  // v_x = -V0/2 erf(y / 0.02), v_y = v_z = 0
     for (int iy = 0; iy < kNy; ++iy)
       for (int iz = 0; iz < kNz; ++iz) v.insert(v.end(), {-0.019 * std::erf(yc(iy) / 0.02), 0.0, 0.0});
-    write_array(f, "average/v", v, {hsize_t(kNy), hsize_t(kNz), 3}, "m/s");
+    f.write("average/v", v, {hsize_t(kNy), hsize_t(kNz), 3}, "m/s");
     f.write("average/band/y_c", byc, "m");
     f.write("average/band/width", bw, "m");
     f.write("average/band/status", bst);
