@@ -581,34 +581,6 @@ std::vector<Scalar> row_mean_phi(const Grid& g, const std::vector<Scalar>& phi) 
   return r;
 }
 
-Scalar bed_height(const std::vector<Scalar>& z, const std::vector<Scalar>& phi) {
-  const std::size_t n = std::min(z.size(), phi.size());
-  Scalar total = 0;
-  for (std::size_t i = 0; i < n; ++i) total += std::max(Scalar(0), phi[i]);
-  if (!(total > 0)) return kNaN;
-  // Bulk: rows between 10 % and 50 % of the material from the bottom.
-  Scalar cum = 0, bulk = 0;
-  int rows = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Scalar p = std::max(Scalar(0), phi[i]);
-    cum += p;
-    if (cum >= 0.1 * total && cum - p <= 0.5 * total) {
-      bulk += p;
-      ++rows;
-    }
-  }
-  bulk /= std::max(rows, 1);
-  const Scalar half = 0.5 * bulk;
-  // Highest row with phi >= bulk / 2, then interpolate to the crossing above it.
-  for (std::size_t i = n; i-- > 0;)
-    if (phi[i] >= half) {
-      if (i + 1 >= n) return z[i];
-      const Scalar t = (phi[i] - half) / (phi[i] - phi[i + 1]);  // linear interpolation
-      return z[i] + t * (z[i + 1] - z[i]);
-    }
-  return kNaN;
-}
-
 namespace {
 
 std::string num(double v) {

@@ -155,15 +155,6 @@ BandWidth middle_band_width(const Grid& g, const std::vector<BandFit>& fits, Sca
 // x-y averaged packing fraction of each z row: sum_y phi(y, z) hy / (ny hy).
 std::vector<Scalar> row_mean_phi(const Grid& g, const std::vector<Scalar>& phi);
 
-// Bed height from a packing-fraction profile phi(z) sampled at increasing,
-// equally spaced heights z (row centres), with the fill stage's definition
-// (shear_cell.hpp, bed_height(State, SceneConfig)): bulk = mean phi over the
-// rows between 10 % and 50 % of the integral of phi from the bottom (the
-// lower half of the material without the layering at the floor); H = the
-// highest z where phi >= bulk / 2, linearly interpolated between the last row
-// at or above it and the next row. NaN for an empty profile.
-Scalar bed_height(const std::vector<Scalar>& z, const std::vector<Scalar>& phi);
-
 // Indices of the snapshots whose time lies in the averaging window
 // [cfg.window_begin, cfg.window_end]. Throws lsc::Error, starting with
 // `where` (the file the times came from), when there is none.

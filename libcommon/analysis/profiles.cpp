@@ -7,6 +7,7 @@
 #include "libcommon/analysis/coarsegrain.hpp"
 #include "libcommon/base/cli.hpp"
 #include "libcommon/io/schema.hpp"
+#include "libcommon/scene/shear_cell.hpp"
 
 namespace lsc {
 

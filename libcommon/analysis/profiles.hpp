@@ -63,7 +63,7 @@ std::vector<Scalar> layer_profile(const std::vector<Scalar>& f, int ny, int nz, 
                                   int comp = 0);
 
 // Free-surface height of each column: the bed-height definition of
-// coarsegrain.hpp (bed_height(z, phi)) applied to the column's phi(z) - the
+// shear_cell.hpp (bed_height(z, phi)) applied to the column's phi(z) - the
 // highest z where phi is at least half the column's bulk value, linearly
 // interpolated. phi is flat [ny][nz]; NaN for an empty column.
 std::vector<Scalar> surface_profile(const std::vector<Scalar>& z_centres, int ny,

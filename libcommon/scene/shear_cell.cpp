@@ -250,29 +250,40 @@ Scalar bed_height(const State& s, const SceneConfig& c) {
                                            {true, false, false});
   }
   const Scalar slab = L[0] * (y1 - y0) * dz;
-  Scalar total = 0;
-  for (Scalar v : vol) total += v;
-  if (total <= 0) return 0;
-  // Bulk: slabs between 10 % and 50 % of the volume from the bottom.
-  Scalar cum = 0, bulk = 0;
-  int nb = 0;
+  std::vector<Scalar> z(n), phi(n);
   for (int m = 0; m < n; ++m) {
-    cum += vol[m];
-    if (cum >= 0.1 * total && cum - vol[m] <= 0.5 * total) {
-      bulk += vol[m] / slab;
-      ++nb;
+    z[m] = (m + 0.5) * dz;
+    phi[m] = vol[m] / slab;
+  }
+  return bed_height(z, phi);
+}
+
+Scalar bed_height(const std::vector<Scalar>& z, const std::vector<Scalar>& phi) {
+  const std::size_t n = std::min(z.size(), phi.size());
+  Scalar total = 0;
+  for (std::size_t i = 0; i < n; ++i) total += std::max(Scalar(0), phi[i]);
+  if (!(total > 0)) return kNaN;
+  // Bulk: rows between 10 % and 50 % of the material from the bottom.
+  Scalar cum = 0, bulk = 0;
+  int rows = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Scalar p = std::max(Scalar(0), phi[i]);
+    cum += p;
+    if (cum >= 0.1 * total && cum - p <= 0.5 * total) {
+      bulk += p;
+      ++rows;
     }
   }
-  bulk /= std::max(nb, 1);
-  // From the top down to the first slab at half the bulk value; interpolate.
-  for (int m = n - 1; m > 0; --m) {
-    const Scalar phi = vol[m] / slab, below = vol[m - 1] / slab;
-    if (below >= 0.5 * bulk && phi < 0.5 * bulk) {
-      const Scalar f = (below - 0.5 * bulk) / (below - phi);
-      return (m - 0.5 + f) * dz;
+  bulk /= std::max(rows, 1);
+  const Scalar half = 0.5 * bulk;
+  // Highest row with phi >= bulk / 2, then interpolate to the crossing above it.
+  for (std::size_t i = n; i-- > 0;)
+    if (phi[i] >= half) {
+      if (i + 1 >= n) return z[i];
+      const Scalar t = (phi[i] - half) / (phi[i] - phi[i + 1]);  // linear interpolation
+      return z[i] + t * (z[i + 1] - z[i]);
     }
-  }
-  return 0;
+  return kNaN;
 }
 
 }  // namespace lsc

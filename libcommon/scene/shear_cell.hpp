@@ -69,11 +69,18 @@ Scalar max_relative_overlap(const State& s);
 
 namespace lsc {
 
-// The filling height H: the highest z where the packing fraction of
-// horizontal slabs (exact sphere-slab volumes, thickness <d>/4, full x
-// period, y inside the side walls) falls to half its bulk value; bulk = the
-// mean over the slabs between 10 % and 50 % of the particle volume from the
-// bottom. Measured from the plane of the bottom wall-sphere centres (z = 0).
+// The bed-height rule, on a packing-fraction profile phi(z) sampled at
+// increasing, equally spaced heights z (row or slab centres): bulk = mean phi
+// over the rows between 10 % and 50 % of the integral of phi from the bottom
+// (the lower half of the material without the layering at the floor); H =
+// the highest z where phi >= bulk / 2, linearly interpolated between the last
+// row at or above it and the next row. NaN for an empty profile.
+Scalar bed_height(const std::vector<Scalar>& z, const std::vector<Scalar>& phi);
+
+// The filling height H of a state: the rule above on horizontal slabs of
+// thickness <d>/4 (exact sphere-slab volumes, full x period, y inside the
+// side walls), measured from the plane of the bottom wall-sphere centres
+// (z = 0). The coarse-grained fields use the same rule (profiles, fields.h5).
 Scalar bed_height(const State& s, const SceneConfig& c);
 
 }  // namespace lsc

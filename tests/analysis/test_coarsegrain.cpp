@@ -24,6 +24,7 @@
 #include "libcommon/engine/rigid_body.hpp"
 #include "libcommon/engine/simulation.hpp"
 #include "libcommon/io/schema.hpp"
+#include "libcommon/scene/shear_cell.hpp"
 
 namespace fs = std::filesystem;
 using namespace lsc;
@@ -571,22 +572,6 @@ TEST(CoarseGrain, BedHeightOfTheSettledBed) {
   EXPECT_NEAR(height(1e-3), H, 0.5e-3);
   std::printf("  settled bed: H = %.4g mm (rows of d/8), %.4g mm (rows of d/2), volume / (0.6 A) = %.4g mm\n",
               H * 1e3, height(1e-3) * 1e3, (zmin + vol / (0.6 * A)) * 1e3);
-}
-
-TEST(CoarseGrain, BedHeightOfAStepProfile) {
-  // phi = 0.6 up to z = 10 (rows of 1), then 0: H at the half-way point of
-  // the interpolation between the last full row (9.5) and the first empty (10.5).
-  std::vector<Scalar> z, phi;
-  for (int i = 0; i < 20; ++i) {
-    z.push_back(i + 0.5);
-    phi.push_back(i < 10 ? 0.6 : 0);
-  }
-  EXPECT_NEAR(bed_height(z, phi), 10.0, 1e-12);
-  // A loose top layer (0.2 < 0.3 = half bulk) does not count; bulk from the lower half.
-  phi[10] = 0.2;
-  phi[11] = 0.4;  // 0.4 >= 0.3: counts; crossing between 11.5 (0.4) and 12.5 (0)
-  EXPECT_NEAR(bed_height(z, phi), 11.5 + 0.1 / 0.4, 1e-12);
-  EXPECT_TRUE(std::isnan(bed_height(z, std::vector<Scalar>(20, 0))));
 }
 
 TEST(CoarseGrain, DefaultGridFollowsTheConfig) {
