@@ -509,34 +509,6 @@ void CoarseGrainer::total_stress(const Work& k, Fields& f) const {
 
 // ---- FieldsAccumulator ----
 
-void FieldsAccumulator::Stat::add(const std::vector<Scalar>& a) {
-  if (mean.empty()) {
-    mean.assign(a.size(), 0);
-    m2.assign(a.size(), 0);
-    n.assign(a.size(), 0);
-  }
-  if (a.size() != mean.size()) throw Error("FieldsAccumulator: fields of different grids");
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (std::isnan(a[i])) continue;
-    // Welford: mean += d / n, M2 += d (x - mean).
-    const Scalar d = a[i] - mean[i];
-    mean[i] += d / Scalar(++n[i]);
-    m2[i] += d * (a[i] - mean[i]);
-  }
-}
-
-std::vector<Scalar> FieldsAccumulator::Stat::get_mean() const {
-  std::vector<Scalar> r(mean.size());
-  for (std::size_t i = 0; i < r.size(); ++i) r[i] = n[i] > 0 ? mean[i] : kNaN;
-  return r;
-}
-
-std::vector<Scalar> FieldsAccumulator::Stat::get_std() const {
-  std::vector<Scalar> r(mean.size());
-  for (std::size_t i = 0; i < r.size(); ++i) r[i] = n[i] > 0 ? std::sqrt(m2[i] / n[i]) : kNaN;
-  return r;
-}
-
 void FieldsAccumulator::add(const Fields& f) {
   phi_.add(f.phi);
   mass_.add(f.mass);
@@ -550,25 +522,25 @@ void FieldsAccumulator::add(const Fields& f) {
 
 Fields FieldsAccumulator::mean() const {
   Fields f;
-  f.phi = phi_.get_mean();
-  f.mass = mass_.get_mean();
-  f.v = v_.get_mean();
-  f.stress_kinetic = sk_.get_mean();
-  f.stress_contact = sc_.get_mean();
-  f.stress = s_.get_mean();
-  f.pressure = p_.get_mean();
+  f.phi = phi_.mean();
+  f.mass = mass_.mean();
+  f.v = v_.mean();
+  f.stress_kinetic = sk_.mean();
+  f.stress_contact = sc_.mean();
+  f.stress = s_.mean();
+  f.pressure = p_.mean();
   return f;
 }
 
 Fields FieldsAccumulator::stddev() const {
   Fields f;
-  f.phi = phi_.get_std();
-  f.mass = mass_.get_std();
-  f.v = v_.get_std();
-  f.stress_kinetic = sk_.get_std();
-  f.stress_contact = sc_.get_std();
-  f.stress = s_.get_std();
-  f.pressure = p_.get_std();
+  f.phi = phi_.stddev();
+  f.mass = mass_.stddev();
+  f.v = v_.stddev();
+  f.stress_kinetic = sk_.stddev();
+  f.stress_contact = sc_.stddev();
+  f.stress = s_.stddev();
+  f.pressure = p_.stddev();
   return f;
 }
 

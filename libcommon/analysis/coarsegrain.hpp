@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "libcommon/analysis/band_fit.hpp"
+#include "libcommon/base/statistics.hpp"
 #include "libcommon/engine/simulation.hpp"
 #include "libcommon/engine/state.hpp"
 #include "libcommon/io/h5.hpp"
@@ -134,14 +135,7 @@ class FieldsAccumulator {
   Fields stddev() const;
 
  private:
-  struct Stat {
-    std::vector<Scalar> mean, m2;
-    std::vector<int64_t> n;
-    void add(const std::vector<Scalar>& a);
-    std::vector<Scalar> get_mean() const;
-    std::vector<Scalar> get_std() const;
-  };
-  Stat phi_, mass_, v_, sk_, sc_, s_, p_;
+  ElementwiseStats phi_, mass_, v_, sk_, sc_, s_, p_;
   std::size_t n_ = 0;
 };
 

@@ -459,16 +459,10 @@ void scan_snapshots(const ProfilesInput& in, const SnapshotReader& reader, Profi
 // Per-cell window mean and population std of a field.
 void field_stats(const std::vector<std::vector<Scalar>>& rows, std::vector<Scalar>& mean,
                  std::vector<Scalar>* std_out) {
-  const std::size_t m = rows.empty() ? 0 : rows[0].size();
-  mean.assign(m, kProfilesNaN);
-  if (std_out) std_out->assign(m, kProfilesNaN);
-  std::vector<Scalar> col(rows.size());
-  for (std::size_t i = 0; i < m; ++i) {
-    for (std::size_t k = 0; k < rows.size(); ++k) col[k] = rows[k][i];
-    const MeanSpread s = mean_spread(col);
-    mean[i] = s.mean;
-    if (std_out) (*std_out)[i] = s.std;
-  }
+  ElementwiseStats st;
+  for (const std::vector<Scalar>& r : rows) st.add(r);
+  mean = st.mean();
+  if (std_out) *std_out = st.stddev();
 }
 
 // v_x / V0 of the window-mean field at the rows of the three slice centres.

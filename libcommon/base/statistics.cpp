@@ -118,4 +118,31 @@ int64_t mser_truncation(const std::vector<Scalar>& series, int batch) {
   return int64_t(at[best * std::size_t(batch)]);
 }
 
+void ElementwiseStats::add(const std::vector<Scalar>& a) {
+  if (mean_.empty() && n_.empty()) {
+    mean_.assign(a.size(), 0);
+    m2_.assign(a.size(), 0);
+    n_.assign(a.size(), 0);
+  }
+  if (a.size() != mean_.size()) throw Error("element-wise statistics: arrays of different lengths");
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::isnan(a[i])) continue;
+    const Scalar d = a[i] - mean_[i];
+    mean_[i] += d / Scalar(++n_[i]);
+    m2_[i] += d * (a[i] - mean_[i]);
+  }
+}
+
+std::vector<Scalar> ElementwiseStats::mean() const {
+  std::vector<Scalar> r(mean_.size());
+  for (std::size_t i = 0; i < r.size(); ++i) r[i] = n_[i] > 0 ? mean_[i] : kNaN;
+  return r;
+}
+
+std::vector<Scalar> ElementwiseStats::stddev() const {
+  std::vector<Scalar> r(mean_.size());
+  for (std::size_t i = 0; i < r.size(); ++i) r[i] = n_[i] > 0 ? std::sqrt(m2_[i] / n_[i]) : kNaN;
+  return r;
+}
+
 }  // namespace lsc

@@ -52,4 +52,20 @@ Estimate with_space(Estimate e, Scalar se_space);
 // of finite samples remain.
 int64_t mser_truncation(const std::vector<Scalar>& x, int batch);
 
+// Element-by-element mean and population standard deviation (1/n) of
+// equally long arrays added one at a time (Welford 1962: mean += d / n,
+// M2 += d (x - mean)); NaN entries are left out, and the result is NaN
+// where no array had a value. The window statistics of fields.h5 and
+// profiles.h5.
+class ElementwiseStats {
+ public:
+  void add(const std::vector<Scalar>& a);  // throws lsc::Error for another length
+  std::vector<Scalar> mean() const;
+  std::vector<Scalar> stddev() const;
+
+ private:
+  std::vector<Scalar> mean_, m2_;
+  std::vector<int64_t> n_;
+};
+
 }  // namespace lsc

@@ -122,3 +122,27 @@ TEST(Statistics, MserFindsTheEndOfAKnownTransient) {
   EXPECT_LT(dg, 900);
   EXPECT_TRUE(std::isfinite(gaps[std::size_t(dg)]));
 }
+
+// The element-wise window statistics against a two-pass calculation written
+// here, NaN entries left out; NaN where no array had a value.
+TEST(Statistics, ElementwiseStatsEqualTwoPassMeanAndPopulationStd) {
+  const std::vector<std::vector<Scalar>> rows = {
+      {1.0, 5.0, kNaN}, {2.0, kNaN, kNaN}, {4.0, 7.0, kNaN}, {8.0, 6.5, kNaN}};
+  ElementwiseStats st;
+  for (const auto& r : rows) st.add(r);
+  const std::vector<Scalar> mean = st.mean(), sd = st.stddev();
+  for (std::size_t i = 0; i < 2; ++i) {
+    Scalar sum = 0, n = 0;
+    for (const auto& r : rows)
+      if (!std::isnan(r[i])) sum += r[i], n += 1;
+    const Scalar m = sum / n;
+    Scalar ss = 0;
+    for (const auto& r : rows)
+      if (!std::isnan(r[i])) ss += (r[i] - m) * (r[i] - m);
+    EXPECT_NEAR(mean[i], m, 1e-12);
+    EXPECT_NEAR(sd[i], std::sqrt(ss / n), 1e-12);
+  }
+  EXPECT_TRUE(std::isnan(mean[2]));
+  EXPECT_TRUE(std::isnan(sd[2]));
+  EXPECT_THROW(st.add({1.0}), Error);
+}
