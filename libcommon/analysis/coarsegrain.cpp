@@ -520,29 +520,20 @@ void FieldsAccumulator::add(const Fields& f) {
   ++n_;
 }
 
-Fields FieldsAccumulator::mean() const {
+Fields FieldsAccumulator::collect(std::vector<Scalar> (ElementwiseStats::*get)() const) const {
   Fields f;
-  f.phi = phi_.mean();
-  f.mass = mass_.mean();
-  f.v = v_.mean();
-  f.stress_kinetic = sk_.mean();
-  f.stress_contact = sc_.mean();
-  f.stress = s_.mean();
-  f.pressure = p_.mean();
+  f.phi = (phi_.*get)();
+  f.mass = (mass_.*get)();
+  f.v = (v_.*get)();
+  f.stress_kinetic = (sk_.*get)();
+  f.stress_contact = (sc_.*get)();
+  f.stress = (s_.*get)();
+  f.pressure = (p_.*get)();
   return f;
 }
 
-Fields FieldsAccumulator::stddev() const {
-  Fields f;
-  f.phi = phi_.stddev();
-  f.mass = mass_.stddev();
-  f.v = v_.stddev();
-  f.stress_kinetic = sk_.stddev();
-  f.stress_contact = sc_.stddev();
-  f.stress = s_.stddev();
-  f.pressure = p_.stddev();
-  return f;
-}
+Fields FieldsAccumulator::mean() const { return collect(&ElementwiseStats::mean); }
+Fields FieldsAccumulator::stddev() const { return collect(&ElementwiseStats::stddev); }
 
 // ---- bed height ----
 

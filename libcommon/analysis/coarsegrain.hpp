@@ -135,6 +135,7 @@ class FieldsAccumulator {
   Fields stddev() const;
 
  private:
+  Fields collect(std::vector<Scalar> (ElementwiseStats::*get)() const) const;
   ElementwiseStats phi_, mass_, v_, sk_, sc_, s_, p_;
   std::size_t n_ = 0;
 };

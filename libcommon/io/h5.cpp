@@ -144,26 +144,36 @@ std::vector<hsize_t> chunk_shape(const std::vector<hsize_t>& row, hsize_t elem_s
   return c;
 }
 
-// Writes a whole dataset of shape `dims`.
-void write_block(const Group& g, const std::string& name, hid_t ftype, hid_t mtype, const void* data,
-                 const std::vector<hsize_t>& dims, const std::string& units, Compress c) {
+// A dataset of shape `dims`, replacing one of the same name; chunked with
+// gzip + shuffle when `chunks` is not empty.
+Handle create_dataset(const Group& g, const std::string& name, hid_t ftype, const std::vector<hsize_t>& dims,
+                      const std::vector<hsize_t>& chunks) {
   const std::string w = g.where(name);
   if (g.exists(name)) g.remove(name);
   Handle sp(check(H5Screate_simple(int(dims.size()), dims.data(), nullptr), w, "cannot create dataspace"));
   Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
-  const hsize_t n = product(dims);
-  const hsize_t bytes = n * H5Tget_size(ftype);
-  if (n > 0 && (c == Compress::Yes || (c == Compress::Auto && bytes >= kCompressFrom))) {
-    std::vector<hsize_t> row(dims.begin() + 1, dims.end());
-    std::vector<hsize_t> ch = chunk_shape(row, H5Tget_size(ftype));
-    ch[0] = std::min(ch[0], dims[0]);
-    check_status(H5Pset_chunk(dcpl.id(), int(ch.size()), ch.data()), w, "cannot set chunks");
+  if (!chunks.empty()) {
+    check_status(H5Pset_chunk(dcpl.id(), int(chunks.size()), chunks.data()), w, "cannot set chunks");
     H5Pset_shuffle(dcpl.id());
     H5Pset_deflate(dcpl.id(), kGzipLevel);
   }
   Handle lcpl = lcpl_intermediate();
-  Handle d(check(H5Dcreate2(g.id(), name.c_str(), ftype, sp.id(), lcpl.id(), dcpl.id(), H5P_DEFAULT), w,
-                 "cannot create dataset"));
+  return Handle(check(H5Dcreate2(g.id(), name.c_str(), ftype, sp.id(), lcpl.id(), dcpl.id(), H5P_DEFAULT), w,
+                      "cannot create dataset"));
+}
+
+// Writes a whole dataset of shape `dims`.
+void write_block(const Group& g, const std::string& name, hid_t ftype, hid_t mtype, const void* data,
+                 const std::vector<hsize_t>& dims, const std::string& units, Compress c) {
+  const std::string w = g.where(name);
+  const hsize_t n = product(dims);
+  const hsize_t bytes = n * H5Tget_size(ftype);
+  std::vector<hsize_t> ch;
+  if (n > 0 && (c == Compress::Yes || (c == Compress::Auto && bytes >= kCompressFrom))) {
+    ch = chunk_shape(std::vector<hsize_t>(dims.begin() + 1, dims.end()), H5Tget_size(ftype));
+    ch[0] = std::min(ch[0], dims[0]);
+  }
+  Handle d = create_dataset(g, name, ftype, dims, ch);
   if (n > 0)
     check_status(H5Dwrite(d.id(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), w, "cannot write dataset");
   if (!units.empty()) write_string_attr(d.id(), "units", units, w);
@@ -534,21 +544,14 @@ std::vector<std::string> Group::members() const {
 // ---- RowDataset ----
 
 namespace {
+// One leading row per chunk.
 Handle create_rows(const Group& g, const std::string& name, hid_t ftype, const std::vector<hsize_t>& dims) {
-  const std::string w = g.where(name);
-  if (g.exists(name)) g.remove(name);
-  Handle sp(check(H5Screate_simple(int(dims.size()), dims.data(), nullptr), w, "cannot create dataspace"));
-  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
+  std::vector<hsize_t> ch;
   if (product(dims) > 0) {
-    std::vector<hsize_t> ch = dims;
-    ch[0] = 1;  // one leading row per chunk
-    check_status(H5Pset_chunk(dcpl.id(), int(ch.size()), ch.data()), w, "cannot set chunks");
-    H5Pset_shuffle(dcpl.id());
-    H5Pset_deflate(dcpl.id(), kGzipLevel);
+    ch = dims;
+    ch[0] = 1;
   }
-  Handle lcpl = lcpl_intermediate();
-  return Handle(check(H5Dcreate2(g.id(), name.c_str(), ftype, sp.id(), lcpl.id(), dcpl.id(), H5P_DEFAULT), w,
-                      "cannot create dataset"));
+  return create_dataset(g, name, ftype, dims, ch);
 }
 }  // namespace
 

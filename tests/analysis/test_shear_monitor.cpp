@@ -12,6 +12,7 @@
 #include "libcommon/analysis/shear_monitor.hpp"
 #include "libcommon/io/h5.hpp"
 #include "libcommon/io/schema.hpp"
+#include "tool_runs.hpp"
 
 using namespace lsc;
 namespace fs = std::filesystem;
@@ -24,29 +25,9 @@ const std::string kScene =
     " --set cell.size=[6,7,8] --count 90 --aspect-ratio 2 --set profiles.position_b=0.015"
     " --set profiles.column_width=0.008 ";
 
-fs::path workdir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / ("lsc_monitor_" + std::to_string(getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-std::string at(const std::string& name) { return (workdir() / name).string(); }
-// The folder goes when the tests end.
-struct RemoveWorkdir : ::testing::Environment {
-  void TearDown() override { fs::remove_all(workdir()); }
-};
-const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new RemoveWorkdir);
-
-int sh(const std::string& cmd) {
-  const int rc = std::system((cmd + " 2>" + at("stderr.txt")).c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-std::string last_stderr() {
-  std::ifstream in(at("stderr.txt"));
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
+using test::at;
+using test::last_stderr;
+using test::sh;
 
 void make_filled() {
   static bool done = false;

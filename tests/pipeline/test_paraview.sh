@@ -21,28 +21,32 @@ $b/lsc-vtk --fields "$work/fields.h5" --output-dir "$work/vtk" >/dev/null
 
 export LSC_PARAVIEW_DIR=${LSC_PARAVIEW_DIR:-$build/paraview}
 shot() {  # $1 vtk folder, $2 png
-  # Its own X server on a display number of its own (other tests start
-  # xvfb-run -a at :99 at the same time, under ctest -j), started here and
-  # waited for until its socket is there: on a loaded machine xvfb-run's
-  # start-up wait can run out ("bad X server connection"). Three tries.
+  # Its own X server: Xvfb picks a free display and writes its number to
+  # -displayfd once it accepts connections (under ctest -j other tests start
+  # X servers too, and on a loaded machine xvfb-run's fixed start-up wait can
+  # run out: "bad X server connection"). -noreset: by default the server
+  # resets when its last client disconnects, and a connection made during
+  # that reset fails the same way (pvbatch connects more than once). Three
+  # tries.
   local try n xpid rc
   for try in 1 2 3; do
-    n=$((200 + RANDOM % 600))
-    Xvfb ":$n" -screen 0 1280x1024x24 -nolisten tcp > "$work/xvfb.log" 2>&1 &
+    : > "$work/display"
+    Xvfb -displayfd 1 -screen 0 1280x1024x24 -nolisten tcp -noreset > "$work/display" 2> "$work/xvfb.log" &
     xpid=$!
-    for _ in $(seq 150); do [ -S "/tmp/.X11-unix/X$n" ] && break; sleep 0.2; done
+    for _ in $(seq 300); do [ -s "$work/display" ] && break; kill -0 "$xpid" 2>/dev/null || break; sleep 0.2; done
+    n=$(head -n 1 "$work/display")
     rc=1
-    if kill -0 "$xpid" 2>/dev/null && [ -S "/tmp/.X11-unix/X$n" ]; then
+    if [ -n "$n" ] && kill -0 "$xpid" 2>/dev/null; then
       if DISPLAY=":$n" scripts/paraview.sh pvbatch pipelines/paraview_state.py "$1" "$2" > "$work/pv.log" 2>&1; then
         rc=0
       fi
     else
-      echo "Xvfb :$n did not start" > "$work/pv.log"
+      echo "Xvfb did not start" > "$work/pv.log"
     fi
     kill "$xpid" 2>/dev/null || true
     wait "$xpid" 2>/dev/null || true
     [ "$rc" = 0 ] && break
-    [ "$try" = 3 ] && { cat "$work/pv.log"; fail "pvbatch on the state script failed"; }
+    [ "$try" = 3 ] && { cat "$work/pv.log" "$work/xvfb.log"; fail "pvbatch on the state script failed"; }
   done
   [ -s "$2" ] || fail "no screenshot"
 }

@@ -23,6 +23,7 @@
 #include "libcommon/scene/config.hpp"
 #include "libcommon/scene/shear_cell.hpp"
 #include "libcommon/scene/steady.hpp"
+#include "tool_runs.hpp"
 
 using namespace lsc;
 namespace fs = std::filesystem;
@@ -32,30 +33,9 @@ namespace {
 const std::string bin = LSC_BIN_DIR;
 const std::string kCell = " --set cell.size=[6,7,8] --count 150 ";
 
-fs::path workdir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / ("lsc_stages_" + std::to_string(getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-std::string at(const std::string& name) { return (workdir() / name).string(); }
-// The folder goes when the tests end.
-struct RemoveWorkdir : ::testing::Environment {
-  void TearDown() override { fs::remove_all(workdir()); }
-};
-const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new RemoveWorkdir);
-
-int sh(const std::string& cmd) {
-  const int rc = std::system((cmd + " 2>" + at("stderr.txt")).c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-std::string last_stderr() {
-  std::ifstream in(at("stderr.txt"));
-  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return all;
-}
+using test::at;
+using test::last_stderr;
+using test::sh;
 
 // particles.h5 and filled.h5 of the small cell, made once.
 void make_filled() {
@@ -409,7 +389,7 @@ TEST(Stages, BadInputGivesOneLineErrorAndLeavesOutputsUntouched) {
       {shear + " --set material.damping=0.01", "stability bound"},
       {bin + "/lsc-generate --count 4294967356 -o " + out, "out of range"},
       {bin + "/lsc-generate --aspect-ratio 4294967297 -o " + out, "out of range"},
-      {bin + "/lsc-generate --config " + workdir().string() + " -o " + out, "not a scene file"},
+      {bin + "/lsc-generate --config " + test::workdir().string() + " -o " + out, "not a scene file"},
   };
   for (const auto& [cmd, word] : cases) {
     const int rc = sh(cmd);

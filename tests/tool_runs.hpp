@@ -1,0 +1,43 @@
+// For tests that run the programs: a work folder per test process,
+// /tmp/<test program>_<pid>/ (removed when the tests end), paths in it, and
+// shell commands whose stderr is kept there.
+#pragma once
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace lsc::test {
+
+inline std::filesystem::path workdir() {
+  static const std::filesystem::path d = [] {
+    const std::string exe = std::filesystem::read_symlink("/proc/self/exe").filename().string();
+    std::filesystem::path p = std::filesystem::temp_directory_path() / (exe + "_" + std::to_string(getpid()));
+    std::filesystem::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+inline std::string at(const std::string& name) { return (workdir() / name).string(); }
+
+struct RemoveWorkdir : ::testing::Environment {
+  void TearDown() override { std::filesystem::remove_all(workdir()); }
+};
+inline const ::testing::Environment* const kRemoveWorkdir =
+    ::testing::AddGlobalTestEnvironment(new RemoveWorkdir);
+
+// Runs `cmd` with its stderr in the work folder; the exit code (-1: killed).
+inline int sh(const std::string& cmd) {
+  const int rc = std::system((cmd + " 2>" + at("stderr.txt")).c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+inline std::string last_stderr() {
+  std::ifstream in(at("stderr.txt"));
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+}  // namespace lsc::test
