@@ -64,6 +64,16 @@ void need_index(const h5::Group& g, const std::string& name, const std::vector<i
               std::to_string(n) + " " + of + ")");
 }
 
+// Member `name` of g, read with `read`, of n rows like `of`.
+template <class T>
+std::vector<T> read_rows(const h5::Group& g, const std::string& name,
+                         std::vector<T> (h5::Group::*read)(const std::string&) const, std::size_t n,
+                         const std::string& of) {
+  std::vector<T> v = (g.*read)(name);
+  need_size(g, name, v.size(), n, of);
+  return v;
+}
+
 double positive_attr(const h5::Group& g, const std::string& name, bool allow_zero) {
   const double v = g.attr_double(name);
   if (!std::isfinite(v) || v < 0 || (!allow_zero && v == 0))
@@ -173,8 +183,10 @@ void write_state(const h5::Group& g, const State& s) {
   hg.write("spring", h.spring, "N");
 }
 
-State read_state(const h5::Group& g) {
-  State s;
+namespace {
+
+// Time, step, gravity, domain and material of a state group.
+void read_scene(const h5::Group& g, State& s) {
   s.time = g.attr_double("time");
   if (!std::isfinite(s.time)) bad_attr(g, "time", "not finite");
   s.step = g.attr_int("step");
@@ -199,28 +211,21 @@ State read_state(const h5::Group& g) {
   s.material.density = positive_attr(mat, "rho", false);
   s.material.friction = positive_attr(mat, "mu", true);
   s.material.damping = positive_attr(mat, "A_n", true);
+}
 
-  // Bodies.
-  const h5::Group bg = g.open_group("bodies");
-  Bodies& b = s.bodies;
+void read_bodies(const h5::Group& bg, Bodies& b) {
+  using G = h5::Group;
   b.x = bg.read_vec3("x");
   const std::size_t n = b.x.size();
-  b.v = bg.read_vec3("v");
-  need_size(bg, "v", b.v.size(), n, "bodies/x");
-  b.w = bg.read_vec3("w");
-  need_size(bg, "w", b.w.size(), n, "bodies/x");
-  b.q = bg.read_quat("q");
-  need_size(bg, "q", b.q.size(), n, "bodies/x");
-  b.mass = bg.read_f64("mass");
-  need_size(bg, "mass", b.mass.size(), n, "bodies/x");
-  b.inertia = bg.read_vec3("inertia");
-  need_size(bg, "inertia", b.inertia.size(), n, "bodies/x");
-  b.first = bg.read_i32("first");
-  need_size(bg, "first", b.first.size(), n, "bodies/x");
-  b.count = bg.read_i32("count");
-  need_size(bg, "count", b.count.size(), n, "bodies/x");
-  b.kinematic = bg.read_u8("kinematic");
-  need_size(bg, "kinematic", b.kinematic.size(), n, "bodies/x");
+  const std::string of = "bodies/x";
+  b.v = read_rows(bg, "v", &G::read_vec3, n, of);
+  b.w = read_rows(bg, "w", &G::read_vec3, n, of);
+  b.q = read_rows(bg, "q", &G::read_quat, n, of);
+  b.mass = read_rows(bg, "mass", &G::read_f64, n, of);
+  b.inertia = read_rows(bg, "inertia", &G::read_vec3, n, of);
+  b.first = read_rows(bg, "first", &G::read_i32, n, of);
+  b.count = read_rows(bg, "count", &G::read_i32, n, of);
+  b.kinematic = read_rows(bg, "kinematic", &G::read_u8, n, of);
   need_finite(bg, "x", b.x);
   need_finite(bg, "v", b.v);
   need_finite(bg, "w", b.w);
@@ -236,26 +241,26 @@ State read_state(const h5::Group& g) {
     if (!(b.inertia[i].array() > 0).all() || (!wall && !b.inertia[i].allFinite()))
       bad(bg, "inertia", std::string(wall ? "must be > 0" : "must be finite and > 0") + row);
   }
+}
 
-  // Spheres.
-  const h5::Group sg = g.open_group("spheres");
-  Spheres& sp = s.spheres;
+void read_spheres(const h5::Group& sg, std::size_t n_bodies, Spheres& sp) {
+  using G = h5::Group;
   sp.x = sg.read_vec3("x");
   const std::size_t m = sp.x.size();
-  sp.r = sg.read_f64("r");
-  need_size(sg, "r", sp.r.size(), m, "spheres/x");
-  sp.body = sg.read_i32("body");
-  need_size(sg, "body", sp.body.size(), m, "spheres/x");
-  sp.offset = sg.read_vec3("offset");
-  need_size(sg, "offset", sp.offset.size(), m, "spheres/x");
+  sp.r = read_rows(sg, "r", &G::read_f64, m, "spheres/x");
+  sp.body = read_rows(sg, "body", &G::read_i32, m, "spheres/x");
+  sp.offset = read_rows(sg, "offset", &G::read_vec3, m, "spheres/x");
   need_finite(sg, "x", sp.x);
   need_finite(sg, "offset", sp.offset);
   for (std::size_t i = 0; i < m; ++i)
     if (!std::isfinite(sp.r[i]) || !(sp.r[i] > 0))
       bad(sg, "r", "radius must be finite and > 0 in row " + std::to_string(i));
-  need_index(sg, "body", sp.body, n, "bodies");
+  need_index(sg, "body", sp.body, n_bodies, "bodies");
+}
 
-  // Each body owns the contiguous spheres first .. first+count-1, all spheres owned once.
+// Each body owns the contiguous spheres first .. first+count-1, all spheres owned once.
+void check_ownership(const h5::Group& bg, const h5::Group& sg, const Bodies& b, const Spheres& sp) {
+  const std::size_t n = b.x.size(), m = sp.x.size();
   int64_t total = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::string row = " in row " + std::to_string(i);
@@ -271,20 +276,29 @@ State read_state(const h5::Group& g) {
   }
   if (total != int64_t(m))
     bad(bg, "count", "sums to " + std::to_string(total) + ", expected " + std::to_string(m));
+}
 
-  // Contact history.
-  const h5::Group hg = g.open_group("history");
-  ContactHistory& h = s.history;
+void read_history(const h5::Group& hg, std::size_t m, ContactHistory& h) {
   h.i = hg.read_i32("i");
-  h.j = hg.read_i32("j");
-  need_size(hg, "j", h.j.size(), h.i.size(), "history/i");
-  h.spring = hg.read_vec3("spring");
-  need_size(hg, "spring", h.spring.size(), h.i.size(), "history/i");
+  h.j = read_rows(hg, "j", &h5::Group::read_i32, h.i.size(), "history/i");
+  h.spring = read_rows(hg, "spring", &h5::Group::read_vec3, h.i.size(), "history/i");
   need_index(hg, "i", h.i, m, "spheres");
   need_index(hg, "j", h.j, m, "spheres");
   for (std::size_t k = 0; k < h.i.size(); ++k)
     if (h.i[k] >= h.j[k]) bad(hg, "j", "expected i < j in row " + std::to_string(k));
   need_finite(hg, "spring", h.spring);
+}
+
+}  // namespace
+
+State read_state(const h5::Group& g) {
+  State s;
+  read_scene(g, s);
+  const h5::Group bg = g.open_group("bodies"), sg = g.open_group("spheres");
+  read_bodies(bg, s.bodies);
+  read_spheres(sg, s.bodies.x.size(), s.spheres);
+  check_ownership(bg, sg, s.bodies, s.spheres);
+  read_history(g.open_group("history"), s.spheres.x.size(), s.history);
   return s;
 }
 
@@ -513,16 +527,12 @@ Series SnapshotReader::series() const {
   const h5::Group g = root_.open_group("series");
   s.time = g.read_f64("time");
   const std::size_t n = s.time.size();
-  s.kinetic_energy = g.read_f64("kinetic_energy");
-  need_size(g, "kinetic_energy", s.kinetic_energy.size(), n, "series/time");
-  s.contacts = g.read_i64("contacts");
-  need_size(g, "contacts", s.contacts.size(), n, "series/time");
-  s.mean_overlap = g.read_f64("mean_overlap");
-  need_size(g, "mean_overlap", s.mean_overlap.size(), n, "series/time");
-  s.wall_force_lower = g.read_vec3("wall_force_lower");
-  need_size(g, "wall_force_lower", s.wall_force_lower.size(), n, "series/time");
-  s.wall_force_upper = g.read_vec3("wall_force_upper");
-  need_size(g, "wall_force_upper", s.wall_force_upper.size(), n, "series/time");
+  using G = h5::Group;
+  s.kinetic_energy = read_rows(g, "kinetic_energy", &G::read_f64, n, "series/time");
+  s.contacts = read_rows(g, "contacts", &G::read_i64, n, "series/time");
+  s.mean_overlap = read_rows(g, "mean_overlap", &G::read_f64, n, "series/time");
+  s.wall_force_lower = read_rows(g, "wall_force_lower", &G::read_vec3, n, "series/time");
+  s.wall_force_upper = read_rows(g, "wall_force_upper", &G::read_vec3, n, "series/time");
   return s;
 }
 
