@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "libcommon/analysis/coarsegrain.hpp"
+#include "libcommon/analysis/fields_file.hpp"
 #include "libcommon/base/cli.hpp"
 #include "libcommon/base/output_claim.hpp"
 #include "libcommon/io/schema.hpp"

@@ -1,0 +1,185 @@
+#include "libcommon/analysis/fields_file.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "libcommon/base/cli.hpp"
+#include "libcommon/engine/rigid_body.hpp"
+#include "libcommon/scene/shear_cell.hpp"
+
+namespace lsc {
+
+namespace {
+
+// The fit results of one set of rows as flat columns.
+struct BandColumns {
+  std::vector<Scalar> y_c, width, r2, rms;
+  std::vector<int32_t> status;
+};
+BandColumns columns(const std::vector<BandFit>& fits) {
+  BandColumns c;
+  for (const BandFit& f : fits) {
+    c.y_c.push_back(f.y_c);
+    c.width.push_back(f.width);
+    c.r2.push_back(f.r2);
+    c.rms.push_back(f.rms);
+    c.status.push_back(f.status());
+  }
+  return c;
+}
+
+void write_grid(const h5::Group& out, const Grid& g, const SceneConfig& cfg, Scalar cell_size) {
+  const h5::Group grid = out.create_group("grid");
+  grid.write("y_edges", g.y_edges(), "m");
+  grid.write("z_edges", g.z_edges(), "m");
+  grid.write("y_centres", g.y_centres(), "m");
+  grid.write("z_centres", g.z_centres(), "m");
+  grid.set_attr("x_length", g.x_length, "m");
+  grid.set_attr("cell_volume", g.cell_volume(), "m^3");
+  grid.set_attr("cell_size", cell_size, "m");
+  grid.set_attr("method", cfg.cg_method);  // what shares a sphere and a branch among the cells
+  grid.set_attr("kernel_radius", cfg.cg_method == "lucy" ? cg_kernel_radius(cfg) : 0.0, "m");
+}
+
+// The per-snapshot datasets of /snapshots, written row by row.
+struct SnapshotRows {
+  h5::RowDataset phi, v, s, sc, sk, p, yc, w, r2, rms, st;
+  SnapshotRows(const h5::Group& snap, hsize_t n, hsize_t ny, hsize_t nz)
+      : phi(snap, "phi", n, {ny, nz}, "1"),
+        v(snap, "v", n, {ny, nz, 3}, "m/s"),
+        s(snap, "stress", n, {ny, nz, 9}, "Pa"),
+        sc(snap, "stress_contact", n, {ny, nz, 9}, "Pa"),
+        sk(snap, "stress_kinetic", n, {ny, nz, 9}, "Pa"),
+        p(snap, "pressure", n, {ny, nz}, "Pa"),
+        yc(snap, "band/y_c", n, {nz}, "m"),
+        w(snap, "band/width", n, {nz}, "m"),
+        r2(snap, "band/r2", n, {nz}, "1"),
+        rms(snap, "band/rms", n, {nz}, "1"),
+        st(h5::RowDataset::int32(snap, "band/status", n, {nz})) {}
+  void write(hsize_t k, const Fields& f, const BandColumns& bc) const {
+    phi.write(k, f.phi);
+    v.write(k, f.v);
+    s.write(k, f.stress);
+    sc.write(k, f.stress_contact);
+    sk.write(k, f.stress_kinetic);
+    p.write(k, f.pressure);
+    yc.write(k, bc.y_c);
+    w.write(k, bc.width);
+    r2.write(k, bc.r2);
+    rms.write(k, bc.rms);
+    st.write(k, bc.status);
+  }
+};
+
+// /average: the window mean and standard deviation of every field, the bed
+// height H (window mean of the snapshots') and the band fit of the mean.
+BandWidth write_average(const h5::Group& out, const Grid& g, const SceneConfig& cfg,
+                        const std::vector<int64_t>& in_window, const FieldsAccumulator& acc, Scalar H,
+                        Scalar H_std) {
+  const Fields mean = acc.mean(), sd = acc.stddev();
+  const hsize_t ny = hsize_t(g.ny), nz = hsize_t(g.nz);
+  const h5::Group avg = out.create_group("average");
+  avg.set_attr("window_begin", cfg.window_begin, "s");
+  avg.set_attr("window_end", cfg.window_end, "s");
+  avg.set_attr("count", int64_t(acc.count()));
+  avg.write("snapshots", in_window);
+  const std::vector<hsize_t> s2{ny, nz}, s3{ny, nz, 3}, s9{ny, nz, 9};
+  avg.write("phi", mean.phi, s2, "1");
+  avg.write("phi_std", sd.phi, s2, "1");
+  avg.write("v", mean.v, s3, "m/s");
+  avg.write("v_std", sd.v, s3, "m/s");
+  avg.write("stress", mean.stress, s9, "Pa");
+  avg.write("stress_std", sd.stress, s9, "Pa");
+  avg.write("stress_contact", mean.stress_contact, s9, "Pa");
+  avg.write("stress_contact_std", sd.stress_contact, s9, "Pa");
+  avg.write("stress_kinetic", mean.stress_kinetic, s9, "Pa");
+  avg.write("stress_kinetic_std", sd.stress_kinetic, s9, "Pa");
+  avg.write("pressure", mean.pressure, s2, "Pa");
+  avg.write("pressure_std", sd.pressure, s2, "Pa");
+  avg.write("phi_z", row_mean_phi(g, mean.phi), "1");
+  avg.set_attr("bed_height", H, "m");
+  avg.set_attr("bed_height_std", H_std, "m");
+  const std::vector<BandFit> fits = fit_band_rows(g, mean, cfg.shear_speed);
+  const BandColumns bc = columns(fits);
+  const h5::Group band = avg.create_group("band");
+  band.write("y_c", bc.y_c, "m");
+  band.write("width", bc.width, "m");
+  band.write("r2", bc.r2, "1");
+  band.write("rms", bc.rms, "1");
+  band.write("status", bc.status);
+  const BandWidth mw = middle_band_width(g, fits, H);
+  band.set_attr("z_lo", H / 3, "m");
+  band.set_attr("z_hi", 2 * H / 3, "m");
+  band.set_attr("mean_width", mw.mean, "m");
+  band.set_attr("mean_width_std", mw.stddev, "m");
+  band.set_attr("rows", int64_t(mw.rows));
+  band.set_attr("phi_min", BandFitOptions{}.phi_min);
+  band.set_attr("v0", cfg.shear_speed, "m/s");
+  return mw;
+}
+
+}  // namespace
+
+FieldsSetup setup_fields(const SnapshotReader& reader, const SceneConfig& cfg, const std::string& input) {
+  if (reader.size() == 0) throw Error(input + ": /snapshots: no snapshots");
+  FieldsSetup s;
+  s.in_window = window_snapshots(reader.times(), cfg, input);
+  // The grid from the first snapshot (the filled state).
+  s.statics = reader.initial();
+  {
+    const Snapshot s0 = reader.read(0);
+    s.statics.bodies.x = s0.x;
+    s.statics.bodies.q = s0.q;
+    update_sphere_positions(s.statics);
+  }
+  s.cell_size = default_cell_size(cfg);
+  s.grid = default_grid(s.statics, cfg, s.cell_size);
+  return s;
+}
+
+FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, const SceneConfig& cfg,
+                           const FieldsSetup& setup) {
+  const Grid& g = setup.grid;
+  const std::vector<int64_t>& in_window = setup.in_window;
+  State st = setup.statics;
+  const CoarseGrainer cg(st, g, cg_method(cfg), cg_kernel_radius(cfg));
+  const std::size_t n = reader.size();
+  write_grid(out, g, cfg, setup.cell_size);
+  const h5::Group snap = out.create_group("snapshots");
+  snap.write("time", reader.times(), "s");
+  snap.write("step", reader.steps());
+  const SnapshotRows rows(snap, hsize_t(n), hsize_t(g.ny), hsize_t(g.nz));
+  std::vector<Scalar> bed(n), outside(n), mean_width(n);
+  Scalar h_sum = 0, h_sum2 = 0;
+  FieldsAccumulator acc;
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Snapshot s = reader.read(k);
+    const Fields fk = cg.compute(s.x, s.v, s.w, s.q, s.contacts);
+    const std::vector<BandFit> fits = fit_band_rows(g, fk, cfg.shear_speed);
+    rows.write(k, fk, columns(fits));
+    // H with the fill stage's definition (slabs of <d>/4, exact sphere-slab volumes).
+    st.bodies.x = s.x;
+    st.bodies.q = s.q;
+    update_sphere_positions(st);
+    bed[k] = bed_height(st, cfg);
+    outside[k] = fk.particle_volume > 0 ? fk.outside_volume / fk.particle_volume : 0;
+    mean_width[k] = middle_band_width(g, fits, bed[k]).mean;
+    if (next < in_window.size() && in_window[next] == int64_t(k)) {
+      acc.add(fk);
+      h_sum += bed[k];
+      h_sum2 += bed[k] * bed[k];
+      ++next;
+    }
+  }
+  snap.write("bed_height", bed, "m");
+  snap.write("outside_fraction", outside, "1");
+  snap.write("band/mean_width", mean_width, "m");
+  const Scalar nw = Scalar(acc.count());
+  const Scalar H = h_sum / nw;  // window mean of the snapshots' bed heights
+  const Scalar H_std = std::sqrt(std::max(Scalar(0), h_sum2 / nw - H * H));
+  const BandWidth mw = write_average(out, g, cfg, in_window, acc, H, H_std);
+  return {acc.count(), H, mw};
+}
+
+}  // namespace lsc
