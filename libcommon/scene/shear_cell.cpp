@@ -61,6 +61,52 @@ Quat random_rotation(std::mt19937_64& rng) {
   const Scalar a = std::sqrt(1 - u1), b = std::sqrt(u1);
   return Quat(a * std::sin(u2), a * std::cos(u2), b * std::sin(u3), b * std::cos(u3)).normalized();
 }
+
+// The spheres of a state hashed into cells of size h (x periodic over Lx):
+// whether a sphere at x would overlap none of them.
+class PlacementHash {
+ public:
+  PlacementHash(const State& s, Scalar Lx, Scalar h, Scalar max_height)
+      : s_(s),
+        Lx_(Lx),
+        h_(h),
+        hx_(std::max(1, static_cast<int>(Lx / h))),
+        hy_(static_cast<int>((s.domain.hi[1] - s.domain.lo[1]) / h) + 1),
+        hz_(static_cast<int>((max_height - s.domain.lo[2]) / h) + 2),
+        grid_(static_cast<std::size_t>(hx_) * hy_ * hz_) {
+    for (std::size_t m = 0; m < s.num_spheres(); ++m) insert(static_cast<int32_t>(m));
+  }
+  void insert(int32_t sphere) {
+    int ix, iy, iz;
+    key(s_.spheres.x[sphere], ix, iy, iz);
+    grid_[(static_cast<std::size_t>(iz) * hy_ + iy) * hx_ + ix].push_back(sphere);
+  }
+  bool free_at(const Vec3& x, Scalar r) const {
+    int ix, iy, iz;
+    key(x, ix, iy, iz);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int jx = ((ix + dx) % hx_ + hx_) % hx_, jy = iy + dy, jz = iz + dz;
+          if (jy < 0 || jy >= hy_ || jz < 0 || jz >= hz_) continue;
+          for (int32_t m : grid_[(static_cast<std::size_t>(jz) * hy_ + jy) * hx_ + jx])
+            if (minimum_image(x - s_.spheres.x[m], s_.domain).norm() < r + s_.spheres.r[m]) return false;
+        }
+    return true;
+  }
+
+ private:
+  void key(const Vec3& x, int& ix, int& iy, int& iz) const {
+    ix = static_cast<int>(std::floor(x[0] / Lx_ * hx_));
+    ix = ((ix % hx_) + hx_) % hx_;
+    iy = std::clamp(static_cast<int>((x[1] - s_.domain.lo[1]) / h_), 0, hy_ - 1);
+    iz = std::clamp(static_cast<int>((x[2] - s_.domain.lo[2]) / h_), 0, hz_ - 1);
+  }
+  const State& s_;
+  Scalar Lx_, h_;
+  int hx_, hy_, hz_;
+  std::vector<std::vector<int32_t>> grid_;
+};
 }  // namespace
 
 std::size_t place_particles(State& s, const SceneConfig& c, const std::vector<Scalar>& diameters,
@@ -71,8 +117,8 @@ std::size_t place_particles(State& s, const SceneConfig& c, const std::vector<Sc
   const Vec3 L = c.cell_length();
   const Scalar ymax = L[1] / 2 - dp / 2;  // inner face of the side walls
   const Scalar zmin = dp / 2;             // top of the bottom wall spheres
-  // Spatial hash of placed spheres for the overlap check (cell = largest
-  // sphere diameter present).
+  // The overlap check: a hash of the placed spheres with cells of the largest
+  // sphere diameter present.
   Scalar rmax = dp / 2;
   std::vector<Vec3> off;
   std::vector<Scalar> rad;
@@ -80,36 +126,7 @@ std::size_t place_particles(State& s, const SceneConfig& c, const std::vector<Sc
     rod_shape(d, c.aspect_ratio, off, rad);
     rmax = std::max(rmax, rad[0]);
   }
-  const Scalar h = 2 * rmax;
-  const int hx = std::max(1, static_cast<int>(L[0] / h));
-  const int hy = static_cast<int>((s.domain.hi[1] - s.domain.lo[1]) / h) + 1;
-  const int hz = static_cast<int>((max_height - s.domain.lo[2]) / h) + 2;
-  std::vector<std::vector<int32_t>> grid(static_cast<std::size_t>(hx) * hy * hz);
-  auto key = [&](const Vec3& x, int& ix, int& iy, int& iz) {
-    ix = static_cast<int>(std::floor(x[0] / L[0] * hx));
-    ix = ((ix % hx) + hx) % hx;
-    iy = std::clamp(static_cast<int>((x[1] - s.domain.lo[1]) / h), 0, hy - 1);
-    iz = std::clamp(static_cast<int>((x[2] - s.domain.lo[2]) / h), 0, hz - 1);
-  };
-  auto insert = [&](int32_t sphere) {
-    int ix, iy, iz;
-    key(s.spheres.x[sphere], ix, iy, iz);
-    grid[(static_cast<std::size_t>(iz) * hy + iy) * hx + ix].push_back(sphere);
-  };
-  auto free_at = [&](const Vec3& x, Scalar r) {
-    int ix, iy, iz;
-    key(x, ix, iy, iz);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int jx = ((ix + dx) % hx + hx) % hx, jy = iy + dy, jz = iz + dz;
-          if (jy < 0 || jy >= hy || jz < 0 || jz >= hz) continue;
-          for (int32_t m : grid[(static_cast<std::size_t>(jz) * hy + jy) * hx + jx])
-            if (minimum_image(x - s.spheres.x[m], s.domain).norm() < r + s.spheres.r[m]) return false;
-        }
-    return true;
-  };
-  for (std::size_t m = 0; m < s.num_spheres(); ++m) insert(static_cast<int32_t>(m));
+  PlacementHash hash(s, L[0], 2 * rmax, max_height);
 
   // Random sequential addition in a layer that rises as it fills: try
   // positions in [z_lo, z_lo + band], raise z_lo after repeated failures.
@@ -139,10 +156,10 @@ std::size_t place_particles(State& s, const SceneConfig& c, const std::vector<Sc
       const Vec3 x(u(rng) * L[0], (-ymax + ey) + u(rng) * 2 * (ymax - ey),
                    z_lo + ez + u(rng) * (top - z_lo - ez));
       bool ok = true;
-      for (std::size_t k = 0; k < off.size() && ok; ++k) ok = free_at(x + q * off[k], rad[k]);
+      for (std::size_t k = 0; k < off.size() && ok; ++k) ok = hash.free_at(x + q * off[k], rad[k]);
       if (ok) {
         const int32_t b = add_body(s, x, q, off, rad, c.material.density);
-        for (int32_t k = s.bodies.first[b]; k < s.bodies.first[b] + s.bodies.count[b]; ++k) insert(k);
+        for (int32_t k = s.bodies.first[b]; k < s.bodies.first[b] + s.bodies.count[b]; ++k) hash.insert(k);
         break;
       }
       if (++failures > 50) {
