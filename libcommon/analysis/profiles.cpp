@@ -199,6 +199,10 @@ std::vector<Scalar> PositionSeries::stress_component(int a) const {
   return r;
 }
 
+namespace {
+constexpr Scalar kDeg = 180.0 / kPi;
+}  // namespace
+
 BedGeometry bed_geometry(Scalar H, const std::vector<Scalar>& z_edges) {
   BedGeometry g;
   g.layers = make_layers(H);
@@ -217,7 +221,7 @@ PositionSample sample_position(const FieldsFrame& f, int nz, const Column& col, 
   for (int j = 0; j < 3; ++j) s.slice_pressure[j] = column_mean(f.P, nz, col, bed.slices[j]);
   const Selection sel{col.lo, col.hi, bed.layers.layer_edges[1], bed.layers.layer_edges[2]};
   const MeanSpread t = mean_theta_x(f.x, f.q, st.bodies.count, st.bodies.kinematic, sel);
-  s.theta_x = t.mean * (180.0 / kPi);  // [deg]
+  s.theta_x = t.mean * kDeg;
   s.rods = t.n;
   return s;
 }
@@ -240,8 +244,6 @@ PositionSample union_of(const PositionSample& a, const PositionSample& b) {
 }
 
 namespace {
-
-constexpr Scalar kDeg = 180.0 / kPi;
 
 // One snapshot's fields with its bodies.
 struct Frame {
