@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "libcommon/analysis/profiles.hpp"
+#include "libcommon/analysis/profiles_file.hpp"
 #include "libcommon/base/cli.hpp"
 #include "libcommon/base/output_claim.hpp"
 #include "libcommon/base/text_file.hpp"
@@ -81,7 +81,7 @@ int run(int argc, char** argv) {
 #ifndef LSC_NO_CGAL
   opt.cell_volumes = laguerre_cell_volumes;
 #endif
-  const Profiles p = compute_profiles({ff, sf, fields_path, snaps_path}, cfg, opt);
+  const Profiles p = compute_profiles(read_profiles_data({ff, sf, fields_path, snaps_path}), cfg, opt);
 
   h5::AtomicFile out(output);
   h5::File& f = out.file();

@@ -2,12 +2,13 @@
 // y-z grid (fields.h5) and from the bodies of a snapshot series: layers and
 // slices of the bed, column averages at positions A and B, y profiles over
 // the middle layer, rod alignment theta_x and a Laguerre-cell packing
-// fraction per body. Pure functions of arrays, and compute_profiles /
-// write_profiles, which put them together for lsc-profiles.
-// Layout of the output: docs/hdf5-schema.md, section "profiles.h5".
+// fraction per body. Pure functions of arrays, and compute_profiles, which
+// puts them together for lsc-profiles. Reading fields.h5 and the snapshot
+// series, and writing profiles.h5 and summary.json: profiles_file.hpp.
 #pragma once
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -15,7 +16,6 @@
 #include "libcommon/base/statistics.hpp"
 #include "libcommon/base/types.hpp"
 #include "libcommon/engine/state.hpp"
-#include "libcommon/io/h5.hpp"
 #include "libcommon/io/schema.hpp"
 #include "libcommon/scene/config.hpp"
 #include "libcommon/scene/steady.hpp"
@@ -187,12 +187,31 @@ struct PositionWindow {
   std::array<Estimate, 3> stress, slice_pressure;
 };
 
-// The inputs of compute_profiles: coarse-grained fields (kind "fields") and
-// the snapshot series they came from (kind "snapshots"), both open; the paths
+// One snapshot's fields, flat [ny][nz] (stress [ny][nz][9]), and bodies.
+struct FieldsSnapshot {
+  std::vector<Scalar> P, phi, S;
+  std::vector<Vec3> x;
+  std::vector<Quat> q;
+  FieldsFrame view() const { return {P, phi, S, x, q}; }
+};
+
+// What compute_profiles works on, as arrays: the grid, per snapshot the
+// time, bed height and band width, the band fit and velocity of the window
+// average, the series' initial state and per-step series, and each
+// snapshot's fields and bodies on demand (all of them at once would not fit
+// a small memory). read_profiles_data (profiles_file.hpp) fills it from
+// fields.h5 and the snapshot series and checks that they agree; the paths
 // name them in error messages.
-struct ProfilesInput {
-  h5::Group fields, snapshots;
+struct ProfilesData {
   std::string fields_path, snapshots_path;
+  std::vector<Scalar> y_edges, z_edges, y_centres, z_centres;
+  std::vector<Scalar> time, bed_height, band_width;  // per snapshot
+  std::vector<Scalar> band_y_c, band_w;              // /average/band, per row
+  std::vector<int32_t> band_status;
+  std::vector<Scalar> velocity;  // /average/v, flat [ny][nz][3]
+  State initial;
+  Series series;
+  std::function<FieldsSnapshot(std::size_t k)> frame;
 };
 
 // laguerre_cell_volumes of voronoi.hpp (in its own library, lscvoronoi).
@@ -271,18 +290,8 @@ struct Profiles {
 };
 
 // The profiles of SPEC §4 with the config `cfg` (fields.h5's /config, the
-// window possibly overridden). Checks that the fields and the series agree
-// (grid, snapshot count and times); throws lsc::Error naming the file.
-Profiles compute_profiles(const ProfilesInput& in, const SceneConfig& cfg, const ProfilesOptions& opt);
-
-// Writes the groups of profiles.h5 (grid, layers, positions, window,
-// time_series, window_average, slices, profiles_y, steady, band, field,
-// voronoi) and the root attributes fields_file and snapshots_file under
-// `out`; the provenance is the caller's.
-void write_profiles(const h5::Group& out, const Profiles& p);
-
-// The case's summary.json (docs/hdf5-schema.md, "summary.json"): the
-// window averages the study reports, each with its "<key>_se".
-std::string summary_json(const Profiles& p);
+// window possibly overridden). Throws lsc::Error naming the fields file when
+// the window holds no snapshot or the bed or a position leaves the grid.
+Profiles compute_profiles(const ProfilesData& d, const SceneConfig& cfg, const ProfilesOptions& opt);
 
 }  // namespace lsc

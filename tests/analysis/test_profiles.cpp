@@ -1,7 +1,8 @@
 // Tests for libcommon/profiles and the lsc-profiles / lsc-plot tools: window
 // statistics, layers, column and row selection, theta_x of rods with known
 // orientations and of an isotropic sample (mean arccos|cos| on the sphere =
-// 1 rad), the Laguerre packing fraction of crystals, and lsc-profiles end to
+// 1 rad), the Laguerre packing fraction of crystals, compute_profiles on
+// arrays alone (a known pressure field), and lsc-profiles end to
 // end on a synthetic fields.h5 (known P, stress, phi, band) plus a synthetic
 // sheared.h5 (rods of known orientations), checked against values computed
 // here by hand; lsc-plot on the result, checked by pixel statistics.
@@ -174,6 +175,64 @@ TEST(Profiles, BodyPackingFractionSumsSpheresAndCells) {
 }
 
 #ifndef LSC_NO_CGAL
+// compute_profiles on arrays alone (no file): a pressure field
+// P = 100 + 10 iz + 3 (iy - 2)^2 Pa, constant in time, on 5 columns 40 mm
+// wide and 9 rows 10 mm high; A = column 2 and B = columns 0 and 4, so
+// P_B - P_A = 12 Pa in every slice and every snapshot, and the slices of the
+// middle layer (H = 90 mm: rows 3, 4, 5) carry 130, 140, 150 Pa at A.
+TEST(Profiles, ComputeProfilesIsAFunctionOfArrays) {
+  const int ny = 5, nz = 9, n = 4;
+  ProfilesData d;
+  for (int i = 0; i <= ny; ++i) d.y_edges.push_back(-0.1 + 0.04 * i);
+  for (int i = 0; i <= nz; ++i) d.z_edges.push_back(0.01 * i);
+  for (int i = 0; i < ny; ++i) d.y_centres.push_back(-0.08 + 0.04 * i);
+  for (int i = 0; i < nz; ++i) d.z_centres.push_back(0.005 + 0.01 * i);
+  d.time = {0, 1, 2, 3};
+  d.bed_height.assign(n, 0.09);
+  d.band_width.assign(n, kNaN);
+  d.band_y_c.assign(nz, kNaN);
+  d.band_w.assign(nz, kNaN);
+  d.band_status.assign(nz, 1);
+  d.velocity.assign(std::size_t(ny * nz * 3), 0.0);
+  int frames = 0;
+  d.frame = [&](std::size_t) {
+    ++frames;
+    FieldsSnapshot f;
+    for (int iy = 0; iy < ny; ++iy)
+      for (int iz = 0; iz < nz; ++iz) {
+        const Scalar P = 100 + 10 * iz + 3 * (iy - 2) * (iy - 2);
+        f.P.push_back(P);
+        f.phi.push_back(0.6);
+        for (int a = 0; a < 9; ++a) f.S.push_back(a % 4 == 0 ? P : 0.0);
+      }
+    return f;
+  };
+  SceneConfig cfg;
+  cfg.aspect_ratio = 1;
+  cfg.position_a = 0;
+  cfg.position_b = 0.08;
+  cfg.column_width = 0.04;
+  cfg.window_begin = 1;
+  cfg.window_end = 3;
+  ProfilesOptions opt;
+  opt.voronoi_snapshots = 0;
+  const Profiles p = compute_profiles(d, cfg, opt);
+  EXPECT_EQ(frames, n);
+  EXPECT_EQ(p.window, (std::vector<int64_t>{1, 2, 3}));
+  EXPECT_EQ(p.bed.middle.first, 3);
+  EXPECT_EQ(p.bed.middle.count, 3);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(p.wA.slice_pressure[j].mean, 130 + 10 * j, 1e-9);
+    EXPECT_NEAR(p.delta_P[j].mean, -12, 1e-9);
+    EXPECT_NEAR(p.delta_P_start[j].mean, -12, 1e-9);
+  }
+  EXPECT_NEAR(p.wA.pressure.mean, 140, 1e-9);
+  EXPECT_NEAR(p.P0, 152, 1e-9);
+  EXPECT_NEAR(p.pressure_ratio_end[2].mean, 140.0 / 152, 1e-12);
+  EXPECT_NEAR(p.pressure_ratio_end[0].mean, 1.0, 1e-12);
+  EXPECT_FALSE(p.have_voronoi);
+}
+
 TEST(Profiles, LaguerrePackingOfCrystalsIsTheCrystals) {
   // Simple cubic lattice (spacing a, touching spheres of radius a/2) periodic
   // in x, bounded by the box of voronoi_input (centres padded by the radius:
