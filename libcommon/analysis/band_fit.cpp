@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <utility>
 
 namespace lsc {
 
@@ -20,30 +21,30 @@ Scalar cost(const std::vector<Scalar>& y, const std::vector<Scalar>& u, Scalar y
   return s;
 }
 
-}  // namespace
-
-BandFit fit_erf_profile(const std::vector<Scalar>& y_in, const std::vector<Scalar>& u_in,
-                        const BandFitOptions& opt) {
-  BandFit fit;
-  fit.y_c = fit.width = fit.r2 = fit.rms = kNaN;
-  // Usable points, sorted by y.
+// The finite points (y_i, u_i), sorted by y.
+struct Points {
+  std::vector<Scalar> y, u;
+};
+Points sorted_points(const std::vector<Scalar>& y_in, const std::vector<Scalar>& u_in) {
   std::vector<std::size_t> idx;
   for (std::size_t i = 0; i < std::min(y_in.size(), u_in.size()); ++i)
     if (std::isfinite(y_in[i]) && std::isfinite(u_in[i])) idx.push_back(i);
   std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return y_in[a] < y_in[b]; });
-  const std::size_t n = idx.size();
-  fit.points = static_cast<int>(n);
-  if (n < 3) return fit;
-  std::vector<Scalar> y(n), u(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    y[k] = y_in[idx[k]];
-    u[k] = u_in[idx[k]];
+  Points p;
+  for (std::size_t k : idx) {
+    p.y.push_back(y_in[k]);
+    p.u.push_back(u_in[k]);
   }
-  const Scalar span = y.back() - y.front();
-  if (!(span > 0)) return fit;
-  const Scalar dy = span / Scalar(n - 1);
+  return p;
+}
 
-  // Start: y_c0 at the crossing u = 0 nearest the middle (or the smallest |u|).
+// Start of the fit: y_c at the crossing u = 0 nearest the middle (or at the
+// smallest |u|), W from the area under 1/2 - |u|, then the best of a coarse
+// scan of W around it (guards against a poor area estimate).
+std::pair<Scalar, Scalar> start_guess(const Points& p) {
+  const std::vector<Scalar>&y = p.y, &u = p.u;
+  const std::size_t n = y.size();
+  const Scalar span = y.back() - y.front(), dy = span / Scalar(n - 1);
   Scalar yc = y[0], best = std::abs(u[0]);
   for (std::size_t k = 1; k < n; ++k)
     if (std::abs(u[k]) < best) {
@@ -65,8 +66,7 @@ BandFit fit_erf_profile(const std::vector<Scalar>& y_in, const std::vector<Scala
   for (std::size_t k = 0; k + 1 < n; ++k)
     area += 0.5 * (y[k + 1] - y[k]) *
             (std::max(Scalar(0), 0.5 - std::abs(u[k])) + std::max(Scalar(0), 0.5 - std::abs(u[k + 1])));
-  Scalar w = std::clamp(std::sqrt(kPi) * area, 0.25 * dy, span);
-  // Coarse scan of W around the start (guards against a poor integral estimate).
+  const Scalar w = std::clamp(std::sqrt(kPi) * area, 0.25 * dy, span);
   Scalar w_best = w, c_best = cost(y, u, yc, w);
   for (int e = -8; e <= 8; ++e) {
     const Scalar wt = w * std::pow(2.0, 0.5 * e);
@@ -76,74 +76,101 @@ BandFit fit_erf_profile(const std::vector<Scalar>& y_in, const std::vector<Scala
       w_best = wt;
     }
   }
-  w = w_best;
+  return {yc, w_best};
+}
 
-  // Levenberg-Marquardt on p = (y_c, s = ln W).
-  // r_i = u_i + 1/2 erf(t_i), t_i = (y_i - y_c) / W:
-  // dr/dy_c = -exp(-t^2) / (sqrt(pi) W), dr/ds = -t exp(-t^2) / sqrt(pi).
-  Scalar s = std::log(w), lambda = 1e-3;
-  Scalar c = cost(y, u, yc, w);
-  const Scalar isp = 1 / std::sqrt(kPi);
+// The state of the Levenberg-Marquardt iteration on p = (y_c, s = ln W):
+// cost c, damping lambda.
+struct Fit {
+  Scalar yc, s, c, lambda = 1e-3;
+  int iterations = 0;
   bool converged = false;
-  int it = 0;
-  for (; it < opt.max_iterations && !converged; ++it) {
-    const Scalar wc = std::exp(s);
-    // Normal equations A dp = b with A = J^T J, b = -J^T r.
-    Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
-    Eigen::Vector2d b = Eigen::Vector2d::Zero();
-    for (std::size_t k = 0; k < n; ++k) {
-      const Scalar t = (y[k] - yc) / wc, g = std::exp(-t * t) * isp;
-      const Scalar rk = u[k] + 0.5 * std::erf(t);
-      const Eigen::Vector2d jk(-g / wc, -t * g);
-      A += jk * jk.transpose();
-      b -= jk * rk;
-    }
-    if (b.cwiseAbs().maxCoeff() == 0) {  // exact fit or flat cost: nothing to improve
-      converged = true;
-      break;
-    }
-    bool accepted = false;
-    for (int tries = 0; tries < 40 && !accepted; ++tries) {
-      Eigen::Matrix2d Ad = A;
-      Ad(0, 0) += lambda * A(0, 0);  // Marquardt scaling: (A + lambda diag A) dp = b
-      Ad(1, 1) += lambda * A(1, 1);
-      const Eigen::Vector2d dp = Ad.ldlt().solve(b);
-      if (!dp.allFinite()) {
-        lambda *= 10;
-        continue;
-      }
-      const Scalar yn = yc + dp[0], sn = s + std::clamp(dp[1], -2.0, 2.0);
-      const Scalar cn = cost(y, u, yn, std::exp(sn));
-      if (cn <= c) {
-        const bool small_step =
-            std::abs(dp[0]) <= opt.tolerance * (std::abs(yc) + wc) && std::abs(dp[1]) <= opt.tolerance;
-        // A tiny gain counts only for a first-try (lightly damped) step.
-        const bool small_gain = tries == 0 && c - cn <= opt.tolerance * c;
-        yc = yn;
-        s = sn;
-        if (small_step || small_gain) converged = true;
-        c = cn;
-        lambda = std::max(lambda * 0.3, 1e-12);
-        accepted = true;
-      } else {
-        lambda *= 10;
-      }
-    }
-    if (!accepted) {  // no downhill step at any damping: a minimum to working precision
-      converged = true;
-      break;
-    }
+};
+
+// Normal equations A dp = b of the step, A = J^T J, b = -J^T r, with
+// r_i = u_i + 1/2 erf(t_i), t_i = (y_i - y_c) / W:
+// dr/dy_c = -exp(-t^2) / (sqrt(pi) W), dr/ds = -t exp(-t^2) / sqrt(pi).
+void normal_equations(const Points& p, const Fit& f, Eigen::Matrix2d& A, Eigen::Vector2d& b) {
+  const Scalar isp = 1 / std::sqrt(kPi), wc = std::exp(f.s);
+  A.setZero();
+  b.setZero();
+  for (std::size_t k = 0; k < p.y.size(); ++k) {
+    const Scalar t = (p.y[k] - f.yc) / wc, g = std::exp(-t * t) * isp;
+    const Scalar rk = p.u[k] + 0.5 * std::erf(t);
+    const Eigen::Vector2d jk(-g / wc, -t * g);
+    A += jk * jk.transpose();
+    b -= jk * rk;
   }
-  fit.iterations = it;
-  fit.y_c = yc;
-  fit.width = std::exp(s);
+}
+
+// One Levenberg-Marquardt iteration: raises the damping until a step goes
+// downhill (at most 40 times). False when none does: a minimum to working
+// precision.
+bool lm_iteration(const Points& p, const BandFitOptions& opt, Fit& f) {
+  Eigen::Matrix2d A;
+  Eigen::Vector2d b;
+  normal_equations(p, f, A, b);
+  if (b.cwiseAbs().maxCoeff() == 0) return false;  // exact fit or flat cost: nothing to improve
+  const Scalar wc = std::exp(f.s);
+  for (int tries = 0; tries < 40; ++tries) {
+    Eigen::Matrix2d Ad = A;
+    Ad(0, 0) += f.lambda * A(0, 0);  // Marquardt scaling: (A + lambda diag A) dp = b
+    Ad(1, 1) += f.lambda * A(1, 1);
+    const Eigen::Vector2d dp = Ad.ldlt().solve(b);
+    if (!dp.allFinite()) {
+      f.lambda *= 10;
+      continue;
+    }
+    const Scalar yn = f.yc + dp[0], sn = f.s + std::clamp(dp[1], -2.0, 2.0);
+    const Scalar cn = cost(p.y, p.u, yn, std::exp(sn));
+    if (cn > f.c) {
+      f.lambda *= 10;
+      continue;
+    }
+    const bool small_step =
+        std::abs(dp[0]) <= opt.tolerance * (std::abs(f.yc) + wc) && std::abs(dp[1]) <= opt.tolerance;
+    // A tiny gain counts only for a first-try (lightly damped) step.
+    const bool small_gain = tries == 0 && f.c - cn <= opt.tolerance * f.c;
+    f.yc = yn;
+    f.s = sn;
+    if (small_step || small_gain) f.converged = true;
+    f.c = cn;
+    f.lambda = std::max(f.lambda * 0.3, 1e-12);
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+BandFit fit_erf_profile(const std::vector<Scalar>& y_in, const std::vector<Scalar>& u_in,
+                        const BandFitOptions& opt) {
+  BandFit fit;
+  fit.y_c = fit.width = fit.r2 = fit.rms = kNaN;
+  const Points pts = sorted_points(y_in, u_in);
+  const std::vector<Scalar>&y = pts.y, &u = pts.u;
+  const std::size_t n = y.size();
+  fit.points = static_cast<int>(n);
+  if (n < 3) return fit;
+  const Scalar span = y.back() - y.front();
+  if (!(span > 0)) return fit;
+  const auto [yc0, w0] = start_guess(pts);
+  Fit f{yc0, std::log(w0), cost(y, u, yc0, w0)};
+  for (; f.iterations < opt.max_iterations && !f.converged; ++f.iterations)
+    if (!lm_iteration(pts, opt, f)) {
+      f.converged = true;
+      break;
+    }
+  fit.iterations = f.iterations;
+  fit.y_c = f.yc;
+  fit.width = std::exp(f.s);
   const Scalar mean_u = std::accumulate(u.begin(), u.end(), Scalar(0)) / Scalar(n);
   Scalar ss_tot = 0;
   for (Scalar v : u) ss_tot += (v - mean_u) * (v - mean_u);
-  fit.rms = std::sqrt(c / Scalar(n));
-  fit.r2 = ss_tot > 0 ? 1 - c / ss_tot : kNaN;
+  fit.rms = std::sqrt(f.c / Scalar(n));
+  fit.r2 = ss_tot > 0 ? 1 - f.c / ss_tot : kNaN;
   fit.fitted = true;
-  fit.converged = converged && std::isfinite(fit.y_c) && std::isfinite(fit.width);
+  fit.converged = f.converged && std::isfinite(fit.y_c) && std::isfinite(fit.width);
   fit.in_range = fit.width <= 2 * span && fit.y_c >= y.front() - fit.width && fit.y_c <= y.back() + fit.width;
   return fit;
 }
