@@ -84,41 +84,40 @@ Scalar volume(const Polyhedron& P) {
   return v / 6;
 }
 
-// One try with periodic images within `margin` of the periodic faces.
-// Returns false if some cell could be cut by an image left out.
-bool try_margin(const std::vector<Vec3>& c, const std::vector<Scalar>& r, const Vec3& lo, const Vec3& hi,
-                const std::array<bool, 3>& periodic, Scalar margin, std::vector<Scalar>& vol) {
-  const long n = long(c.size());
-  const Vec3 L = hi - lo;
-  Scalar rmax = 0;
-  for (Scalar x : r) rmax = std::max(rmax, x);
-
-  // Start region: the box, widened by the margin on periodic axes.
-  Vec3 slo = lo, shi = hi;
-  std::array<int, 3> kmax{0, 0, 0};
-  for (int a = 0; a < 3; ++a)
-    if (periodic[a]) slo[a] -= margin, shi[a] += margin, kmax[a] = int(std::ceil(margin / L[a]));
-
-  // Weighted points (weight r^2): originals first (index = sphere), then the
-  // images shifted by whole periods that land inside the start region.
-  std::vector<Vec3> pos(c);
+// Weighted points (weight r^2): the originals first (index = sphere), then
+// their images shifted by whole periods (up to kmax of them per axis) that
+// land inside the start region slo .. shi.
+struct WeightedPoints {
+  std::vector<Vec3> pos;
   std::vector<Scalar> wt;
-  for (Scalar x : r) wt.push_back(x * x);
+};
+WeightedPoints with_images(const std::vector<Vec3>& c, const std::vector<Scalar>& r, const Vec3& L,
+                           const Vec3& slo, const Vec3& shi, const std::array<int, 3>& kmax) {
+  WeightedPoints w{c, {}};
+  for (Scalar x : r) w.wt.push_back(x * x);
   for (int kx = -kmax[0]; kx <= kmax[0]; ++kx)
     for (int ky = -kmax[1]; ky <= kmax[1]; ++ky)
       for (int kz = -kmax[2]; kz <= kmax[2]; ++kz) {
         if (kx == 0 && ky == 0 && kz == 0) continue;
         const Vec3 s(kx * L.x(), ky * L.y(), kz * L.z());
-        for (long i = 0; i < n; ++i) {
+        for (std::size_t i = 0; i < c.size(); ++i) {
           const Vec3 p = c[i] + s;
           if (((p - slo).array() < 0).any() || ((shi - p).array() < 0).any()) continue;
-          pos.push_back(p);
-          wt.push_back(r[i] * r[i]);
+          w.pos.push_back(p);
+          w.wt.push_back(r[i] * r[i]);
         }
       }
+  return w;
+}
+
+// Power-diagram neighbours (indices into w) of each of the first n points;
+// hidden[i] when point i has an empty cell. Serial: CGAL marks cells.
+void power_neighbours(const WeightedPoints& w, long n, const Vec3& slo, const Vec3& shi, Scalar rmax,
+                      std::vector<std::vector<long>>& nb, std::vector<char>& hidden) {
   std::vector<std::pair<RT::Weighted_point, long>> pts;
-  for (std::size_t j = 0; j < pos.size(); ++j)
-    pts.emplace_back(RT::Weighted_point(K::Point_3(pos[j].x(), pos[j].y(), pos[j].z()), wt[j]), long(j));
+  for (std::size_t j = 0; j < w.pos.size(); ++j)
+    pts.emplace_back(RT::Weighted_point(K::Point_3(w.pos[j].x(), w.pos[j].y(), w.pos[j].z()), w.wt[j]),
+                     long(j));
   // Eight far weightless corner points keep the triangulation 3-D for any
   // input; their cells lie far outside the start region, so they never clip.
   const Vec3 mid = (slo + shi) / 2;
@@ -130,39 +129,66 @@ bool try_margin(const std::vector<Vec3>& c, const std::vector<Scalar>& r, const 
                            0.0),
         -1L);
   RT rt(pts.begin(), pts.end());
-
-  // Power-diagram neighbours of each original sphere (serial: CGAL marks cells).
   std::vector<RT::Vertex_handle> vh(n);
   for (RT::Vertex_handle v : rt.finite_vertex_handles())
     if (v->info() >= 0 && v->info() < n) vh[v->info()] = v;
-  std::vector<std::vector<long>> nb(n);
+  nb.assign(n, {});
+  hidden.assign(n, 0);
   for (long i = 0; i < n; ++i) {
-    if (vh[i] == RT::Vertex_handle()) continue;  // hidden: empty cell
+    if (vh[i] == RT::Vertex_handle()) {
+      hidden[i] = 1;
+      continue;
+    }
     std::vector<RT::Vertex_handle> adj;
     rt.finite_adjacent_vertices(vh[i], std::back_inserter(adj));
     for (RT::Vertex_handle v : adj)
       if (v->info() >= 0) nb[i].push_back(v->info());
   }
+}
 
+// The cell of sphere i at centre ci, in coordinates centred on it: the start
+// region cut by the radical plane with each neighbour j (power
+// |y|^2 - w_i <= |y - e|^2 - w_j), nearest planes first, so the later ones
+// mostly miss.
+Polyhedron laguerre_cell(const WeightedPoints& w, long i, const Vec3& ci, const std::vector<long>& nb,
+                         const Vec3& slo, const Vec3& shi) {
+  std::vector<std::pair<Scalar, long>> planes;
+  for (long j : nb) {
+    const Vec3 e = w.pos[j] - ci;
+    planes.emplace_back((e.squaredNorm() + w.wt[i] - w.wt[j]) / (2 * e.norm()), j);
+  }
+  std::sort(planes.begin(), planes.end());
+  Polyhedron P = box_polyhedron(slo - ci, shi - ci);
+  for (const auto& pl : planes) {
+    const Vec3 e = w.pos[pl.second] - ci;
+    clip(P, e, (e.squaredNorm() + w.wt[i] - w.wt[pl.second]) / 2);
+  }
+  return P;
+}
+
+// One try with periodic images within `margin` of the periodic faces.
+// Returns false if some cell could be cut by an image left out.
+bool try_margin(const std::vector<Vec3>& c, const std::vector<Scalar>& r, const Vec3& lo, const Vec3& hi,
+                const std::array<bool, 3>& periodic, Scalar margin, std::vector<Scalar>& vol) {
+  const long n = long(c.size());
+  const Vec3 L = hi - lo;
+  Scalar rmax = 0;
+  for (Scalar x : r) rmax = std::max(rmax, x);
+  // Start region: the box, widened by the margin on periodic axes.
+  Vec3 slo = lo, shi = hi;
+  std::array<int, 3> kmax{0, 0, 0};
+  for (int a = 0; a < 3; ++a)
+    if (periodic[a]) slo[a] -= margin, shi[a] += margin, kmax[a] = int(std::ceil(margin / L[a]));
+  const WeightedPoints w = with_images(c, r, L, slo, shi, kmax);
+  std::vector<std::vector<long>> nb;
+  std::vector<char> hidden;
+  power_neighbours(w, n, slo, shi, rmax, nb, hidden);
   vol.assign(n, 0);
   int bad = 0;
 #pragma omp parallel for schedule(dynamic, 64) reduction(+ : bad)
   for (long i = 0; i < n; ++i) {
-    if (vh[i] == RT::Vertex_handle()) continue;
-    // Cell in coordinates centred on sphere i: the start region cut by the
-    // radical plane with each neighbour j (power |y|^2 - w_i <= |y - e|^2 - w_j).
-    // Nearest planes first, so the later ones mostly miss.
-    std::vector<std::pair<Scalar, long>> planes;
-    for (long j : nb[i]) {
-      const Vec3 e = pos[j] - c[i];
-      planes.emplace_back((e.squaredNorm() + wt[i] - wt[j]) / (2 * e.norm()), j);
-    }
-    std::sort(planes.begin(), planes.end());
-    Polyhedron P = box_polyhedron(slo - c[i], shi - c[i]);
-    for (const auto& pl : planes) {
-      const Vec3 e = pos[pl.second] - c[i];
-      clip(P, e, (e.squaredNorm() + wt[i] - wt[pl.second]) / 2);
-    }
+    if (hidden[i]) continue;
+    const Polyhedron P = laguerre_cell(w, i, c[i], nb[i], slo, shi);
     // An image left out (beyond the margin, radius <= rmax) cannot cut the
     // cell if at every vertex its least power exceeds sphere i's power.
     for (const Polygon& f : P)
@@ -171,7 +197,7 @@ bool try_margin(const std::vector<Vec3>& c, const std::vector<Scalar>& r, const 
           if (!periodic[a]) continue;
           const Scalar x = c[i][a] + y[a];
           const Scalar dist = std::min(x - slo[a], shi[a] - x);
-          if (dist <= 0 || dist * dist - rmax * rmax < y.squaredNorm() - wt[i]) ++bad;
+          if (dist <= 0 || dist * dist - rmax * rmax < y.squaredNorm() - w.wt[i]) ++bad;
         }
     vol[i] = volume(P);
   }
