@@ -84,6 +84,67 @@ std::string display_problem() {
   return "";
 }
 
+namespace {
+
+// The colour bar of cos^2 theta_x at the right edge, fonts scaled with the
+// image height.
+vtkSmartPointer<vtkScalarBarActor> colour_bar(vtkLookupTable* lut, int height) {
+  auto bar = vtkSmartPointer<vtkScalarBarActor>::New();
+  bar->SetLookupTable(lut);
+  bar->SetTitle("cos^2 theta_x");
+  bar->SetNumberOfLabels(3);
+  bar->SetPosition(0.88, 0.3);
+  bar->SetWidth(0.1);
+  bar->SetHeight(0.5);
+  bar->UnconstrainedFontSizeOn();
+  bar->GetTitleTextProperty()->SetFontSize(std::max(10, height / 45));
+  bar->GetLabelTextProperty()->SetFontSize(std::max(9, height / 55));
+  bar->GetTitleTextProperty()->SetColor(0, 0, 0);
+  bar->GetLabelTextProperty()->SetColor(0, 0, 0);
+  return bar;
+}
+
+// Side view along -x: y to the right, z up, the y-z profile of the cell,
+// fitted tightly (parallel projection: the scale is half the image height).
+// The scene fills the left 85 % (the scalar bar takes the right), the bed
+// sits at the bottom.
+void side_view(vtkRenderer* ren, const State& s, const RenderOptions& o) {
+  const std::array<double, 6> f = frame_bounds(s);
+  const double aspect = double(o.width) / o.height;
+  const double scale = 1.04 * std::max(0.5 * (f[5] - f[4]), 0.5 * (f[3] - f[2]) / (0.85 * aspect));
+  const Vec3 c(0.5 * (f[0] + f[1]), 0.5 * (f[2] + f[3]) + 0.075 * 2 * scale * aspect,
+               f[4] - 0.02 * scale + scale);
+  vtkCamera* cam = ren->GetActiveCamera();
+  cam->ParallelProjectionOn();
+  cam->SetFocalPoint(c.data());
+  cam->SetPosition(c.x() + 2 * (f[1] - f[0]) + 1, c.y(), c.z());
+  cam->SetViewUp(0, 0, 1);
+  cam->SetParallelScale(scale);
+  ren->ResetCameraClippingRange();
+}
+
+// The window's back buffer as a PNG, written to a temporary file and renamed.
+void write_png(vtkRenderWindow* win, const std::string& png) {
+  auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
+  grab->SetInput(win);
+  grab->ReadFrontBufferOff();
+  grab->Update();
+  auto writer = vtkSmartPointer<vtkPNGWriter>::New();
+  ErrorCatcher png_err(writer);
+  const std::string tmp = temp_name(png);
+  writer->SetFileName(tmp.c_str());
+  writer->SetInputConnection(grab->GetOutputPort());
+  writer->Write();
+  if (writer->GetErrorCode() != 0 || !png_err.message().empty()) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw Error(png + ": cannot write PNG (" + png_err.message() + ")");
+  }
+  publish(tmp, png);
+}
+
+}  // namespace
+
 void render_state(const State& s, const std::string& png, const RenderOptions& o) {
   if (o.width < 16 || o.height < 16 || o.width > 16384 || o.height > 16384)
     throw Error("--size must be two integers in [16, 16384] (got " + std::to_string(o.width) + " " +
@@ -110,40 +171,12 @@ void render_state(const State& s, const std::string& png, const RenderOptions& o
   walls->GetMapper()->ScalarVisibilityOff();
   walls->GetProperty()->SetColor(0.55, 0.55, 0.55);
 
-  auto bar = vtkSmartPointer<vtkScalarBarActor>::New();
-  bar->SetLookupTable(lut);
-  bar->SetTitle("cos^2 theta_x");
-  bar->SetNumberOfLabels(3);
-  bar->SetPosition(0.88, 0.3);
-  bar->SetWidth(0.1);
-  bar->SetHeight(0.5);
-  bar->UnconstrainedFontSizeOn();
-  bar->GetTitleTextProperty()->SetFontSize(std::max(10, o.height / 45));
-  bar->GetLabelTextProperty()->SetFontSize(std::max(9, o.height / 55));
-  bar->GetTitleTextProperty()->SetColor(0, 0, 0);
-  bar->GetLabelTextProperty()->SetColor(0, 0, 0);
-
   auto ren = vtkSmartPointer<vtkRenderer>::New();
   ren->SetBackground(1, 1, 1);
   ren->AddActor(particles);
   ren->AddActor(walls);
-  ren->AddActor2D(bar);
-  // Side view along -x: y to the right, z up, the y-z profile of the cell,
-  // fitted tightly (parallel projection: the scale is half the image height).
-  // The scene fills the left 85 % (the scalar bar takes the right), the bed
-  // sits at the bottom.
-  const std::array<double, 6> f = frame_bounds(s);
-  const double aspect = double(o.width) / o.height;
-  const double scale = 1.04 * std::max(0.5 * (f[5] - f[4]), 0.5 * (f[3] - f[2]) / (0.85 * aspect));
-  const Vec3 c(0.5 * (f[0] + f[1]), 0.5 * (f[2] + f[3]) + 0.075 * 2 * scale * aspect,
-               f[4] - 0.02 * scale + scale);
-  vtkCamera* cam = ren->GetActiveCamera();
-  cam->ParallelProjectionOn();
-  cam->SetFocalPoint(c.data());
-  cam->SetPosition(c.x() + 2 * (f[1] - f[0]) + 1, c.y(), c.z());
-  cam->SetViewUp(0, 0, 1);
-  cam->SetParallelScale(scale);
-  ren->ResetCameraClippingRange();
+  ren->AddActor2D(colour_bar(lut, o.height));
+  side_view(ren, s, o);
 
   auto win = vtkSmartPointer<vtkRenderWindow>::New();
   ErrorCatcher win_err(win);
@@ -154,23 +187,7 @@ void render_state(const State& s, const std::string& png, const RenderOptions& o
   win->Render();
   if (!win_err.message().empty())
     throw Error("off-screen rendering failed (" + win_err.message() + "); " + kXvfbHint);
-
-  auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
-  grab->SetInput(win);
-  grab->ReadFrontBufferOff();
-  grab->Update();
-  auto writer = vtkSmartPointer<vtkPNGWriter>::New();
-  ErrorCatcher png_err(writer);
-  const std::string tmp = temp_name(png);
-  writer->SetFileName(tmp.c_str());
-  writer->SetInputConnection(grab->GetOutputPort());
-  writer->Write();
-  if (writer->GetErrorCode() != 0 || !png_err.message().empty()) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw Error(png + ": cannot write PNG (" + png_err.message() + ")");
-  }
-  publish(tmp, png);
+  write_png(win, png);
 }
 
 void render_file(const std::string& input, long snapshot, const std::string& png, const RenderOptions& o) {
