@@ -166,24 +166,28 @@ void Simulation::compute_forces() {
     F[k] = f;
     if constexpr (Friction) st_[k] = t;
   }
-  if constexpr (Rigid) {
-    // Body force and torque about the centre of mass.
-    const Bodies& b = s_.bodies;
-    const Index nd = ssize(dynamic_);
-#pragma omp parallel for schedule(static) if (nd > kParallelMin)
-    for (Index q = 0; q < nd; ++q) {
-      const int32_t k = dynamic_[q];
-      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-      for (int32_t sidx = b.first[k]; sidx < b.first[k] + b.count[k]; ++sidx) {
-        f += sf_[sidx];
-        t += (X[sidx] - b.x[k]).cross(sf_[sidx]);
-        if constexpr (Friction) t += st_[sidx];
-      }
-      bf_[k] = f;
-      bt_[k] = t;
-    }
-  }
+  if constexpr (Rigid) gather_bodies<Friction>();
   timers.force += omp_get_wtime() - t0;
+}
+
+// Body force and torque about the centre of mass.
+template <bool Friction>
+void Simulation::gather_bodies() {
+  const Vec3* X = s_.spheres.x.data();
+  const Bodies& b = s_.bodies;
+  const Index nd = ssize(dynamic_);
+#pragma omp parallel for schedule(static) if (nd > kParallelMin)
+  for (Index q = 0; q < nd; ++q) {
+    const int32_t k = dynamic_[q];
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    for (int32_t sidx = b.first[k]; sidx < b.first[k] + b.count[k]; ++sidx) {
+      f += sf_[sidx];
+      t += (X[sidx] - b.x[k]).cross(sf_[sidx]);
+      if constexpr (Friction) t += st_[sidx];
+    }
+    bf_[k] = f;
+    bt_[k] = t;
+  }
 }
 
 void Simulation::update_sphere_kinematics() {

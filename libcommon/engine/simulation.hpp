@@ -104,6 +104,8 @@ class Simulation {
   void run_kernel(int64_t steps);
   template <bool Friction, bool Damping, bool Rigid>
   void compute_forces();
+  template <bool Friction>
+  void gather_bodies();  // sphere forces -> body force and torque (rigid)
   template <bool Rigid>
   void refresh_neighbors();
   void wrap_bodies();
