@@ -297,6 +297,8 @@ void write_lammps_dump_particles(std::ostream& out, const State& s, int64_t step
               "id type x y z vx vy vz quatw quati quatj quatk shapex shapey shapez");
   for (std::size_t b = 0; b < s.num_bodies(); ++b) {
     const int32_t first = s.bodies.first[b], n = s.bodies.count[b];
+    // Shape as full lengths (LAMMPS's convention for shapex/y/z, which OVITO
+    // halves on reading): the diameter across, the tip-to-tip length along.
     const Scalar r = s.spheres.r[first];
     Scalar half = r;
     for (int32_t i = first; i < first + n; ++i)
@@ -307,7 +309,7 @@ void write_lammps_dump_particles(std::ostream& out, const State& s, int64_t step
     out << fmt::format(
         "{} {} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g}\n",
         b + 1, s.bodies.kinematic[b] ? kWallType : kParticleType, x[0], x[1], x[2], v[0], v[1], v[2], q.w(),
-        q.x(), q.y(), q.z(), r, r, half);
+        q.x(), q.y(), q.z(), 2 * r, 2 * r, 2 * half);
   }
 }
 

@@ -38,10 +38,11 @@ State read_lammps_data(std::istream& in, const std::string& origin, const State&
 
 // One frame of a LAMMPS text dump: per constituent sphere (id mol type x y
 // z vx vy vz radius) or per particle (id type x y z vx vy vz quatw quati
-// quatj quatk shapex shapey shapez: rods as cylinders along their body z
-// axis, shapex = shapey = radius and shapez = half the length over the
-// sphere centres plus a radius; single spheres have shape r r r). OVITO maps
-// these column names to its particle properties.
+// quatj quatk shapex shapey shapez: the quaternion body to world, the rod
+// axis along body z; the shape as full lengths, LAMMPS's convention:
+// shapex = shapey = the sphere diameter, shapez = the rod's tip-to-tip
+// length; single spheres have shape d d d). OVITO maps these column names
+// to Orientation and Aspherical Shape (which it halves into semi-axes).
 void write_lammps_dump_spheres(std::ostream& out, const State& s, int64_t step);
 void write_lammps_dump_particles(std::ostream& out, const State& s, int64_t step);
 

@@ -164,6 +164,39 @@ TEST(Lammps, DumpsHaveOneRowPerSphereOrParticle) {
             int(s.num_bodies()));
 }
 
+// The particle dump's values: centre, quaternion (w i j k, body to world)
+// and the shape as full lengths (LAMMPS's convention, which OVITO halves):
+// diameter, diameter, tip-to-tip length = count * diameter for a chain of
+// touching spheres.
+TEST(Lammps, ParticleDumpHoldsOrientationAndFullLengths) {
+  const State s = rod_state();
+  std::stringstream pa;
+  write_lammps_dump_particles(pa, s, 7);
+  std::string line;
+  while (std::getline(pa, line) && line.rfind("ITEM: ATOMS", 0) != 0) {
+  }
+  for (std::size_t b = 0; b < s.num_bodies(); ++b) {
+    ASSERT_TRUE(std::getline(pa, line));
+    std::istringstream row(line);
+    std::vector<double> v(15);
+    for (double& x : v) row >> x;
+    ASSERT_TRUE(row) << line;
+    const Scalar d = 2 * s.spheres.r[s.bodies.first[b]];
+    EXPECT_EQ(v[0], double(b + 1));
+    EXPECT_NEAR(v[5], s.bodies.v[b].x(), 1e-9 * (1 + std::abs(s.bodies.v[b].x())));
+    const Quat& q = s.bodies.q[b];
+    EXPECT_NEAR(v[8], q.w(), 1e-8);
+    EXPECT_NEAR(v[9], q.x(), 1e-8);
+    EXPECT_NEAR(v[10], q.y(), 1e-8);
+    EXPECT_NEAR(v[11], q.z(), 1e-8);
+    EXPECT_NEAR(v[12], d, 1e-9 * d);
+    EXPECT_NEAR(v[13], d, 1e-9 * d);
+    EXPECT_NEAR(v[14], s.bodies.count[b] * d, 1e-8 * d) << "body " << b;
+  }
+  // Body 0 lies along x: its quaternion turns body z onto world x.
+  EXPECT_NEAR((s.bodies.q[0] * Vec3::UnitZ() - Vec3::UnitX()).norm(), 0, 1e-12);
+}
+
 TEST(Lammps, DumpAndImportToolsRoundTripAStateFile) {
   // A filled tiny cell of rods, through lsc-dump and lsc-import.
   const fs::path dir = fs::temp_directory_path() / ("lsc_lammps_" + std::to_string(getpid()));
