@@ -2,7 +2,8 @@
 # A tiny study through Makefile.runs: every file of both cases (two seeds of
 # one) exists and is a valid lsc HDF5 file of the right kind, each case has a
 # summary.json across its seeds, touching an upstream file reruns only the
-# stages that depend on it, and the report lists both cases and the claims.
+# stages that depend on it, the report lists both cases and the claims, and
+# SEEDS_<case> leaves a fill out of one case.
 # Usage: test_study.sh SOURCE_DIR BUILD_DIR
 set -euo pipefail
 src=$1 build=$2
@@ -94,4 +95,15 @@ rm "$runs/AR1_mu0.4/seed1/fields.h5"
 mk > "$runs/make3.log" 2>&1 || { cat "$runs/make3.log"; fail "rerun after delete failed"; }
 grep -q "lsc-coarsegrain.*AR1_mu0.4" "$runs/make3.log" || fail "the deleted stage did not rerun"
 ! grep -q "lsc-shear\|lsc-fill" "$runs/make3.log" || fail "upstream stages reran after a delete"
+
+# SEEDS_<case> gives one case fewer fills: without seed 2 of AR1_mu0.4 the
+# study remakes it, with SEEDS_AR1_mu0.4=1 the case's summary uses seed 1 alone.
+rm -rf "$runs/AR1_mu0.4/seed2"
+mk -n > "$runs/make4.log" 2>&1 || fail "make -n failed"
+grep -q "lsc-generate.*AR1_mu0.4/seed2" "$runs/make4.log" || fail "a missing fill is not remade"
+touch "$runs/AR1_mu0.4/seed1/profiles.h5"
+mk -n SEEDS_AR1_mu0.4=1 > "$runs/make5.log" 2>&1 || fail "make -n SEEDS_AR1_mu0.4=1 failed"
+! grep -q "AR1_mu0.4/seed2" "$runs/make5.log" || fail "SEEDS_AR1_mu0.4=1 still makes seed 2"
+grep -q "lsc-summary -o $runs/AR1_mu0.4/summary.json $runs/AR1_mu0.4/seed1/summary.json\$" "$runs/make5.log" ||
+  fail "the summary of AR1_mu0.4 does not use seed 1 alone"
 echo "1 passed, 0 failed"
