@@ -67,7 +67,7 @@ def frame(view):
     view.ResetActiveCameraToNegativeX()
     view.ResetCamera(False)
     camera = view.GetActiveCamera()
-    camera.Dolly(0.8)
+    camera.Zoom(0.8)  # the cell at 80 % of the view (Dolly does nothing in parallel projection)
     # Shift the cell to the left: move camera and focal point along +y.
     shift = 0.12 * view.CameraParallelScale * 2 if view.CameraParallelProjection else 0
     if shift:
@@ -79,10 +79,7 @@ def frame(view):
 
 
 left = GetActiveViewOrCreate("RenderView")
-layout = GetLayout(left)
-if layout is None:  # pvpython: views made from Python belong to no layout yet
-    layout = CreateLayout("lsc")
-    AssignViewToLayout(view=left, layout=layout, hint=0)
+layout = GetLayout(left)  # GetActiveViewOrCreate puts the view in a layout
 
 particles = PVDReader(registrationName="particles.pvd", FileName=path("particles.pvd"))
 _, shown = sphere_glyphs(particles, "particle spheres", left)

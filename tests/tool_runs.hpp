@@ -1,6 +1,6 @@
 // For tests that run the programs: a work folder per test process,
 // /tmp/<test program>_<pid>/ (removed when the tests end), paths in it, and
-// shell commands whose stderr is kept there.
+// shell commands whose stderr is kept there, and a filled bed made once.
 #pragma once
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -38,6 +38,19 @@ inline int sh(const std::string& cmd) {
 inline std::string last_stderr() {
   std::ifstream in(at("stderr.txt"));
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// particles.h5 and filled.h5 of a scene (lsc-generate's flags) at friction
+// mu in the work folder, made once per test process by the programs in
+// LSC_BIN_DIR.
+inline void make_filled_once(const std::string& scene, const std::string& mu) {
+  static bool done = false;
+  if (done) return;
+  const std::string bin = LSC_BIN_DIR;
+  ASSERT_EQ(sh(bin + "/lsc-generate" + scene + " -o " + at("particles.h5")), 0) << last_stderr();
+  ASSERT_EQ(sh(bin + "/lsc-fill -q -i " + at("particles.h5") + " -o " + at("filled.h5") + " --mu " + mu), 0)
+      << last_stderr();
+  done = true;
 }
 
 }  // namespace lsc::test

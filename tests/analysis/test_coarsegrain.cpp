@@ -37,6 +37,28 @@ int32_t add_sphere(State& s, const Vec3& x, Scalar r) {
   return add_body(s, x, Quat::Identity(), {Vec3::Zero()}, {r}, s.material.density);
 }
 
+// Two spheres of radius r = 0.1 in a box 1 x 2 x 2, the first at xa, the
+// second 0.19 away along an oblique direction, pressed at p by a force fab
+// with a tangential part.
+struct ObliquePair {
+  State s;
+  Scalar r = 0.1;
+  Vec3 xa, dir, xb, p, fab;
+};
+ObliquePair oblique_pair(const Vec3& xa) {
+  ObliquePair o;
+  o.s.domain.lo = Vec3(0, -1, -1);
+  o.s.domain.hi = Vec3(1, 1, 1);
+  o.xa = xa;
+  o.dir = Vec3(0.3, -0.5, 0.8).normalized();
+  o.xb = xa - (2 * o.r - 0.01) * o.dir;
+  add_sphere(o.s, o.xa, o.r);
+  add_sphere(o.s, o.xb, o.r);
+  o.p = xa - (o.r - 0.005) * o.dir;
+  o.fab = 3.0 * o.dir + Vec3(0.2, 0.1, -0.05);
+  return o;
+}
+
 Scalar sum(const std::vector<Scalar>& a) {
   Scalar t = 0;
   for (Scalar v : a) t += v;
@@ -284,18 +306,11 @@ TEST(CoarseGrain, PressedPairContactStressCellByCell) {
 }
 
 TEST(CoarseGrain, ObliquePairAndWallContactSumToFTimesBranch) {
-  State s;
-  s.domain.lo = Vec3(0, -1, -1);
-  s.domain.hi = Vec3(1, 1, 1);
-  const Scalar r = 0.1;
-  const Vec3 xa(0.5, 0.12, 0.23), dir = Vec3(0.3, -0.5, 0.8).normalized();
-  const Vec3 xb = xa - (2 * r - 0.01) * dir;
-  add_sphere(s, xa, r);
-  add_sphere(s, xb, r);
-  add_wall_sphere(s, Vec3(0.2, 0.05, -0.1), r, Vec3::Zero());
+  ObliquePair o = oblique_pair(Vec3(0.5, 0.12, 0.23));
+  State& s = o.s;
+  const Vec3 &xa = o.xa, &xb = o.xb, &p = o.p, &fab = o.fab;
+  add_wall_sphere(s, Vec3(0.2, 0.05, -0.1), o.r, Vec3::Zero());
   update_sphere_positions(s);
-  const Vec3 p = xa - (r - 0.005) * dir;
-  const Vec3 fab = 3.0 * dir + Vec3(0.2, 0.1, -0.05);  // with a tangential part
   // Wall contact: sphere 1 on the wall sphere (index 2); the wall is body j.
   const Vec3 pw = xb + Vec3(0.02, -0.01, -0.09), fw(0.1, -0.3, 1.7);
   const std::vector<Contact> contacts = {{0, 1, 0, 1, p, fab, Vec3::Zero()},
@@ -805,15 +820,10 @@ TEST(CoarseGrainMethods, CentreBinsWholeSpheresAndBranches) {
 // sum), the field is centred on the sphere, and the branch pieces of a pair
 // sum to f (x) l.
 TEST(CoarseGrainMethods, LucyKernelConservesVolumeMassAndVirial) {
-  State s;
-  s.domain.lo = Vec3(0, -1, -1);
-  s.domain.hi = Vec3(1, 1, 1);
-  const Scalar r = 0.1;
-  const Vec3 xa(0.5, 0.013, 0.027), dir = Vec3(0.3, -0.5, 0.8).normalized();
-  const Vec3 xb = xa - (2 * r - 0.01) * dir;
-  add_sphere(s, xa, r);
-  add_sphere(s, xb, r);
-  const Vec3 p = xa - (r - 0.005) * dir, fab = 3.0 * dir + Vec3(0.2, 0.1, -0.05);
+  const ObliquePair o = oblique_pair(Vec3(0.5, 0.013, 0.027));
+  const State& s = o.s;
+  const Scalar r = o.r;
+  const Vec3 &xa = o.xa, &xb = o.xb, &p = o.p, &fab = o.fab;
   const std::vector<Contact> contacts = {{0, 1, 0, 1, p, fab, Vec3::Zero()}};
   Grid g;
   g.x_length = 1;

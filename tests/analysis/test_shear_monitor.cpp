@@ -29,14 +29,7 @@ using test::at;
 using test::last_stderr;
 using test::sh;
 
-void make_filled() {
-  static bool done = false;
-  if (done) return;
-  ASSERT_EQ(sh(bin + "/lsc-generate" + kScene + "-o " + at("particles.h5")), 0) << last_stderr();
-  ASSERT_EQ(sh(bin + "/lsc-fill -q -i " + at("particles.h5") + " -o " + at("filled.h5") + " --mu 0.4"), 0)
-      << last_stderr();
-  done = true;
-}
+void make_filled() { test::make_filled_once(kScene, "0.4"); }
 
 // Equal element by element, NaN equal to NaN.
 void expect_same(const std::vector<Scalar>& a, const std::vector<Scalar>& b, const std::string& what) {

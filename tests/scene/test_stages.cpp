@@ -38,14 +38,7 @@ using test::last_stderr;
 using test::sh;
 
 // particles.h5 and filled.h5 of the small cell, made once.
-void make_filled() {
-  static bool done = false;
-  if (done) return;
-  ASSERT_EQ(sh(bin + "/lsc-generate" + kCell + "-o " + at("particles.h5")), 0) << last_stderr();
-  ASSERT_EQ(sh(bin + "/lsc-fill -q -i " + at("particles.h5") + " -o " + at("filled.h5") + " --mu 0.3"), 0)
-      << last_stderr();
-  done = true;
-}
+void make_filled() { test::make_filled_once(kCell, "0.3"); }
 
 std::string file_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
