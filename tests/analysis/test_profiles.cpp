@@ -611,7 +611,7 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
   const char* names[] = {"pressure_field_yz", "sampling_layout",   "pressure_vs_z",
                          "pressure_vs_y",     "pressure_vs_time",  "stress_vs_time_A",
                          "packing_vs_time",   "alignment_vs_time", "pressure_ratio_vs_y_AR5",
-                         "packing_vs_y_AR5",  "velocity_profile"};
+                         "packing_vs_y_AR5",  "velocity_profile",  "excess_vs_time"};
   // No placeholder figure for an aspect ratio without cases; a caption for every figure.
   EXPECT_FALSE(fs::exists(file("fig/pressure_ratio_vs_y_AR1.png")));
   std::ifstream cj(file("fig/captions.json"));
