@@ -1,5 +1,6 @@
 #include "libcommon/analysis/profiles_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
