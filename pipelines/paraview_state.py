@@ -69,7 +69,7 @@ def frame(view):
     camera = view.GetActiveCamera()
     camera.Zoom(0.8)  # the cell at 80 % of the view (Dolly does nothing in parallel projection)
     # Shift the cell to the left: move camera and focal point along +y.
-    shift = 0.12 * view.CameraParallelScale * 2 if view.CameraParallelProjection else 0
+    shift = 0.12 * camera.GetParallelScale() * 2 if view.CameraParallelProjection else 0
     if shift:
         fp, pos = list(camera.GetFocalPoint()), list(camera.GetPosition())
         fp[1] += shift

@@ -42,10 +42,15 @@ inline std::string last_stderr() {
 
 // particles.h5 and filled.h5 of a scene (lsc-generate's flags) at friction
 // mu in the work folder, made once per test process by the programs in
-// LSC_BIN_DIR.
+// LSC_BIN_DIR (one scene per process: another one is a test error).
 inline void make_filled_once(const std::string& scene, const std::string& mu) {
   static bool done = false;
-  if (done) return;
+  static std::string made;
+  if (done) {
+    ASSERT_EQ(scene + " --mu " + mu, made) << "make_filled_once: one scene per test process";
+    return;
+  }
+  made = scene + " --mu " + mu;
   const std::string bin = LSC_BIN_DIR;
   ASSERT_EQ(sh(bin + "/lsc-generate" + scene + " -o " + at("particles.h5")), 0) << last_stderr();
   ASSERT_EQ(sh(bin + "/lsc-fill -q -i " + at("particles.h5") + " -o " + at("filled.h5") + " --mu " + mu), 0)

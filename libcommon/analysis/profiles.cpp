@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "libcommon/analysis/coarsegrain.hpp"
 #include "libcommon/base/cli.hpp"
@@ -494,7 +495,29 @@ void laguerre_packing(const ProfilesData& d, const ProfilesOptions& opt, Profile
 
 }  // namespace
 
+namespace {
+
+// The sizes compute_profiles relies on (read_profiles_data checks the files
+// the same way).
+void check_data(const ProfilesData& d) {
+  const std::size_t ny = d.y_centres.size(), nz = d.z_centres.size(), n = d.time.size();
+  auto need = [&](bool ok, const std::string& what) {
+    if (!ok) throw Error(d.fields_path + ": " + what);
+  };
+  need(ny > 0 && nz > 0 && d.y_edges.size() == ny + 1 && d.z_edges.size() == nz + 1,
+       "grid edges and centres disagree in length");
+  need(n > 0 && d.bed_height.size() == n && d.band_width.size() == n,
+       "time, bed height and band width differ in length");
+  need(d.band_y_c.size() == nz && d.band_w.size() == nz && d.band_status.size() == nz,
+       "the band fit does not have one row per grid row");
+  need(d.velocity.size() == 3 * ny * nz, "the velocity field does not match the grid");
+  need(bool(d.frame), "no snapshot reader");
+}
+
+}  // namespace
+
 Profiles compute_profiles(const ProfilesData& d, const SceneConfig& cfg, const ProfilesOptions& opt) {
+  check_data(d);
   Profiles p;
   p.cfg = cfg;
   p.fields_path = d.fields_path;

@@ -228,7 +228,7 @@ struct ProfilesOptions {
   CellVolumesFn cell_volumes = nullptr;
 };
 
-// Everything of profiles.h5 but the provenance (see write_profiles). Series
+// Everything of profiles.h5 but the provenance (write_profiles, profiles_file.hpp). Series
 // per snapshot k; A the column at cfg.position_a, B the two columns at
 // -+cfg.position_b (B_minus, B_plus; B their union), all over the middle
 // layer; "start" = snapshot 0 (the filled state), "end" = the window.

@@ -174,7 +174,6 @@ TEST(Profiles, BodyPackingFractionSumsSpheresAndCells) {
   EXPECT_NEAR(m.mean, 0.5 * (pf[0] + pf[1]), 1e-14);
 }
 
-#ifndef LSC_NO_CGAL
 // compute_profiles on arrays alone (no file): a pressure field
 // P = 100 + 10 iz + 3 (iy - 2)^2 Pa, constant in time, on 5 columns 40 mm
 // wide and 9 rows 10 mm high; A = column 2 and B = columns 0 and 4, so
@@ -231,8 +230,13 @@ TEST(Profiles, ComputeProfilesIsAFunctionOfArrays) {
   EXPECT_NEAR(p.pressure_ratio_end[2].mean, 140.0 / 152, 1e-12);
   EXPECT_NEAR(p.pressure_ratio_end[0].mean, 1.0, 1e-12);
   EXPECT_FALSE(p.have_voronoi);
+  // Arrays that do not fit the grid are refused, not read past their end.
+  ProfilesData bad = d;
+  bad.velocity.pop_back();
+  EXPECT_THROW(compute_profiles(bad, cfg, opt), Error);
 }
 
+#ifndef LSC_NO_CGAL
 TEST(Profiles, LaguerrePackingOfCrystalsIsTheCrystals) {
   // Simple cubic lattice (spacing a, touching spheres of radius a/2) periodic
   // in x, bounded by the box of voronoi_input (centres padded by the radius:
