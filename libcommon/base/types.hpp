@@ -12,6 +12,7 @@ namespace lsc {
 using Scalar = double;
 using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
 using Quat = Eigen::Quaternion<Scalar>;
+using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
 
 // A user-facing error: its message is one line naming the file, dataset or
 // parameter at fault. Programs print it and exit non-zero.

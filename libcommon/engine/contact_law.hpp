@@ -28,7 +28,7 @@ inline Vec3 contact_force(const PairMaterial& m, const ContactGeometry& c, Scala
   // Eq. (1), Brilliantov, Spahn, Hertzsch & Poeschel 1996 (PRE 53, 5382).
   Scalar fn = k * c.xi * sqrt_xi;
   if constexpr (Damping) fn -= 1.5 * m.a_n * k * sqrt_xi * vn;
-  fn = std::fmax(fn, Scalar(0));  // no attraction
+  fn = fn > 0 ? fn : Scalar(0);  // no attraction (as fmax: inline, not a libm call)
   Vec3 f = fn * c.n;
   if constexpr (Friction) {
     const Vec3 vt = c.v_rel - vn * c.n;

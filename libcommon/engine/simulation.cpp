@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -16,6 +17,24 @@ using Index = std::ptrdiff_t;
 Index ssize(const std::vector<int32_t>& v) { return static_cast<Index>(v.size()); }
 // Loops shorter than this run on one thread (fork/join would dominate).
 constexpr Index kParallelMin = 512;
+// Calls fn(i) for every row i of the CSR offsets `row`, the rows cut into
+// one contiguous range per thread with about equal numbers of entries (the
+// wall spheres' rows hold many pairs, the last particles' few). Each row's
+// result depends on that row alone: the same for any thread count.
+template <class Fn>
+void for_rows_balanced(const std::vector<int32_t>& row, bool parallel, Fn&& fn) {
+  const Index n = static_cast<Index>(row.size()) - 1;
+#pragma omp parallel if (parallel)
+  {
+    const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+    auto bound = [&](int k) {
+      if (k == nt) return n;
+      const int64_t target = static_cast<int64_t>(row[n]) * k / nt;
+      return static_cast<Index>(std::lower_bound(row.begin(), row.end(), target) - row.begin());
+    };
+    for (Index i = bound(t), end = bound(t + 1); i < end; ++i) fn(i);
+  }
+}
 // The likely cause named by the guards of a blow-up.
 constexpr const char* kStepCause =
     "the time step is too large for the contact (run.dt), or material.damping or material.youngs is too "
@@ -56,6 +75,7 @@ Simulation::Simulation(State& state, Scalar dt, Scalar skin)
     sv_.assign(ns, Vec3::Zero());
     bf_.assign(b.size(), Vec3::Zero());
     bt_.assign(b.size(), Vec3::Zero());
+    rot_.assign(b.size(), Mat3::Identity());
   }
   update_sphere_positions(s_);
   wrap_bodies();
@@ -102,17 +122,18 @@ void Simulation::compute_forces() {
   const NeighborList& nl = nl_;
   const std::size_t np = nl.num_pairs();
   pf_.resize(np);
-  if (Friction) {
-    pti_.resize(np);
-    ptj_.resize(np);
-  }
+  if (Friction) ptj_.resize(np);
   Vec3* spring = nl_.spring.data();
+  Vec3* F = sf_.data();
+  Vec3* T = st_.data();
   const Index ns = static_cast<Index>(s_.num_spheres());
   const PairMaterial pm = pm_;
   const Scalar dt = dt_;
 
-#pragma omp parallel for schedule(static) if (ns > kParallelMin)
-  for (Index i = 0; i < ns; ++i) {
+  // Each row sums its own pairs as it goes (force and torque on i); the
+  // pair's force and the torque on j are kept for the second members.
+  for_rows_balanced(nl.row, ns > kParallelMin, [&](Index i) {
+    Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
     for (int32_t p = nl.row[i]; p < nl.row[i + 1]; ++p) {
       const int32_t j = nl.col[p];
       const Vec3 d = X[i] - X[j] - nl.shift[p];
@@ -121,7 +142,6 @@ void Simulation::compute_forces() {
       if (d2 >= rsum * rsum) {
         pf_[p].setZero();
         if constexpr (Friction) {
-          pti_[p].setZero();
           ptj_[p].setZero();
           spring[p].setZero();  // contact ended: history forgotten
         }
@@ -142,30 +162,28 @@ void Simulation::compute_forces() {
       }
       const Vec3 f = contact_force<Friction, Damping>(pm, c, dt, spring[p]);
       pf_[p] = f;
+      fi += f;
       if constexpr (Friction) {
         const Vec3 t = c.n.cross(f);  // torque about centre i: a_i x f = -l_i n x f
-        pti_[p] = -li * t;
+        ti -= li * t;
         ptj_[p] = -lj * t;
       }
     }
-  }
-  // Gather per sphere in a fixed order: independent of the thread count.
-  Vec3* F = sf_.data();
-#pragma omp parallel for schedule(static) if (ns > kParallelMin)
-  for (Index k = 0; k < ns; ++k) {
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    for (int32_t p = nl.row[k]; p < nl.row[k + 1]; ++p) {
-      f += pf_[p];
-      if constexpr (Friction) t += pti_[p];
-    }
+    F[i] = fi;
+    if constexpr (Friction) T[i] = ti;
+  });
+  // Then the pairs in which a sphere is the second member, in increasing p:
+  // a fixed order, independent of the thread count.
+  for_rows_balanced(nl.trow, ns > kParallelMin, [&](Index k) {
+    Vec3 f = F[k], t = Friction ? T[k] : Vec3::Zero();
     for (int32_t q = nl.trow[k]; q < nl.trow[k + 1]; ++q) {
       const int32_t p = nl.tpair[q];
       f -= pf_[p];
       if constexpr (Friction) t += ptj_[p];
     }
     F[k] = f;
-    if constexpr (Friction) st_[k] = t;
-  }
+    if constexpr (Friction) T[k] = t;
+  });
   if constexpr (Rigid) gather_bodies<Friction>();
   timers.force += omp_get_wtime() - t0;
 }
@@ -193,13 +211,41 @@ void Simulation::gather_bodies() {
 void Simulation::update_sphere_kinematics() {
   const Bodies& b = s_.bodies;
   Spheres& sp = s_.spheres;
-  const Index ns = static_cast<Index>(sp.size());
-#pragma omp parallel for schedule(static) if (ns > kParallelMin)
-  for (Index i = 0; i < ns; ++i) {
-    const int32_t k = sp.body[i];
-    const Vec3 arm = b.q[k] * sp.offset[i];
-    sp.x[i] = b.x[k] + arm;
-    sv_[i] = vp_[k] + wp_[k].cross(arm);  // rigid-body velocity of the sphere centre
+  const Index nb = static_cast<Index>(b.size());
+#pragma omp parallel for schedule(static) if (nb > kParallelMin)
+  for (Index k = 0; k < nb; ++k) {
+    rot_[k] = b.q[k].toRotationMatrix();
+    for (int32_t i = b.first[k]; i < b.first[k] + b.count[k]; ++i) {
+      const Vec3 arm = rot_[k] * sp.offset[i];
+      sp.x[i] = b.x[k] + arm;
+      sv_[i] = vp_[k] + wp_[k].cross(arm);  // rigid-body velocity of the sphere centre
+    }
+  }
+}
+
+// Before the steps of a run: velocities, the forces of the current state
+// (once) and the energy guard's reference.
+template <bool Friction, bool Damping, bool Rigid>
+void Simulation::prepare_run() {
+  const Bodies& b = s_.bodies;
+  // Walls move with their prescribed velocity; bodies start from theirs.
+  for (int32_t k : kinematic_) vp_[k] = b.v[k];
+  if (!forces_valid_) {
+    vp_ = b.v;
+    wp_ = b.w;
+  }
+  // Sphere positions and rot_ (the bodies may have been turned since the last run).
+  if constexpr (Rigid) update_sphere_kinematics();
+  if (!forces_valid_) {
+    compute_forces<Friction, Damping, Rigid>();
+    forces_valid_ = true;
+  }
+  if (guards_.interval > 0 && !energy_ref_) {
+    kinetic0_ = kinetic_energy();
+    potential0_ = potential_energy();
+    elastic0_ = elastic_energy();
+    energy_t0_ = s_.time;
+    energy_ref_ = true;
   }
 }
 
@@ -212,23 +258,8 @@ void Simulation::run_kernel(int64_t steps) {
   const Vec3* BF = Rigid ? bf_.data() : sf_.data();
   const Vec3* BT = Rigid ? bt_.data() : st_.data();
   constexpr bool kRotate = Friction || Rigid;
-  // Walls move with their prescribed velocity; bodies start from theirs.
-  for (int32_t k : kinematic_) vp_[k] = b.v[k];
-  if (!forces_valid_) {
-    vp_ = b.v;
-    wp_ = b.w;
-    if constexpr (Rigid) update_sphere_kinematics();
-    compute_forces<Friction, Damping, Rigid>();
-    forces_valid_ = true;
-  }
+  prepare_run<Friction, Damping, Rigid>();
   const bool guarded = guards_.interval > 0;
-  if (guarded && !energy_ref_) {
-    kinetic0_ = kinetic_energy();
-    potential0_ = potential_energy();
-    elastic0_ = elastic_energy();
-    energy_t0_ = s_.time;
-    energy_ref_ = true;
-  }
   for (int64_t step = 0; step < steps; ++step) {
     double t0 = omp_get_wtime();
     // Velocity Verlet: half kick, drift (and free rotation for rigid bodies).
@@ -243,13 +274,16 @@ void Simulation::run_kernel(int64_t steps) {
       // the half-step ones (set_predicted_velocities).
       vp_[k] = predict_ ? Vec3(b.v[k] + h * a) : b.v[k];
       if constexpr (Rigid) {
-        // Angular momentum in the body frame, half kick, then the DLM split.
-        const Vec3 tb = h * (b.q[k].conjugate() * BT[k]);
-        Vec3 pi = b.inertia[k].cwiseProduct(b.q[k].conjugate() * b.w[k]) + tb;
+        // Angular momentum in the body frame, half kick, then the DLM split
+        // (rot_: the rotation at the step's start, then the new one).
+        const Vec3 tb = h * (rot_[k].transpose() * BT[k]);
+        Vec3 pi = b.inertia[k].cwiseProduct(rot_[k].transpose() * b.w[k]) + tb;
         rotate_free(b.q[k], pi, b.inertia[k], dt);
-        b.w[k] = b.q[k] * pi.cwiseQuotient(b.inertia[k]);
-        wp_[k] = predict_ ? Vec3(b.q[k] * (pi + b.q[k].conjugate() * (h * BT[k])).cwiseQuotient(b.inertia[k]))
-                          : b.w[k];
+        rot_[k] = b.q[k].toRotationMatrix();
+        b.w[k] = rot_[k] * pi.cwiseQuotient(b.inertia[k]);
+        wp_[k] = predict_
+                     ? Vec3(rot_[k] * (pi + rot_[k].transpose() * (h * BT[k])).cwiseQuotient(b.inertia[k]))
+                     : b.w[k];
       } else if constexpr (kRotate) {
         const Vec3 dw = h * BT[k] / b.inertia[k][0];
         b.w[k] += dw;
@@ -270,9 +304,9 @@ void Simulation::run_kernel(int64_t steps) {
       const int32_t k = dynamic_[q];
       b.v[k] += h * (BF[k] / b.mass[k] + g);
       if constexpr (Rigid) {
-        Vec3 pi = b.inertia[k].cwiseProduct(b.q[k].conjugate() * b.w[k]);
-        pi += h * (b.q[k].conjugate() * BT[k]);
-        b.w[k] = b.q[k] * pi.cwiseQuotient(b.inertia[k]);
+        Vec3 pi = b.inertia[k].cwiseProduct(rot_[k].transpose() * b.w[k]);
+        pi += h * (rot_[k].transpose() * BT[k]);
+        b.w[k] = rot_[k] * pi.cwiseQuotient(b.inertia[k]);
       } else if constexpr (kRotate) {
         b.w[k] += h * BT[k] / b.inertia[k][0];
       }

@@ -101,6 +101,8 @@ class Simulation {
 
  private:
   template <bool Friction, bool Damping, bool Rigid>
+  void prepare_run();
+  template <bool Friction, bool Damping, bool Rigid>
   void run_kernel(int64_t steps);
   template <bool Friction, bool Damping, bool Rigid>
   void compute_forces();
@@ -109,7 +111,7 @@ class Simulation {
   template <bool Rigid>
   void refresh_neighbors();
   void wrap_bodies();
-  void update_sphere_kinematics();  // rigid scenes: sphere x and v from the bodies
+  void update_sphere_kinematics();  // rigid scenes: rot_, then sphere x and v from the bodies
 
   State& s_;
   Scalar dt_;
@@ -118,14 +120,17 @@ class Simulation {
   bool rigid_;
   NeighborList nl_;
   std::vector<int32_t> dynamic_, kinematic_;
-  // Per pair: force on i, torques on i and j about their centres.
-  std::vector<Vec3> pf_, pti_, ptj_;
+  // Per pair: force on i, torque on j about its centre.
+  std::vector<Vec3> pf_, ptj_;
   // Per body: velocity and angular velocity predicted for the step's end.
   std::vector<Vec3> vp_, wp_;
   // Per sphere: velocity and angular velocity (rigid scenes), force, torque.
   std::vector<Vec3> sv_, sf_, st_;
   // Per body: force and torque (rigid scenes; else the sphere arrays).
   std::vector<Vec3> bf_, bt_;
+  // Per body: rotation matrix of q, body -> world (rigid scenes), set with
+  // the sphere positions and valid until q next changes.
+  std::vector<Mat3> rot_;
   Scalar wall_power() const;  // power of the contact forces on the walls, sum v . F [W]
   void check_energy();
 
