@@ -19,10 +19,14 @@ int run(int argc, char** argv) {
       "(bodies and contacts) every output interval, a light per-step series, checkpoints"};
   app.set_version_flag("--version", LSC_VERSION);
   std::string input = "filled.h5", output = "sheared.h5", extend;
-  bool resume = false, quiet = false;
+  bool resume = false, finish = false, quiet = false;
   app.add_option("-i,--input", input, "filled state from lsc-fill");
   app.add_option("-o,--output", output, "output snapshot file");
   app.add_flag("--resume", resume, "continue from the last checkpoint in <output>.partial/");
+  app.add_flag("--finish", finish,
+               "with --resume: end at the last checkpoint in <output>.partial/ and write <output> from the "
+               "checkpoints (a run a guard stopped; the end time recorded is the time reached)")
+      ->needs("--resume");
   app.add_option("--extend", extend, "continue a previous sheared.h5 (from its final state) to --end-time");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
   SceneFlags flags;
@@ -49,6 +53,7 @@ int run(int argc, char** argv) {
   ShearOptions o;
   o.output = output;
   o.resume = resume;
+  o.finish = finish;
   o.extend = extend;
   o.command_line = command_line(argc, argv);
   o.progress = !quiet;

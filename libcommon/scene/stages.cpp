@@ -33,6 +33,19 @@ Scalar scene_skin(const SceneConfig& c, const State& s) {
 
 namespace {
 int64_t steps_for(Scalar interval, Scalar dt) { return std::max<int64_t>(1, std::llround(interval / dt)); }
+
+// Wall time of a shear by part [s], printed at its end: what output and
+// checkpoints cost besides the engine (docs/performance.md).
+struct ShearTimes {
+  double engine = 0, output = 0, checkpoint = 0, stop_rule = 0, merge = 0;
+};
+// Runs f, adding its wall time to `acc`.
+template <class F>
+void timed(double& acc, F&& f) {
+  const double t0 = omp_get_wtime();
+  f();
+  acc += omp_get_wtime() - t0;
+}
 }  // namespace
 
 FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters, bool progress,
@@ -241,44 +254,53 @@ int resume_segments(const std::string& partial, const SceneConfig& c, const Shea
 // same. A guard fault leaves no file of this segment (the previous
 // checkpoint stays the one to resume from).
 void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, const ShearPlan& p,
-                 const std::string& partial, int seg, Progress& bar, ThermoLog& log) {
+                 const std::string& partial, int seg, Progress& bar, ThermoLog& log, ShearTimes& times) {
   const int64_t seg_end = std::min(p.last_step, (state.step / p.n_ck + 1) * p.n_ck);
   const Scalar t_start = state.time;
   h5::AtomicFile file(segment_path(partial, seg));
   write_provenance(file.file(), "snapshots", p.prov);
   try {
+    const double t0 = omp_get_wtime();
     Simulation sim(state, p.dt, p.skin);
     sim.set_guards(scene_guards(c));
     sim.set_predicted_velocities(c.damping_velocity == "predicted");
+    times.engine += omp_get_wtime() - t0;
     SnapshotWriter w(file.file(), state);
     if (state.step == p.first_step && o.extend.empty()) {
-      sim.run(0);  // forces of the initial state
-      w.append(state, sim.contacts());
-      append_series(w, sim);
+      timed(times.engine, [&] { sim.run(0); });  // forces of the initial state
+      timed(times.output, [&] {
+        w.append(state, sim.contacts());
+        append_series(w, sim);
+      });
       log.line(thermo_line(thermo_row(sim, c, c.shear_speed), 0));
     }
     while (state.step < seg_end) {
       const int64_t next =
           std::min({seg_end, (state.step / p.n_ser + 1) * p.n_ser, (state.step / p.n_out + 1) * p.n_out,
                     (state.step / p.n_thermo + 1) * p.n_thermo});
-      sim.run(next - state.step);
+      timed(times.engine, [&] { sim.run(next - state.step); });
       if (stop_requested())
         check_stop("shear at t = " + std::to_string(state.time) + " s (checkpoints kept in " + partial +
                    "; --resume continues)");
-      if (state.step % p.n_ser == 0) append_series(w, sim);
-      if (state.step % p.n_out == 0) w.append(state, sim.contacts());
-      if (state.step % p.n_thermo == 0 || state.step == p.last_step)
-        log.line(thermo_line(thermo_row(sim, c, c.shear_speed), (state.step - p.timed_from) / bar.elapsed()));
+      timed(times.output, [&] {
+        if (state.step % p.n_ser == 0) append_series(w, sim);
+        if (state.step % p.n_out == 0) w.append(state, sim.contacts());
+        if (state.step % p.n_thermo == 0 || state.step == p.last_step)
+          log.line(
+              thermo_line(thermo_row(sim, c, c.shear_speed), (state.step - p.timed_from) / bar.elapsed()));
+      });
       if (o.progress) bar.update(state.time, state.step - p.first_step);
     }
     sim.store_history();
-    w.flush();
+    timed(times.output, [&] { w.flush(); });
   } catch (const GuardError& e) {
     throw GuardError(std::string(e.what()) + "; run stopped, last checkpoint at t = " +
                      std::to_string(t_start) + " s" + (seg > 0 ? " in " + partial : " (the start)"));
   }
-  write_state(file.file().create_group("checkpoint"), state);
-  file.commit();
+  timed(times.checkpoint, [&] {
+    write_state(file.file().create_group("checkpoint"), state);
+    file.commit();
+  });
 }
 
 // Merges the previous run (when extending) and every segment into
@@ -333,27 +355,45 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   log.line(thermo_header());
   const bool stops = c.stop_steady_strain > 0;
   SteadyState steady;
-  if (stops && seg > 0) steady = steady_so_far(o, partial, seg);
-  while (state.step < plan.last_step && !steady_long_enough(c, steady, state.time)) {
-    run_segment(state, c, o, plan, partial, seg, bar, log);
+  ShearTimes times;
+  if (stops && seg > 0) timed(times.stop_rule, [&] { steady = steady_so_far(o, partial, seg); });
+  if (o.finish && seg == 0) throw Error("shear: --finish: no checkpoint in " + partial + " to end at");
+  while (!o.finish && state.step < plan.last_step && !steady_long_enough(c, steady, state.time)) {
+    run_segment(state, c, o, plan, partial, seg, bar, log, times);
     ++seg;
-    if (stops) steady = steady_so_far(o, partial, seg);
+    if (stops) timed(times.stop_rule, [&] { steady = steady_so_far(o, partial, seg); });
   }
   if (o.progress) bar.finish(state.time, state.step - plan.first_step);
   // Stopped once steady: the output records the time reached and, as the
   // averaging window, the last stop_steady_strain of the run.
+  // Finished early (--finish): the same, at the time reached.
   SceneConfig used = c;
   const bool stopped = steady_long_enough(c, steady, state.time);
-  if (stopped) {
+  if (stopped || (o.finish && state.time < c.end_time)) {
     used.end_time = state.time;
-    used.window_end = state.time;
-    used.window_begin = state.time - c.stop_steady_strain * c.wall_diameter / c.shear_speed;
-    std::fprintf(stderr, "lsc-shear: steady since t = %.4g s; stopped at t = %.4g s, window %.4g-%.4g s\n",
-                 steady.steady_from, state.time, used.window_begin, used.window_end);
+    if (stops) {
+      used.window_end = state.time;
+      used.window_begin = state.time - c.stop_steady_strain * c.wall_diameter / c.shear_speed;
+    }
+    std::fprintf(stderr, "lsc-shear: %s at t = %.4g s, window %.4g-%.4g s\n",
+                 stopped ? fmt::format("steady since t = {:.4g} s; stopped", steady.steady_from).c_str()
+                         : "finished at the last checkpoint",
+                 state.time, used.window_begin, used.window_end);
   }
-  merge_segments(o, partial, seg, {"lsc-shear", o.command_line, used.to_toml()}, state,
-                 stops ? &steady : nullptr, stopped);
+  timed(times.merge, [&] {
+    merge_segments(o, partial, seg, {"lsc-shear", o.command_line, used.to_toml()}, state,
+                   stops ? &steady : nullptr, stopped);
+  });
   fs::remove_all(partial);
+  const double total = times.engine + times.output + times.checkpoint + times.stop_rule + times.merge;
+  auto part = [&](double t) {
+    return fmt::format("{:.3g} s ({:.1f} %)", t, 100 * t / std::max(total, 1e-300));
+  };
+  log.line(
+      fmt::format("# wall time {:.4g} s: engine {}, snapshots and series {}, checkpoints {}, stop rule {}, "
+                  "merge {}",
+                  total, part(times.engine), part(times.output), part(times.checkpoint),
+                  part(times.stop_rule), part(times.merge)));
 }
 
 }  // namespace lsc

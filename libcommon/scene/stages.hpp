@@ -31,6 +31,7 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
 struct ShearOptions {
   std::string output;   // sheared.h5
   bool resume = false;  // continue from the last complete checkpoint
+  bool finish = false;  // with resume: end at the last checkpoint instead of running on
   std::string extend;   // a previous sheared.h5 to continue (optional)
   std::string command_line;
   bool progress = true;
@@ -49,7 +50,10 @@ struct ShearOptions {
 // <output> (atomic rename) and the partial folder is removed. A resume whose
 // settings differ from the checkpoints' (other than run.threads), and an
 // extension that changes anything but shear.end_time and run.threads, are
-// refused (UsageError naming the settings).
+// refused (UsageError naming the settings). With `finish` (and resume) the
+// run ends at its last checkpoint: <output> records the time reached as
+// shear.end_time and, with the stop rule, its last stop_steady_strain as the
+// window (as a run the rule stopped).
 void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& o);
 
 }  // namespace lsc

@@ -146,7 +146,7 @@ TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
   std::ifstream in(out + ".log");
   std::vector<std::string> lines;
   for (std::string l; std::getline(in, l);) lines.push_back(l);
-  ASSERT_EQ(lines.size(), 6u);  // the run, the columns, t = 0, 0.1, 0.2, 0.3
+  ASSERT_EQ(lines.size(), 7u);  // the run, the columns, t = 0, 0.1, 0.2, 0.3, the wall time
   EXPECT_EQ(lines[0].rfind("lsc-shear " + out + ": AR 1, 150 particles", 0), 0u) << lines[0];
   for (const char* what : {"mu = 0.3", "dt = ", "(bound ", "threads", "t = 0 -> 0.3 s"})
     EXPECT_NE(lines[0].find(what), std::string::npos) << what << " in " << lines[0];
@@ -169,6 +169,17 @@ TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
     EXPECT_NEAR(ekin, se.kinetic_energy[std::size_t(row - se.time.begin())], 1e-4 * ekin);
   }
   EXPECT_GE(on_series, 3);
+  // The last line splits the wall time by part; the parts add up to it.
+  double total = 0, part[5] = {};
+  ASSERT_EQ(std::sscanf(
+                lines[6].c_str(),
+                "# wall time %lf s: engine %lf s (%*f %%), snapshots and series %lf s (%*f %%), checkpoints "
+                "%lf s (%*f %%), stop rule %lf s (%*f %%), merge %lf s",
+                &total, &part[0], &part[1], &part[2], &part[3], &part[4]),
+            6)
+      << lines[6];
+  EXPECT_GT(part[0], 0);
+  EXPECT_NEAR(part[0] + part[1] + part[2] + part[3] + part[4], total, 0.01 * total + 1e-3) << lines[6];
   // Not quiet: the same lines on the terminal (stderr), each after the output's name.
   const std::string err = last_stderr();
   EXPECT_NE(err.find(out + "| " + lines[0]), std::string::npos) << err;
@@ -341,6 +352,25 @@ TEST(Shear, ResumeAfterAKillEqualsAnUninterruptedRun) {
     EXPECT_NE(last_stderr().find(key), std::string::npos) << last_stderr();
     EXPECT_NE(last_stderr().find("--extend"), std::string::npos) << last_stderr();
     EXPECT_TRUE(fs::exists(out + ".partial/seg_00000.h5"));
+  }
+  // --finish ends a copy of the checkpoints at the last one: the snapshots so
+  // far, the time reached recorded as the end time.
+  const std::string cut = at("cut.h5");
+  fs::copy(out + ".partial", cut + ".partial", fs::copy_options::recursive);
+  EXPECT_EQ(sh(bin + "/lsc-shear" + common + " --finish -o " + cut), kExitUsage);  // needs --resume
+  EXPECT_EQ(sh(bin + "/lsc-shear" + common + " --resume --finish -o " + at("none.h5")), 1);
+  EXPECT_NE(last_stderr().find("no checkpoint"), std::string::npos) << last_stderr();
+  ASSERT_EQ(sh(bin + "/lsc-shear" + common + " --resume --finish -o " + cut), 0) << last_stderr();
+  EXPECT_FALSE(fs::exists(cut + ".partial"));
+  {
+    const h5::File fc = open_checked(cut, "snapshots"), fa = open_checked(at("straight.h5"), "snapshots");
+    const State end = read_state(fc.open_group("final"));
+    const SnapshotReader rc(fc), ra(fa);
+    EXPECT_GE(end.time, 0.3 - 1e-9);  // two segments of 0.15 s at least
+    EXPECT_LT(end.time, 0.6 - 1e-9);
+    EXPECT_NEAR(parse_config(read_provenance(fc).config_toml, cut).end_time, end.time, 1e-12);
+    ASSERT_EQ(rc.size(), static_cast<std::size_t>(std::llround(end.time / 0.05)) + 1);
+    EXPECT_EQ(rc.read(rc.size() - 1).x, ra.read(rc.size() - 1).x);
   }
   ASSERT_EQ(sh(bin + "/lsc-shear" + common + " --resume -o " + out), 0) << last_stderr();
   EXPECT_NE(last_stderr().find("resuming"), std::string::npos);
