@@ -14,6 +14,9 @@ endfunction()
 lsc_part(lscbase base Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt)
 target_compile_definitions(lscbase PUBLIC LSC_VERSION="${PROJECT_VERSION}")
 lsc_part(lscengine engine lscbase)
+# The engine never reads errno: sqrt becomes one instruction, without the
+# check and library call for a negative argument (results unchanged).
+target_compile_options(lscengine PRIVATE -fno-math-errno)
 lsc_part(lscio io lscengine ${HDF5_C_LIBRARIES})
 target_include_directories(lscio PUBLIC ${HDF5_C_INCLUDE_DIRS})
 lsc_part(lscscene scene lscio PkgConfig::TOMLPP)

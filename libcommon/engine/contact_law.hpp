@@ -20,7 +20,8 @@ struct ContactGeometry {
 // spring of the pair: projected onto the current tangent plane and rescaled
 // to its length, incremented, and reset on sliding here. Friction=false ignores and leaves it at zero.
 template <bool Friction, bool Damping>
-inline Vec3 contact_force(const PairMaterial& m, const ContactGeometry& c, Scalar dt, Vec3& spring) {
+[[gnu::always_inline]] inline Vec3 contact_force(const PairMaterial& m, const ContactGeometry& c, Scalar dt,
+                                                 Vec3& spring) {
   const Scalar sqrt_xi = std::sqrt(c.xi), sqrt_r = std::sqrt(c.r_star);
   const Scalar k = hertz_stiffness(m.e_star, sqrt_r);
   const Scalar vn = c.v_rel.dot(c.n);  // = -d(xi)/dt

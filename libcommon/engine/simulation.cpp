@@ -17,23 +17,20 @@ using Index = std::ptrdiff_t;
 Index ssize(const std::vector<int32_t>& v) { return static_cast<Index>(v.size()); }
 // Loops shorter than this run on one thread (fork/join would dominate).
 constexpr Index kParallelMin = 512;
-// Calls fn(i) for every row i of the CSR offsets `row`, the rows cut into
-// one contiguous range per thread with about equal numbers of entries (the
-// wall spheres' rows hold many pairs, the last particles' few). Each row's
-// result depends on that row alone: the same for any thread count.
-template <class Fn>
-void for_rows_balanced(const std::vector<int32_t>& row, bool parallel, Fn&& fn) {
+// The rows [lo, hi) of the calling thread in a parallel region: the rows of
+// the CSR offsets `row` cut into one contiguous range per thread with about
+// equal numbers of entries (the wall spheres' rows hold many pairs, the last
+// particles' few). Each row's result depends on that row alone: the same
+// for any thread count.
+std::pair<Index, Index> thread_rows(const std::vector<int32_t>& row) {
   const Index n = static_cast<Index>(row.size()) - 1;
-#pragma omp parallel if (parallel)
-  {
-    const int nt = omp_get_num_threads(), t = omp_get_thread_num();
-    auto bound = [&](int k) {
-      if (k == nt) return n;
-      const int64_t target = static_cast<int64_t>(row[n]) * k / nt;
-      return static_cast<Index>(std::lower_bound(row.begin(), row.end(), target) - row.begin());
-    };
-    for (Index i = bound(t), end = bound(t + 1); i < end; ++i) fn(i);
-  }
+  const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+  auto bound = [&](int k) {
+    if (k == nt) return n;
+    const int64_t target = static_cast<int64_t>(row[n]) * k / nt;
+    return static_cast<Index>(std::lower_bound(row.begin(), row.end(), target) - row.begin());
+  };
+  return {bound(t), bound(t + 1)};
 }
 // The likely cause named by the guards of a blow-up.
 constexpr const char* kStepCause =
@@ -132,7 +129,8 @@ void Simulation::compute_forces() {
 
   // Each row sums its own pairs as it goes (force and torque on i); the
   // pair's force and the torque on j are kept for the second members.
-  for_rows_balanced(nl.row, ns > kParallelMin, [&](Index i) {
+#pragma omp parallel if (ns > kParallelMin)
+  for (auto [i, end] = thread_rows(nl.row); i < end; ++i) {
     Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
     for (int32_t p = nl.row[i]; p < nl.row[i + 1]; ++p) {
       const int32_t j = nl.col[p];
@@ -171,10 +169,11 @@ void Simulation::compute_forces() {
     }
     F[i] = fi;
     if constexpr (Friction) T[i] = ti;
-  });
+  }
   // Then the pairs in which a sphere is the second member, in increasing p:
   // a fixed order, independent of the thread count.
-  for_rows_balanced(nl.trow, ns > kParallelMin, [&](Index k) {
+#pragma omp parallel if (ns > kParallelMin)
+  for (auto [k, end] = thread_rows(nl.trow); k < end; ++k) {
     Vec3 f = F[k], t = Friction ? T[k] : Vec3::Zero();
     for (int32_t q = nl.trow[k]; q < nl.trow[k + 1]; ++q) {
       const int32_t p = nl.tpair[q];
@@ -183,7 +182,7 @@ void Simulation::compute_forces() {
     }
     F[k] = f;
     if constexpr (Friction) T[k] = t;
-  });
+  }
   if constexpr (Rigid) gather_bodies<Friction>();
   timers.force += omp_get_wtime() - t0;
 }
