@@ -1,7 +1,8 @@
 // The lsc side of bench/peers/run.sh: the same work as the peers' input
 // scripts. Loads a filled bed, sets the walls moving at +-V0/2, runs a
 // warm-up, then times a segment of steps at the given dt and prints one
-// line: "steps S spheres N seconds T sphere_steps_per_s R contacts_per_sphere C dt D skin K".
+// line: "steps S spheres N seconds T sphere_steps_per_s R contacts_per_sphere C dt D skin K
+// default_dt E" (E: the step lsc's own rule gives this bed, scene_time_step).
 #include <omp.h>
 
 #include <cstdio>
@@ -35,8 +36,8 @@ int main(int argc, char** argv) {
     const double n = static_cast<double>(s.num_spheres());
     std::printf(
         "steps %ld spheres %.0f seconds %.6g sphere_steps_per_s %.6g contacts_per_sphere %.4g dt %g skin "
-        "%g\n",
-        steps, n, t, n * steps / t, 2.0 * sim.contacts().size() / n, dt, skin);
+        "%g default_dt %.6g\n",
+        steps, n, t, n * steps / t, 2.0 * sim.contacts().size() / n, dt, skin, scene_time_step(c, s));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lsc_peer_run: %s\n", e.what());
     return 1;

@@ -135,10 +135,10 @@ ours() {  # $1 AR, $2 threads
   local bed=$bed1
   [ "$1" = 1 ] || bed=$bed5
   OMP_NUM_THREADS=$2 "$build/bin/lsc_peer_run" "$bed" "$dt" "$warm" "$steps" |
-    awk '{print $8, $10, $4}'
+    awk '{print $8, $10, $4, $16}'
 }
 
-declare -A rate contacts spheres
+declare -A rate contacts spheres step
 for r in $(seq "$repeats"); do
   for cores in 1 2; do
     for job in lsc:1 liggghts:1 lammps:1 lsc:5 lammps:5; do
@@ -148,10 +148,10 @@ for r in $(seq "$repeats"); do
         liggghts) out=$(peer liggghts "in.liggghts_AR$ar" "$cores") ;;
         lammps) out=$(peer lmp "in.lammps_AR$ar" "$cores") ;;
       esac
-      read -r rt ct n <<< "$out"
+      read -r rt ct n own_dt <<< "$out"
       key="$code AR$ar $cores"
       rate[$key]="${rate[$key]:-} $rt"
-      contacts[$key]=$ct spheres[$key]=$n
+      contacts[$key]=$ct spheres[$key]=$n step[$key]=${own_dt:-$dt}
     done
   done
 done
@@ -159,22 +159,25 @@ done
 /usr/bin/python3 - "$dt" <<PY
 import statistics, sys
 dt = float(sys.argv[1])
-rows = """$(for k in "${!rate[@]}"; do echo "$k|${rate[$k]}|${contacts[$k]}|${spheres[$k]}"; done)"""
+rows = """$(for k in "${!rate[@]}"; do echo "$k|${rate[$k]}|${contacts[$k]}|${spheres[$k]}|${step[$k]}"; done)"""
 data = {}
 for line in rows.strip().splitlines():
-    key, rates, c, n = line.split("|")
-    data[key] = ([float(x) for x in rates.split()], float(c), int(n))
+    key, rates, c, n, own = line.split("|")
+    data[key] = ([float(x) for x in rates.split()], float(c), int(n), float(own))
 print(f"work: dt = {dt:g} s, skin = $skin m, restitution $e (lsc A_n = $An s at 0.2 m/s), mu = $mu, "
       f"E = $E Pa, $steps timed steps after $warm, $repeats repeats")
 print(f"{'code':9} {'bed':5} {'cores':>5} {'spheres':>8} {'contacts/sphere':>15} "
-      f"{'sphere-steps/s (median)':>24} {'min':>10} {'max':>10} {'wall s per simulated s':>23}")
+      f"{'sphere-steps/s (median)':>24} {'min':>10} {'max':>10} {'wall s per sim. s':>18} "
+      f"{'default dt':>11} {'wall s per sim. s at it':>24}")
 med = {}
 for key in sorted(data):
     code, bed, cores = key.split()
-    r, c, n = data[key]
+    r, c, n, own = data[key]
     med[key] = statistics.median(r)
     print(f"{code:9} {bed:5} {cores:>5} {n:>8} {c:>15.3f} {med[key]:>24.4g} {min(r):>10.4g} {max(r):>10.4g} "
-          f"{n / med[key] / dt:>23.1f}")
+          f"{n / med[key] / dt:>18.1f} {own:>11.4g} {n / med[key] / own:>24.1f}")
+print(f"default dt: lsc's own rule (20 steps per contact of the smallest sphere at 1 m/s); the peers at the "
+      f"step of their inputs, {dt:g} s")
 def ratio(a, b):
     return med[a] / med[b] if a in med and b in med else float("nan")
 print(f"ratios: spheres_1core_vs_liggghts={ratio('lsc AR1 1', 'liggghts AR1 1'):.2f} "
