@@ -72,7 +72,8 @@ Simulation::Simulation(State& state, Scalar dt, Scalar skin)
     sv_.assign(ns, Vec3::Zero());
     bf_.assign(b.size(), Vec3::Zero());
     bt_.assign(b.size(), Vec3::Zero());
-    rot_.assign(b.size(), Mat3::Identity());
+    rot_.resize(b.size());
+    for (std::size_t k = 0; k < b.size(); ++k) rot_[k] = b.q[k].toRotationMatrix();
   }
   update_sphere_positions(s_);
   wrap_bodies();
@@ -94,7 +95,11 @@ void Simulation::wrap_bodies() {
       }
     }
   }
-  if (moved) update_sphere_positions(s_);
+  if (!moved) return;
+  if (rigid_)
+    update_sphere_kinematics(false);  // the same rule as every step
+  else
+    update_sphere_positions(s_);
 }
 
 template <bool Rigid>
@@ -207,13 +212,13 @@ void Simulation::gather_bodies() {
   }
 }
 
-void Simulation::update_sphere_kinematics() {
+void Simulation::update_sphere_kinematics(bool rotations) {
   const Bodies& b = s_.bodies;
   Spheres& sp = s_.spheres;
   const Index nb = static_cast<Index>(b.size());
 #pragma omp parallel for schedule(static) if (nb > kParallelMin)
   for (Index k = 0; k < nb; ++k) {
-    rot_[k] = b.q[k].toRotationMatrix();
+    if (rotations) rot_[k] = b.q[k].toRotationMatrix();
     for (int32_t i = b.first[k]; i < b.first[k] + b.count[k]; ++i) {
       const Vec3 arm = rot_[k] * sp.offset[i];
       sp.x[i] = b.x[k] + arm;
@@ -233,8 +238,8 @@ void Simulation::prepare_run() {
     vp_ = b.v;
     wp_ = b.w;
   }
-  // Sphere positions and rot_ (the bodies may have been turned since the last run).
-  if constexpr (Rigid) update_sphere_kinematics();
+  // rot_ and the sphere positions (the bodies may have been turned since the last run).
+  if constexpr (Rigid) update_sphere_kinematics(true);
   if (!forces_valid_) {
     compute_forces<Friction, Damping, Rigid>();
     forces_valid_ = true;
@@ -292,7 +297,7 @@ void Simulation::run_kernel(int64_t steps) {
     // The work the walls do on the bed over the step (force at its start).
     if (guarded) wall_work_ -= dt * wall_power();
     for (Index q = 0; q < nk; ++q) b.x[kinematic_[q]] += dt * b.v[kinematic_[q]];
-    if constexpr (Rigid) update_sphere_kinematics();
+    if constexpr (Rigid) update_sphere_kinematics(false);  // rot_ set by the kick
     timers.integrate += omp_get_wtime() - t0;
     refresh_neighbors<Rigid>();
     compute_forces<Friction, Damping, Rigid>();

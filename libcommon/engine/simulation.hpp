@@ -111,7 +111,10 @@ class Simulation {
   template <bool Rigid>
   void refresh_neighbors();
   void wrap_bodies();
-  void update_sphere_kinematics();  // rigid scenes: rot_, then sphere x and v from the bodies
+  // Rigid scenes: sphere x and v from the bodies and rot_ (first recomputing
+  // rot_ from q when `rotations`; walls never turn, dynamic bodies' rot_ is
+  // set by the kick that turns them).
+  void update_sphere_kinematics(bool rotations);
 
   State& s_;
   Scalar dt_;
@@ -128,8 +131,8 @@ class Simulation {
   std::vector<Vec3> sv_, sf_, st_;
   // Per body: force and torque (rigid scenes; else the sphere arrays).
   std::vector<Vec3> bf_, bt_;
-  // Per body: rotation matrix of q, body -> world (rigid scenes), set with
-  // the sphere positions and valid until q next changes.
+  // Per body: rotation matrix of q, body -> world (rigid scenes): set at
+  // construction, at the start of each run and where the kick turns a body.
   std::vector<Mat3> rot_;
   Scalar wall_power() const;  // power of the contact forces on the walls, sum v . F [W]
   void check_energy();

@@ -47,9 +47,11 @@ TEST(Simulation, ElasticRodGasConservesEnergy) {
 }
 
 namespace {
-// Over 512 spheres, so that the loops really run on several threads.
-State dense_frictional_gas() {
-  State s = random_gas(700, 1, 1e-3, 12e-3, 0.3, 3, {true, false, false});
+// Over 512 spheres, so that the loops really run on several threads:
+// 700 spheres, or 400 rods of `aspect_ratio` spheres.
+State dense_frictional_gas(int aspect_ratio = 1) {
+  State s =
+      random_gas(aspect_ratio == 1 ? 700 : 400, aspect_ratio, 1e-3, 12e-3, 0.3, 3, {true, false, false});
   s.material.friction = 0.5;
   s.gravity = Vec3(0, 0, -9.81);
   // Floor of wall spheres, moving in x, so contacts last and springs load.
@@ -78,29 +80,40 @@ TEST(Simulation, ResultsDoNotDependOnSkin) {
   EXPECT_LT(scale, 1e-7);
 }
 
+// Pair forces are summed per sphere in a fixed order and each thread's rows
+// depend on those rows alone: bitwise identical for any thread count, for
+// spheres and for rods.
 TEST(Simulation, ResultsDoNotDependOnThreadCount) {
-  State a = dense_frictional_gas(), b = a;
   const int before = omp_get_max_threads();
-  omp_set_num_threads(1);
-  Simulation sa(a, 2e-7, 0.2e-3);
-  sa.run(5000);
-  sa.store_history();
-  omp_set_num_threads(2);
-  Simulation sb(b, 2e-7, 0.2e-3);
-  sb.run(5000);
-  sb.store_history();
-  omp_set_num_threads(before);
-  // The compared state has contacts with live tangential springs.
-  ASSERT_GT(sa.contacts().size(), 10u);
-  ASSERT_GT(a.history.i.size(), 10u);
-  // Pair forces are gathered per sphere in a fixed order: bitwise identical.
-  for (std::size_t k = 0; k < a.num_bodies(); ++k) {
-    EXPECT_EQ(a.bodies.x[k], b.bodies.x[k]);
-    EXPECT_EQ(a.bodies.w[k], b.bodies.w[k]);
+  for (int ar : {1, 4}) {
+    auto run_on = [&](int threads) {
+      State s = dense_frictional_gas(ar);
+      omp_set_num_threads(threads);
+      Simulation sim(s, 2e-7, 0.2e-3);
+      sim.run(5000);
+      sim.store_history();
+      const std::size_t contacts = sim.contacts().size();
+      return std::make_pair(s, contacts);
+    };
+    const auto [a, contacts] = run_on(1);
+    // The compared state has contacts with live tangential springs.
+    ASSERT_GT(a.num_spheres(), 512u);
+    ASSERT_GT(contacts, 10u);
+    ASSERT_GT(a.history.i.size(), 10u);
+    for (int threads : {2, 3}) {
+      const State b = run_on(threads).first;
+      for (std::size_t k = 0; k < a.num_bodies(); ++k) {
+        EXPECT_EQ(a.bodies.x[k], b.bodies.x[k]) << "AR " << ar << ", " << threads << " threads, body " << k;
+        EXPECT_EQ(a.bodies.w[k], b.bodies.w[k]) << "AR " << ar << ", " << threads << " threads, body " << k;
+        EXPECT_EQ(a.bodies.q[k].coeffs(), b.bodies.q[k].coeffs()) << "AR " << ar << ", body " << k;
+      }
+      ASSERT_EQ(a.history.i, b.history.i);
+      ASSERT_EQ(a.history.j, b.history.j);
+      for (std::size_t k = 0; k < a.history.i.size(); ++k)
+        EXPECT_EQ(a.history.spring[k], b.history.spring[k]);
+    }
   }
-  ASSERT_EQ(a.history.i, b.history.i);
-  ASSERT_EQ(a.history.j, b.history.j);
-  for (std::size_t k = 0; k < a.history.i.size(); ++k) EXPECT_EQ(a.history.spring[k], b.history.spring[k]);
+  omp_set_num_threads(before);
 }
 
 // with_flags hands each combination of run-time flags to the matching
