@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -225,6 +226,8 @@ ShearPlan plan_shear(const State& start, const SceneConfig& c, const ShearOption
 // Segments already on disk (resume) and the state to continue from; without
 // --resume the partial folder starts empty.
 int resume_segments(const std::string& partial, const SceneConfig& c, const ShearOptions& o, State& state) {
+  if (o.finish && !fs::exists(segment_path(partial, 0)))  // before anything is touched
+    throw Error("shear: --finish: no checkpoint in " + partial + " to end at");
   int seg = 0;
   if (o.resume && fs::exists(partial)) {
     while (fs::exists(segment_path(partial, seg))) ++seg;
@@ -338,9 +341,52 @@ void merge_segments(const ShearOptions& o, const std::string& partial, int segme
   out.commit();
 }
 
+// The log's last line: the wall time of this run and its parts.
+std::string wall_time_line(const ShearTimes& times, double total) {
+  const double other = total - times.engine - times.output - times.checkpoint - times.stop_rule - times.merge;
+  auto part = [&](double t) {
+    return fmt::format("{:.3g} s ({:.1f} %)", t, 100 * t / std::max(total, 1e-300));
+  };
+  return fmt::format(
+      "# wall time {:.4g} s: engine {}, snapshots and series {}, checkpoints {}, stop rule {}, merge {}, "
+      "other {}",
+      total, part(times.engine), part(times.output), part(times.checkpoint), part(times.stop_rule),
+      part(times.merge), part(other));
+}
+
 }  // namespace
 
+SceneConfig shear_settings_used(const SceneConfig& c, const SteadyState& steady, Scalar t, bool stopped,
+                                bool finish) {
+  SceneConfig used = c;
+  if (!stopped && !(finish && t < c.end_time)) return used;
+  used.end_time = t;
+  const bool steady_known = std::isfinite(steady.steady_from);
+  if (c.stop_steady_strain > 0) {
+    used.window_end = t;
+    used.window_begin = t - c.stop_steady_strain * c.wall_diameter / c.shear_speed;
+    if (steady_known) used.window_begin = std::max(used.window_begin, steady.steady_from);
+  } else {
+    used.window_end = std::min(c.window_end, t);
+  }
+  if (!(used.window_begin < used.window_end))
+    throw UsageError(
+        fmt::format("shear: --finish at t = {:.4g} s: coarsegrain.window [{:.4g}, {:.4g}] s starts "
+                    "after it; give one before it (--set coarsegrain.window=[begin,end])",
+                    t, c.window_begin, c.window_end));
+  const std::string how =
+      stopped                     ? fmt::format("steady since t = {:.4g} s; stopped", steady.steady_from)
+      : c.stop_steady_strain <= 0 ? std::string("finished at the last checkpoint")
+      : steady_known
+          ? fmt::format("finished at the last checkpoint (steady since t = {:.4g} s)", steady.steady_from)
+          : std::string("finished at the last checkpoint (not steady)");
+  std::fprintf(stderr, "lsc-shear: %s at t = %.4g s, window %.4g-%.4g s\n", how.c_str(), t, used.window_begin,
+               used.window_end);
+  return used;
+}
+
 void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& o) {
+  const double t_entry = omp_get_wtime();
   const std::string partial = o.output + ".partial";
   State state = shear_start(initial, c, o);
   ShearPlan plan = plan_shear(state, c, o);
@@ -357,43 +403,20 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   SteadyState steady;
   ShearTimes times;
   if (stops && seg > 0) timed(times.stop_rule, [&] { steady = steady_so_far(o, partial, seg); });
-  if (o.finish && seg == 0) throw Error("shear: --finish: no checkpoint in " + partial + " to end at");
   while (!o.finish && state.step < plan.last_step && !steady_long_enough(c, steady, state.time)) {
     run_segment(state, c, o, plan, partial, seg, bar, log, times);
     ++seg;
     if (stops) timed(times.stop_rule, [&] { steady = steady_so_far(o, partial, seg); });
   }
   if (o.progress) bar.finish(state.time, state.step - plan.first_step);
-  // Stopped once steady: the output records the time reached and, as the
-  // averaging window, the last stop_steady_strain of the run.
-  // Finished early (--finish): the same, at the time reached.
-  SceneConfig used = c;
   const bool stopped = steady_long_enough(c, steady, state.time);
-  if (stopped || (o.finish && state.time < c.end_time)) {
-    used.end_time = state.time;
-    if (stops) {
-      used.window_end = state.time;
-      used.window_begin = state.time - c.stop_steady_strain * c.wall_diameter / c.shear_speed;
-    }
-    std::fprintf(stderr, "lsc-shear: %s at t = %.4g s, window %.4g-%.4g s\n",
-                 stopped ? fmt::format("steady since t = {:.4g} s; stopped", steady.steady_from).c_str()
-                         : "finished at the last checkpoint",
-                 state.time, used.window_begin, used.window_end);
-  }
+  const SceneConfig used = shear_settings_used(c, steady, state.time, stopped, o.finish);
   timed(times.merge, [&] {
     merge_segments(o, partial, seg, {"lsc-shear", o.command_line, used.to_toml()}, state,
                    stops ? &steady : nullptr, stopped);
   });
   fs::remove_all(partial);
-  const double total = times.engine + times.output + times.checkpoint + times.stop_rule + times.merge;
-  auto part = [&](double t) {
-    return fmt::format("{:.3g} s ({:.1f} %)", t, 100 * t / std::max(total, 1e-300));
-  };
-  log.line(
-      fmt::format("# wall time {:.4g} s: engine {}, snapshots and series {}, checkpoints {}, stop rule {}, "
-                  "merge {}",
-                  total, part(times.engine), part(times.output), part(times.checkpoint),
-                  part(times.stop_rule), part(times.merge)));
+  log.line(wall_time_line(times, omp_get_wtime() - t_entry));
 }
 
 }  // namespace lsc

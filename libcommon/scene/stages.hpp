@@ -51,9 +51,16 @@ struct ShearOptions {
 // settings differ from the checkpoints' (other than run.threads), and an
 // extension that changes anything but shear.end_time and run.threads, are
 // refused (UsageError naming the settings). With `finish` (and resume) the
-// run ends at its last checkpoint: <output> records the time reached as
-// shear.end_time and, with the stop rule, its last stop_steady_strain as the
-// window (as a run the rule stopped).
+// run ends at its last checkpoint (shear_settings_used).
 void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& o);
+
+// The settings a shear's output records, at time t. Stopped by the rule
+// (`stopped`): t as shear.end_time and, as coarsegrain.window, the last
+// stop_steady_strain of the run. Finished early (`finish`, t < end time):
+// t as the end time; with the stop rule the same window but never before
+// the steady state; without it the scene's window cut at t (UsageError if
+// it starts after t). Otherwise c. Says on stderr what it chose.
+SceneConfig shear_settings_used(const SceneConfig& c, const SteadyState& steady, Scalar t, bool stopped,
+                                bool finish);
 
 }  // namespace lsc

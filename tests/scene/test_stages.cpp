@@ -22,6 +22,7 @@
 #include "libcommon/io/schema.hpp"
 #include "libcommon/scene/config.hpp"
 #include "libcommon/scene/shear_cell.hpp"
+#include "libcommon/scene/stages.hpp"
 #include "libcommon/scene/steady.hpp"
 #include "tool_runs.hpp"
 
@@ -139,10 +140,12 @@ TEST(Shear, ParticlesTouchingEachWallMoveWithIt) {
 TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
   make_filled();
   const std::string out = at("thermo.h5");
+  const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(sh(bin + "/lsc-shear -i " + at("filled.h5") + " -o " + out +
                " --end-time 0.3 --set run.thermo_interval=0.1"),
             0)
       << last_stderr();
+  const double run_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::ifstream in(out + ".log");
   std::vector<std::string> lines;
   for (std::string l; std::getline(in, l);) lines.push_back(l);
@@ -169,21 +172,61 @@ TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
     EXPECT_NEAR(ekin, se.kinetic_energy[std::size_t(row - se.time.begin())], 1e-4 * ekin);
   }
   EXPECT_GE(on_series, 3);
-  // The last line splits the wall time by part; the parts add up to it.
-  double total = 0, part[5] = {};
+  // The last line splits the wall time by part: each part at least 0, the
+  // engine's more than 0, and the total within the process's wall time.
+  double total = 0, part[6] = {};
   ASSERT_EQ(std::sscanf(
                 lines[6].c_str(),
                 "# wall time %lf s: engine %lf s (%*f %%), snapshots and series %lf s (%*f %%), checkpoints "
-                "%lf s (%*f %%), stop rule %lf s (%*f %%), merge %lf s",
-                &total, &part[0], &part[1], &part[2], &part[3], &part[4]),
-            6)
+                "%lf s (%*f %%), stop rule %lf s (%*f %%), merge %lf s (%*f %%), other %lf s",
+                &total, &part[0], &part[1], &part[2], &part[3], &part[4], &part[5]),
+            7)
       << lines[6];
   EXPECT_GT(part[0], 0);
-  EXPECT_NEAR(part[0] + part[1] + part[2] + part[3] + part[4], total, 0.01 * total + 1e-3) << lines[6];
+  for (double p : part) EXPECT_GE(p, 0) << lines[6];
+  EXPECT_LE(total, run_seconds) << lines[6];
+  EXPECT_NEAR(part[0] + part[1] + part[2] + part[3] + part[4] + part[5], total, 0.01 * total + 1e-3)
+      << lines[6];
   // Not quiet: the same lines on the terminal (stderr), each after the output's name.
   const std::string err = last_stderr();
   EXPECT_NE(err.find(out + "| " + lines[0]), std::string::npos) << err;
   EXPECT_NE(err.find(out + "| " + lines[5]), std::string::npos) << err;
+}
+
+TEST(Shear, RecordsTheTimeReachedAndAWindowInsideTheRun) {
+  SceneConfig c;
+  c.end_time = 150;
+  c.window_begin = 127.5;
+  c.window_end = 150;
+  SteadyState steady;
+  steady.steady_from = 42.5;
+  // Run to its end: the scene's settings.
+  SceneConfig u = shear_settings_used(c, steady, 150, false, false);
+  EXPECT_EQ(u.end_time, 150);
+  EXPECT_EQ(u.window_begin, 127.5);
+  // Stopped by the rule at 115 s: the last stop_steady_strain as the window.
+  c.stop_steady_strain = 300;
+  const double span = 300 * c.wall_diameter / c.shear_speed;
+  u = shear_settings_used(c, steady, 115, true, false);
+  EXPECT_EQ(u.end_time, 115);
+  EXPECT_NEAR(u.window_begin, 115 - span, 1e-9);
+  EXPECT_EQ(u.window_end, 115);
+  // Finished at 105 s before the rule held: the window starts at the steady
+  // state, not before it; not steady at all: the last stop_steady_strain.
+  ASSERT_GT(42.5, 105 - span);
+  u = shear_settings_used(c, steady, 105, false, true);
+  EXPECT_EQ(u.end_time, 105);
+  EXPECT_EQ(u.window_begin, 42.5);
+  EXPECT_EQ(u.window_end, 105);
+  u = shear_settings_used(c, SteadyState{}, 105, false, true);
+  EXPECT_NEAR(u.window_begin, 105 - span, 1e-9);
+  // Without the rule: the scene's window cut at the time reached, refused
+  // when it starts after it.
+  c.stop_steady_strain = 0;
+  u = shear_settings_used(c, steady, 140, false, true);
+  EXPECT_EQ(u.window_begin, 127.5);
+  EXPECT_EQ(u.window_end, 140);
+  EXPECT_THROW(shear_settings_used(c, steady, 105, false, true), UsageError);
 }
 
 TEST(Shear, PhysicsOverridesTakeEffectAndAreRecorded) {
@@ -358,9 +401,19 @@ TEST(Shear, ResumeAfterAKillEqualsAnUninterruptedRun) {
   const std::string cut = at("cut.h5");
   fs::copy(out + ".partial", cut + ".partial", fs::copy_options::recursive);
   EXPECT_EQ(sh(bin + "/lsc-shear" + common + " --finish -o " + cut), kExitUsage);  // needs --resume
+  // No checkpoint to end at: refused before anything is written.
+  { std::ofstream(at("none.h5.log")) << "an earlier run's log"; }
   EXPECT_EQ(sh(bin + "/lsc-shear" + common + " --resume --finish -o " + at("none.h5")), 1);
   EXPECT_NE(last_stderr().find("no checkpoint"), std::string::npos) << last_stderr();
-  ASSERT_EQ(sh(bin + "/lsc-shear" + common + " --resume --finish -o " + cut), 0) << last_stderr();
+  EXPECT_EQ(file_bytes(at("none.h5.log")), "an earlier run's log");
+  EXPECT_FALSE(fs::exists(at("none.h5.partial")));
+  // The scene's window (400-500 s) lies after the time reached: refused, checkpoints kept.
+  EXPECT_EQ(sh(bin + "/lsc-shear" + common + " --resume --finish -o " + cut), kExitUsage);
+  EXPECT_NE(last_stderr().find("coarsegrain.window"), std::string::npos) << last_stderr();
+  EXPECT_TRUE(fs::exists(cut + ".partial/seg_00000.h5"));
+  ASSERT_EQ(
+      sh(bin + "/lsc-shear" + common + " --resume --finish --set coarsegrain.window=[0.1,0.6] -o " + cut), 0)
+      << last_stderr();
   EXPECT_FALSE(fs::exists(cut + ".partial"));
   {
     const h5::File fc = open_checked(cut, "snapshots"), fa = open_checked(at("straight.h5"), "snapshots");
@@ -368,7 +421,10 @@ TEST(Shear, ResumeAfterAKillEqualsAnUninterruptedRun) {
     const SnapshotReader rc(fc), ra(fa);
     EXPECT_GE(end.time, 0.3 - 1e-9);  // two segments of 0.15 s at least
     EXPECT_LT(end.time, 0.6 - 1e-9);
-    EXPECT_NEAR(parse_config(read_provenance(fc).config_toml, cut).end_time, end.time, 1e-12);
+    const SceneConfig used = parse_config(read_provenance(fc).config_toml, cut);
+    EXPECT_NEAR(used.end_time, end.time, 1e-12);
+    EXPECT_NEAR(used.window_end, end.time, 1e-12);  // the window cut at the time reached
+    EXPECT_NEAR(used.window_begin, 0.1, 1e-12);
     ASSERT_EQ(rc.size(), static_cast<std::size_t>(std::llround(end.time / 0.05)) + 1);
     EXPECT_EQ(rc.read(rc.size() - 1).x, ra.read(rc.size() - 1).x);
   }
