@@ -9,31 +9,19 @@
 #include <cstdlib>
 #include <map>
 
-#include "libcommon/io/h5.hpp"
-#include "libcommon/io/schema.hpp"
-#include "libcommon/scene/shear_cell.hpp"
+#include "filled_bed.hpp"
 #include "libcommon/scene/stages.hpp"
 
 using namespace lsc;
 
 namespace {
 
-struct Bed {
-  State state;
-  SceneConfig config;
-};
-
-const Bed& bed(const char* env) {
-  static std::map<std::string, Bed> cache;
+const FilledBed& bed(const char* env) {
+  static std::map<std::string, FilledBed> cache;
   const char* path = std::getenv(env);
   if (!path) throw Error(std::string(env) + " is not set (run bench/run_engine_bench.sh)");
   auto it = cache.find(path);
-  if (it == cache.end()) {
-    const h5::File f = open_checked(path, "state");
-    Bed b{read_state(f.open_group("state")), parse_config(read_provenance(f).config_toml, path)};
-    set_wall_velocities(b.state, b.config.shear_speed);  // sheared, as in production
-    it = cache.emplace(path, std::move(b)).first;
-  }
+  if (it == cache.end()) it = cache.emplace(path, read_sheared_bed(path)).first;
   return it->second;
 }
 
@@ -41,7 +29,7 @@ const Bed& bed(const char* env) {
 // is switched off by zeroing its coefficient. `guarded`: the production run
 // guards (scene_guards, every 100 steps), to measure their cost.
 void run_bed(benchmark::State& st, const char* env, Effects fx, bool guarded = false) {
-  const Bed& b = bed(env);
+  const FilledBed& b = bed(env);
   omp_set_num_threads(static_cast<int>(st.range(0)));
   State s = b.state;
   if (!fx.friction) s.material.friction = 0;

@@ -10,9 +10,7 @@
 
 #include <cstdlib>
 
-#include "libcommon/io/h5.hpp"
-#include "libcommon/io/schema.hpp"
-#include "libcommon/scene/shear_cell.hpp"
+#include "filled_bed.hpp"
 #include "libcommon/scene/stages.hpp"
 
 using namespace lsc;
@@ -54,10 +52,9 @@ State tile_x(const State& s, int copies) {
 void scale(benchmark::State& st) {
   const char* path = std::getenv("LSC_BENCH_SCALE_BED");
   if (!path) throw Error("LSC_BENCH_SCALE_BED is not set (run bench/scale.py)");
-  const h5::File f = open_checked(path, "state");
-  const SceneConfig c = parse_config(read_provenance(f).config_toml, path);
-  State s = tile_x(read_state(f.open_group("state")), static_cast<int>(st.range(0)));
-  set_wall_velocities(s, c.shear_speed);
+  const FilledBed bed = read_sheared_bed(path);
+  const SceneConfig& c = bed.config;
+  State s = tile_x(bed.state, static_cast<int>(st.range(0)));  // the copies keep the walls' velocities
   omp_set_num_threads(static_cast<int>(st.range(1)));
   Simulation sim(s, scene_time_step(c, s), scene_skin(c, s));
   sim.run(20);  // warm up

@@ -9,10 +9,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "../filled_bed.hpp"
 #include "libcommon/engine/simulation.hpp"
-#include "libcommon/io/h5.hpp"
-#include "libcommon/io/schema.hpp"
-#include "libcommon/scene/shear_cell.hpp"
 #include "libcommon/scene/stages.hpp"
 
 int main(int argc, char** argv) {
@@ -22,10 +20,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const h5::File f = open_checked(argv[1], "state");
-    State s = read_state(f.open_group("state"));
-    const SceneConfig c = parse_config(read_provenance(f).config_toml, argv[1]);
-    set_wall_velocities(s, c.shear_speed);
+    FilledBed bed = read_sheared_bed(argv[1]);
+    State& s = bed.state;
+    const SceneConfig& c = bed.config;
     const Scalar dt = std::atof(argv[2]), skin = scene_skin(c, s);
     const long warm = std::atol(argv[3]), steps = std::atol(argv[4]);
     Simulation sim(s, dt, skin);
