@@ -144,7 +144,10 @@ void NeighborList::build(const State& s) {
 
   std::vector<int32_t> new_row(ns + 1, 0);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ns);
-#pragma omp parallel
+  // Small scenes build on one thread: forking would cost more than the work,
+  // and oversubscribed threads spin for whole time slices.
+  const bool parallel = n > 512;
+#pragma omp parallel if (parallel)
   {
     std::vector<std::pair<int32_t, Vec3>> buf;
 #pragma omp for schedule(static)
@@ -158,7 +161,7 @@ void NeighborList::build(const State& s) {
   std::vector<int32_t> new_col(np);
   std::vector<Vec3> new_shift(np), new_spring(np, Vec3::Zero());
   const bool have_old = row.size() == ns + 1;
-#pragma omp parallel
+#pragma omp parallel if (parallel)
   {
     std::vector<std::pair<int32_t, Vec3>> buf;
 #pragma omp for schedule(static)
