@@ -22,18 +22,20 @@ struct ContactGeometry {
 template <bool Friction, bool Damping>
 [[gnu::always_inline]] inline Vec3 contact_force(const PairMaterial& m, const ContactGeometry& c, Scalar dt,
                                                  Vec3& spring) {
-  const Scalar sqrt_xi = std::sqrt(c.xi), sqrt_r = std::sqrt(c.r_star);
-  const Scalar k = hertz_stiffness(m.e_star, sqrt_r);
+  // One square root: k sqrt(xi) = 4/3 E* sqrt(R* xi), as k is linear in sqrt(R*).
+  const Scalar sqrt_rxi = std::sqrt(c.r_star * c.xi);
+  const Scalar k_sqrt_xi = hertz_stiffness(m.e_star, sqrt_rxi);
   const Scalar vn = c.v_rel.dot(c.n);  // = -d(xi)/dt
-  // Damped Hertz force F_n = k xi^(3/2) + 3/2 A_n k sqrt(xi) dxi/dt: paper
-  // Eq. (1), Brilliantov, Spahn, Hertzsch & Poeschel 1996 (PRE 53, 5382).
-  Scalar fn = k * c.xi * sqrt_xi;
-  if constexpr (Damping) fn -= 1.5 * m.a_n * k * sqrt_xi * vn;
+  // Damped Hertz force F_n = k xi^(3/2) + 3/2 A_n k sqrt(xi) dxi/dt
+  //                        = k sqrt(xi) (xi + 3/2 A_n dxi/dt): paper Eq. (1),
+  // Brilliantov, Spahn, Hertzsch & Poeschel 1996 (PRE 53, 5382).
+  Scalar fn = c.xi;
+  if constexpr (Damping) fn -= 1.5 * m.a_n * vn;
+  fn *= k_sqrt_xi;
   fn = fn > 0 ? fn : Scalar(0);  // no attraction (as fmax: inline, not a libm call)
   Vec3 f = fn * c.n;
   if constexpr (Friction) {
     const Vec3 vt = c.v_rel - vn * c.n;
-    const Scalar sqrt_rxi = sqrt_r * sqrt_xi;  // sqrt(R* xi)
     // Keep the spring in the current tangent plane: project it and rescale
     // it to its length (a contact turning as a rigid pair keeps its spring).
     const Scalar len2 = spring.squaredNorm();
