@@ -30,7 +30,7 @@ endif()
 # PREFIX/bin; the scenes, the Python reader module and the paper's targets
 # in PREFIX/share/lsc (the Python tools look for the module there).
 install(TARGETS ${LSC_TOOLS} RUNTIME DESTINATION bin)
-install(PROGRAMS lsc-plot lsc-report lsc-summary lsc-accuracy DESTINATION bin)
+install(PROGRAMS lsc-plot lsc-report lsc-summary lsc-compare lsc-accuracy DESTINATION bin)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/python/lsc DESTINATION share/lsc/python PATTERN __pycache__ EXCLUDE)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/pipelines/ DESTINATION share/lsc/pipelines)
 install(FILES ${CMAKE_SOURCE_DIR}/data/paper_targets.toml DESTINATION share/lsc/data)

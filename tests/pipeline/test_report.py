@@ -21,6 +21,7 @@ def load(name):
 
 report = load("lsc-report")
 summary = load("lsc-summary")
+compare = load("lsc-compare")
 TARGETS = report.load_targets(os.path.join(TOOLS, "..", "data", "paper_targets.toml"))
 
 
@@ -127,6 +128,53 @@ class Seeds(unittest.TestCase):
             self.assertIn("does not exist", err.getvalue())
             with open(seed) as fh:
                 self.assertEqual(fh.read(), text)  # untouched
+
+
+class Compare(unittest.TestCase):
+    def test_difference_error_and_z_of_independent_runs(self):
+        a = case(5, 0.4, p_A=110.0, p_A_se=3.0, delta_p=[20.0, 5.0, 0.0], delta_p_se=[3.0, 1.0, 2.0])
+        b = case(5, 0.4, p_A=100.0, p_A_se=4.0, delta_p=[10.0, 5.0, 1.0], delta_p_se=[4.0, 1.0, 2.0])
+        rows = {(r[0], r[1]): r for r in compare.compare(a, b)}
+        _, _, _, _, _, _, d, se, z = rows[("p_A", None)]
+        self.assertEqual((d, se), (10.0, 5.0))  # sqrt(3^2 + 4^2)
+        self.assertAlmostEqual(z, 2.0)
+        self.assertAlmostEqual(rows[("delta_p", 0)][8], 2.0)
+        self.assertAlmostEqual(rows[("delta_p", 1)][8], 0.0)
+        self.assertAlmostEqual(rows[("delta_p", 2)][7], math.sqrt(8))
+        table = compare.markdown(compare.compare(a, b), ["reduced", "full"], [[1, 2], [1, 2]])
+        self.assertIn("| P at A [Pa] | 110.0 ± 3.0 | 100.0 ± 4.0 | 10.0 ± 5.0 | +2.0 | differ |", table)
+        self.assertIn("| ΔP_2 = P_A − P_B [Pa] | 5.0 ± 1.0 | 5.0 ± 1.0 | 0.0 ± 1.4 | +0.0 | agree |", table)
+        self.assertIn("| band width W [mm] | 20.0 ± 1.0 |", table)
+
+    def test_different_cases_and_missing_errors_are_refused(self):
+        with self.assertRaisesRegex(ValueError, "different cases: mu"):
+            compare.compare(case(5, 0.4), case(5, 0.8))
+        with self.assertRaisesRegex(ValueError, "p_B: .*not finite"):
+            compare.compare(case(5, 0.4), case(5, 0.4, p_B_se=None))
+        with self.assertRaisesRegex(ValueError, "different numbers of slices"):
+            compare.compare(case(5, 0.4), case(5, 0.4, delta_p=[1.0], delta_p_se=[1.0]))
+
+    def test_bad_input_leaves_the_output_untouched(self):
+        import contextlib, io, json, tempfile
+        with tempfile.TemporaryDirectory() as d:
+            a, b, out = (os.path.join(d, n) for n in ("a.json", "b.json", "out.md"))
+            for path, s in ((a, case(5, 0.4)), (b, case(5, 0.8))):
+                with open(path, "w") as fh:
+                    json.dump(s, fh)
+            with open(out, "w") as fh:
+                fh.write("old")
+            err = io.StringIO()
+            with contextlib.redirect_stderr(err):
+                self.assertEqual(compare.main([a, b, "-o", out]), 2)
+                self.assertEqual(compare.main([a, os.path.join(d, "none.json"), "-o", out]), 2)
+                self.assertEqual(compare.main([a, a, "-o", a]), 2)
+            self.assertIn("different cases", err.getvalue())
+            self.assertIn("also an input", err.getvalue())
+            with open(out) as fh:
+                self.assertEqual(fh.read(), "old")
+            self.assertEqual(compare.main([a, a, "-o", out, "--json", out + ".json"]), 0)
+            with open(out + ".json") as fh:
+                self.assertTrue(all(r["z"] == 0 for r in json.load(fh)["rows"]))
 
 
 if __name__ == "__main__":
