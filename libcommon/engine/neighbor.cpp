@@ -110,7 +110,7 @@ bool NeighborList::needs_rebuild(const std::vector<Vec3>& x) const {
   const Scalar limit2 = 0.25 * skin * skin;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(x.size());
   int moved = 0;
-#pragma omp parallel for schedule(static) reduction(| : moved) if (n > 512)
+#pragma omp parallel for schedule(static) reduction(| : moved) if (n > kParallelMin)
   for (std::ptrdiff_t i = 0; i < n; ++i) moved |= (x[i] - x_at_build[i]).squaredNorm() > limit2;
   return moved != 0;
 }
@@ -144,9 +144,7 @@ void NeighborList::build(const State& s) {
 
   std::vector<int32_t> new_row(ns + 1, 0);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ns);
-  // Small scenes build on one thread: forking would cost more than the work,
-  // and oversubscribed threads spin for whole time slices.
-  const bool parallel = n > 512;
+  const bool parallel = n > kParallelMin;
 #pragma omp parallel if (parallel)
   {
     std::vector<std::pair<int32_t, Vec3>> buf;

@@ -3,12 +3,18 @@
 // contact history (Mindlin springs) lives in the list, one slot per pair,
 // and is carried over on every rebuild by matching sphere indices.
 #pragma once
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "libcommon/engine/state.hpp"
 
 namespace lsc {
+
+// Loops of the engine over fewer items than this run on one thread: forking
+// would cost more than the work, and oversubscribed threads spin for whole
+// time slices at each barrier.
+inline constexpr std::ptrdiff_t kParallelMin = 512;
 
 struct NeighborList {
   Scalar skin = 0;

@@ -15,8 +15,6 @@ namespace lsc {
 namespace {
 using Index = std::ptrdiff_t;
 Index ssize(const std::vector<int32_t>& v) { return static_cast<Index>(v.size()); }
-// Loops shorter than this run on one thread (fork/join would dominate).
-constexpr Index kParallelMin = 512;
 // The rows [lo, hi) of the calling thread in a parallel region: the rows of
 // the CSR offsets `row` cut into one contiguous range per thread with about
 // equal numbers of entries (the wall spheres' rows hold many pairs, the last
