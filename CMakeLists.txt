@@ -23,6 +23,11 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# Eigen's own SSE code for 3-vectors (a packet of two and a scalar) keeps
+# GCC from vectorising the engine's pair loop over pairs; without it the
+# loop runs 8 pairs per AVX-512 instruction. It changes Eigen's alignment,
+# so it holds for every target alike.
+add_compile_definitions(EIGEN_DONT_VECTORIZE)
 if(LSC_NATIVE)
   add_compile_options(-march=native)
 endif()

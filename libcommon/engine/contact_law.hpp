@@ -8,6 +8,11 @@
 
 namespace lsc {
 
+// a where `c`, else b, component by component (a select, not a branch).
+[[gnu::always_inline]] inline Vec3 select(bool c, const Vec3& a, const Vec3& b) {
+  return {c ? a.x() : b.x(), c ? a.y() : b.y(), c ? a.z() : b.z()};
+}
+
 // What the force loop needs to know about one touching pair.
 struct ContactGeometry {
   Vec3 n;         // unit normal, from j to i
@@ -38,12 +43,11 @@ template <bool Friction, bool Damping>
     const Vec3 vt = c.v_rel - vn * c.n;
     // Keep the spring in the current tangent plane: project it and rescale
     // it to its length (a contact turning as a rigid pair keeps its spring).
+    // Written with selects, not branches, so that the loop over pairs vectorises.
     const Scalar len2 = spring.squaredNorm();
-    if (len2 > 0) {
-      spring -= spring.dot(c.n) * c.n;
-      const Scalar proj2 = spring.squaredNorm();
-      if (proj2 > 0) spring *= std::sqrt(len2 / proj2);
-    }
+    spring -= spring.dot(c.n) * c.n;
+    const Scalar proj2 = spring.squaredNorm();
+    spring *= proj2 > 0 ? std::sqrt(len2 / proj2) : Scalar(1);
     // Tangential force, paper Eq. (4): the incremental Mindlin no-slip
     // spring ∫ 8 G* sqrt(R* xi) ds (Mindlin 1949; Di Renzo & Di Maio 2004)
     // plus the damping A_t sqrt(R* xi) v_t (Parteli & Poeschel 2016), capped
@@ -53,10 +57,9 @@ template <bool Friction, bool Damping>
     Vec3 ft = spring + damp;
     const Scalar cap = m.mu * fn;
     const Scalar ft2 = ft.squaredNorm();
-    if (ft2 > cap * cap) {
-      ft *= cap / std::sqrt(ft2);
-      spring = ft - damp;  // consistent reset on sliding (Luding 2008, eq. 17)
-    }
+    const bool slide = ft2 > cap * cap;
+    ft *= slide ? cap / std::sqrt(ft2) : Scalar(1);
+    spring = select(slide, ft - damp, spring);  // consistent reset on sliding (Luding 2008, eq. 17)
     f += ft;
   }
   return f;

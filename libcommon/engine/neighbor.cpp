@@ -156,7 +156,7 @@ void NeighborList::build(const State& s) {
   }
   std::partial_sum(new_row.begin(), new_row.end(), new_row.begin());
   const std::size_t np = static_cast<std::size_t>(new_row[ns]);
-  std::vector<int32_t> new_col(np);
+  std::vector<int32_t> new_col(np), new_irow(np);
   std::vector<Vec3> new_shift(np), new_spring(np, Vec3::Zero());
   const bool have_old = row.size() == ns + 1;
 #pragma omp parallel if (parallel)
@@ -170,6 +170,7 @@ void NeighborList::build(const State& s) {
       const int32_t oe = have_old ? row[i + 1] : 0;
       for (const auto& [j, sh] : buf) {
         new_col[p] = j;
+        new_irow[p] = static_cast<int32_t>(i);
         new_shift[p] = sh;
         // History carried over by sphere index (rows are sorted by j).
         while (o < oe && col[o] < j) ++o;
@@ -180,6 +181,7 @@ void NeighborList::build(const State& s) {
   }
   row = std::move(new_row);
   col = std::move(new_col);
+  irow = std::move(new_irow);
   shift = std::move(new_shift);
   spring = std::move(new_spring);
 

@@ -22,8 +22,9 @@ struct NeighborList {
   // row[i] .. row[i+1]-1, sorted by j.
   std::vector<int32_t> row;
   std::vector<int32_t> col;
-  std::vector<Vec3> shift;   // periodic image: the pair uses x_j + shift
-  std::vector<Vec3> spring;  // Mindlin spring of the pair (zero when not touching)
+  std::vector<int32_t> irow;  // the row (first member i) of each pair
+  std::vector<Vec3> shift;    // periodic image: the pair uses x_j + shift
+  std::vector<Vec3> spring;   // Mindlin spring of the pair (zero when not touching)
   // Transpose: the pairs in which sphere j is the second member are
   // tpair[trow[j]] .. tpair[trow[j+1]-1], in increasing p.
   std::vector<int32_t> trow;

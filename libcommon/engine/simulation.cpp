@@ -30,6 +30,80 @@ std::pair<Index, Index> thread_rows(const std::vector<int32_t>& row) {
   };
   return {bound(t), bound(t + 1)};
 }
+// Element k of an array of Vec3, loaded and stored by its scalars at
+// 3k, 3k+1, 3k+2: the form the vectoriser turns into gathers and scatters.
+[[gnu::always_inline]] inline Vec3 load(const Vec3* a, int32_t k) {
+  const Scalar* s = a->data();
+  return {s[3 * k], s[3 * k + 1], s[3 * k + 2]};
+}
+[[gnu::always_inline]] inline void store(Vec3* a, int32_t k, const Vec3& v) {
+  Scalar* s = a->data();
+  s[3 * k] = v.x();
+  s[3 * k + 1] = v.y();
+  s[3 * k + 2] = v.z();
+}
+// The arrays the pair loop reads and writes.
+struct PairArrays {
+  const Vec3 *x, *v, *w;  // sphere positions and velocities, body angular velocities
+  const int32_t* body;
+  const Scalar* r;
+  const int32_t *irow, *col;  // the pair's spheres i, j
+  const Vec3* shift;
+  Vec3* spring;
+  Vec3 *f, *ti, *tj;  // per pair: force on i, torques on i and j
+};
+
+// Force and torques of the pairs p0 .. p1-1, each from that pair's state
+// alone: a loop without branches (a pair not touching gets zero force and
+// its spring forgotten by selects), which the compiler vectorises.
+template <bool Friction, bool Damping, bool Rigid>
+void pair_forces(const PairArrays& a, const PairMaterial& pm, Scalar dt, int32_t p0, int32_t p1) {
+  const Vec3 *X = a.x, *V = a.v, *W = a.w, *shift = a.shift;
+  const int32_t *body = a.body, *irow = a.irow, *col = a.col;
+  const Scalar* R = a.r;
+  Vec3 *spring = a.spring, *PF = a.f, *PTI = a.ti, *PTJ = a.tj;
+#pragma GCC ivdep
+  for (int32_t p = p0; p < p1; ++p) {
+    const int32_t i = irow[p], j = col[p];
+    const Vec3 d = load(X, i) - load(X, j) - load(shift, p);
+    const Scalar rsum = R[i] + R[j];
+    const Scalar d2 = d.squaredNorm();
+    const bool touch = d2 < rsum * rsum;
+    const Scalar dist = std::sqrt(d2);
+    ContactGeometry c;
+    c.n = d * (1 / dist);
+    c.xi = touch ? rsum - dist : Scalar(0);
+    c.r_star = R[i] * R[j] / rsum;
+    c.v_rel = load(V, i) - load(V, j);
+    // Lever arms from the centres to the contact point: l_i = R_i - xi/2.
+    const Scalar li = R[i] - 0.5 * c.xi, lj = R[j] - 0.5 * c.xi;
+    if constexpr (Friction) {
+      const int32_t bi = Rigid ? body[i] : i;
+      const int32_t bj = Rigid ? body[j] : j;
+      c.v_rel -= (li * load(W, bi) + lj * load(W, bj)).cross(c.n);  // + w_i x a_i - w_j x a_j
+    }
+    Vec3 sp = load(spring, p);
+    const Vec3 f = select(touch, contact_force<Friction, Damping>(pm, c, dt, sp), Vec3::Zero());
+    store(PF, p, f);
+    if constexpr (Friction) {
+      store(spring, p, select(touch, sp, Vec3::Zero()));
+      const Vec3 t = c.n.cross(f);  // torque about centre i: a_i x f = -l_i n x f
+      store(PTI, p, -li * t);
+      store(PTJ, p, -lj * t);
+    }
+  }
+}
+// The pairs [lo, hi) of the calling thread in a parallel region: n pairs
+// cut at multiples of kPairBlock. The vectorised pair loop then meets each
+// pair at the same place of a vector (main loop, epilogue or remainder) for
+// any thread count, so its bits do not depend on it.
+constexpr Index kPairBlock = 16;
+std::pair<Index, Index> thread_pairs(Index n) {
+  const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+  const Index blocks = (n + kPairBlock - 1) / kPairBlock;
+  auto bound = [&](int k) { return std::min(n, blocks * k / nt * kPairBlock); };
+  return {bound(t), bound(t + 1)};
+}
 // The likely cause named by the guards of a blow-up.
 constexpr const char* kStepCause =
     "the time step is too large for the contact (run.dt), or material.damping or material.youngs is too "
@@ -114,64 +188,48 @@ void Simulation::refresh_neighbors() {
 template <bool Friction, bool Damping, bool Rigid>
 void Simulation::compute_forces() {
   const double t0 = omp_get_wtime();
-  const Vec3* X = Rigid ? s_.spheres.x.data() : s_.bodies.x.data();
-  const Vec3* V = Rigid ? sv_.data() : vp_.data();
-  const Vec3* W = wp_.data();
-  const int32_t* body = s_.spheres.body.data();
-  const Scalar* R = s_.spheres.r.data();
   const NeighborList& nl = nl_;
   const std::size_t np = nl.num_pairs();
   pf_.resize(np);
-  if (Friction) ptj_.resize(np);
-  Vec3* spring = nl_.spring.data();
+  if (Friction) {
+    pti_.resize(np);
+    ptj_.resize(np);
+  }
+  const PairArrays pa{Rigid ? s_.spheres.x.data() : s_.bodies.x.data(),
+                      Rigid ? sv_.data() : vp_.data(),
+                      wp_.data(),
+                      s_.spheres.body.data(),
+                      s_.spheres.r.data(),
+                      nl.irow.data(),
+                      nl.col.data(),
+                      nl.shift.data(),
+                      nl_.spring.data(),
+                      pf_.data(),
+                      pti_.data(),
+                      ptj_.data()};
+  const Vec3 *PF = pf_.data(), *PTI = pti_.data(), *PTJ = ptj_.data();
   Vec3* F = sf_.data();
   Vec3* T = st_.data();
   const Index ns = static_cast<Index>(s_.num_spheres());
-  const PairMaterial pm = pm_;
-  const Scalar dt = dt_;
 
-  // Each row sums its own pairs as it goes (force and torque on i); the
-  // pair's force and the torque on j are kept for the second members.
+  // Three passes: the pairs (a vectorised loop without branches), the
+  // rows' own pairs (force and torque on i), then the pairs in which a
+  // sphere is the second member.
 #pragma omp parallel if (ns > kParallelMin)
-  for (auto [i, end] = thread_rows(nl.row); i < end; ++i) {
-    Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
-    for (int32_t p = nl.row[i]; p < nl.row[i + 1]; ++p) {
-      const int32_t j = nl.col[p];
-      const Vec3 d = X[i] - X[j] - nl.shift[p];
-      const Scalar rsum = R[i] + R[j];
-      const Scalar d2 = d.squaredNorm();
-      if (d2 >= rsum * rsum) {
-        pf_[p].setZero();
-        if constexpr (Friction) {
-          ptj_[p].setZero();
-          spring[p].setZero();  // contact ended: history forgotten
-        }
-        continue;
+  {
+    const auto [p0, p1] = thread_pairs(static_cast<Index>(np));
+    pair_forces<Friction, Damping, Rigid>(pa, pm_, dt_, static_cast<int32_t>(p0), static_cast<int32_t>(p1));
+#pragma omp barrier
+    const auto [a, b] = thread_rows(nl.row);
+    for (Index i = a; i < b; ++i) {
+      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+      for (int32_t p = nl.row[i]; p < nl.row[i + 1]; ++p) {
+        fi += PF[p];
+        if constexpr (Friction) ti += PTI[p];
       }
-      const Scalar dist = std::sqrt(d2);
-      ContactGeometry c;
-      c.n = d * (1 / dist);
-      c.xi = rsum - dist;
-      c.r_star = R[i] * R[j] / rsum;
-      c.v_rel = V[i] - V[j];
-      // Lever arms from the centres to the contact point: l_i = R_i - xi/2.
-      const Scalar li = R[i] - 0.5 * c.xi, lj = R[j] - 0.5 * c.xi;
-      if constexpr (Friction) {
-        const int32_t bi = Rigid ? body[i] : static_cast<int32_t>(i);
-        const int32_t bj = Rigid ? body[j] : j;
-        c.v_rel -= (li * W[bi] + lj * W[bj]).cross(c.n);  // + w_i x a_i - w_j x a_j
-      }
-      const Vec3 f = contact_force<Friction, Damping>(pm, c, dt, spring[p]);
-      pf_[p] = f;
-      fi += f;
-      if constexpr (Friction) {
-        const Vec3 t = c.n.cross(f);  // torque about centre i: a_i x f = -l_i n x f
-        ti -= li * t;
-        ptj_[p] = -lj * t;
-      }
+      F[i] = fi;
+      if constexpr (Friction) T[i] = ti;
     }
-    F[i] = fi;
-    if constexpr (Friction) T[i] = ti;
   }
   // Then the pairs in which a sphere is the second member, in increasing p:
   // a fixed order, independent of the thread count.
@@ -180,8 +238,8 @@ void Simulation::compute_forces() {
     Vec3 f = F[k], t = Friction ? T[k] : Vec3::Zero();
     for (int32_t q = nl.trow[k]; q < nl.trow[k + 1]; ++q) {
       const int32_t p = nl.tpair[q];
-      f -= pf_[p];
-      if constexpr (Friction) t += ptj_[p];
+      f -= PF[p];
+      if constexpr (Friction) t += PTJ[p];
     }
     F[k] = f;
     if constexpr (Friction) T[k] = t;

@@ -123,8 +123,8 @@ class Simulation {
   bool rigid_;
   NeighborList nl_;
   std::vector<int32_t> dynamic_, kinematic_;
-  // Per pair: force on i, torque on j about its centre.
-  std::vector<Vec3> pf_, ptj_;
+  // Per pair: force on i, torques on i and j about their centres.
+  std::vector<Vec3> pf_, pti_, ptj_;
   // Per body: velocity and angular velocity predicted for the step's end.
   std::vector<Vec3> vp_, wp_;
   // Per sphere: velocity and angular velocity (rigid scenes), force, torque.
