@@ -137,6 +137,13 @@ Simulation::Simulation(State& state, Scalar dt, Scalar skin)
       if (b.first[k] != static_cast<int32_t>(k)) throw Error("sphere/body order broken");
   vp_ = b.v;
   wp_ = b.w;
+  // Inverse mass and principal moments, so that the kicks multiply.
+  inv_mass_.resize(b.size());
+  inv_inertia_.resize(b.size());
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    inv_mass_[k] = 1 / b.mass[k];
+    inv_inertia_[k] = b.inertia[k].cwiseInverse();
+  }
   const std::size_t ns = s_.num_spheres();
   sf_.assign(ns, Vec3::Zero());
   st_.assign(ns, Vec3::Zero());
@@ -230,19 +237,19 @@ void Simulation::compute_forces() {
       F[i] = fi;
       if constexpr (Friction) T[i] = ti;
     }
-  }
-  // Then the pairs in which a sphere is the second member, in increasing p:
-  // a fixed order, independent of the thread count.
-#pragma omp parallel if (ns > kParallelMin)
-  for (auto [k, end] = thread_rows(nl.trow); k < end; ++k) {
-    Vec3 f = F[k], t = Friction ? T[k] : Vec3::Zero();
-    for (int32_t q = nl.trow[k]; q < nl.trow[k + 1]; ++q) {
-      const int32_t p = nl.tpair[q];
-      f -= PF[p];
-      if constexpr (Friction) t += PTJ[p];
+#pragma omp barrier
+    // Then the pairs in which a sphere is the second member, in increasing
+    // p: a fixed order, independent of the thread count.
+    for (auto [k, end] = thread_rows(nl.trow); k < end; ++k) {
+      Vec3 f = F[k], t = Friction ? T[k] : Vec3::Zero();
+      for (int32_t q = nl.trow[k]; q < nl.trow[k + 1]; ++q) {
+        const int32_t p = nl.tpair[q];
+        f -= PF[p];
+        if constexpr (Friction) t += PTJ[p];
+      }
+      F[k] = f;
+      if constexpr (Friction) T[k] = t;
     }
-    F[k] = f;
-    if constexpr (Friction) T[k] = t;
   }
   if constexpr (Rigid) gather_bodies<Friction>();
   timers.force += omp_get_wtime() - t0;
@@ -326,7 +333,7 @@ void Simulation::run_kernel(int64_t steps) {
 #pragma omp parallel for schedule(static) if (nd > kParallelMin)
     for (Index q = 0; q < nd; ++q) {
       const int32_t k = dynamic_[q];
-      const Vec3 a = BF[k] / b.mass[k] + g;
+      const Vec3 a = inv_mass_[k] * BF[k] + g;
       b.v[k] += h * a;
       b.x[k] += dt * b.v[k];
       // Velocities at the end of the step, predicted with the old forces
@@ -340,12 +347,12 @@ void Simulation::run_kernel(int64_t steps) {
         Vec3 pi = b.inertia[k].cwiseProduct(rot_[k].transpose() * b.w[k]) + tb;
         rotate_free(b.q[k], pi, b.inertia[k], dt);
         rot_[k] = b.q[k].toRotationMatrix();
-        b.w[k] = rot_[k] * pi.cwiseQuotient(b.inertia[k]);
+        b.w[k] = rot_[k] * pi.cwiseProduct(inv_inertia_[k]);
         wp_[k] = predict_
-                     ? Vec3(rot_[k] * (pi + rot_[k].transpose() * (h * BT[k])).cwiseQuotient(b.inertia[k]))
+                     ? Vec3(rot_[k] * (pi + rot_[k].transpose() * (h * BT[k])).cwiseProduct(inv_inertia_[k]))
                      : b.w[k];
       } else if constexpr (kRotate) {
-        const Vec3 dw = h * BT[k] / b.inertia[k][0];
+        const Vec3 dw = (h * inv_inertia_[k][0]) * BT[k];
         b.w[k] += dw;
         wp_[k] = predict_ ? Vec3(b.w[k] + dw) : b.w[k];
       }
@@ -362,13 +369,13 @@ void Simulation::run_kernel(int64_t steps) {
 #pragma omp parallel for schedule(static) if (nd > kParallelMin)
     for (Index q = 0; q < nd; ++q) {
       const int32_t k = dynamic_[q];
-      b.v[k] += h * (BF[k] / b.mass[k] + g);
+      b.v[k] += h * (inv_mass_[k] * BF[k] + g);
       if constexpr (Rigid) {
         Vec3 pi = b.inertia[k].cwiseProduct(rot_[k].transpose() * b.w[k]);
         pi += h * (rot_[k].transpose() * BT[k]);
-        b.w[k] = rot_[k] * pi.cwiseQuotient(b.inertia[k]);
+        b.w[k] = rot_[k] * pi.cwiseProduct(inv_inertia_[k]);
       } else if constexpr (kRotate) {
-        b.w[k] += h * BT[k] / b.inertia[k][0];
+        b.w[k] += (h * inv_inertia_[k][0]) * BT[k];
       }
     }
     ++s_.step;

@@ -125,6 +125,9 @@ class Simulation {
   std::vector<int32_t> dynamic_, kinematic_;
   // Per pair: force on i, torques on i and j about their centres.
   std::vector<Vec3> pf_, pti_, ptj_;
+  // Per body: 1 / mass and 1 / principal moments of inertia.
+  std::vector<Scalar> inv_mass_;
+  std::vector<Vec3> inv_inertia_;
   // Per body: velocity and angular velocity predicted for the step's end.
   std::vector<Vec3> vp_, wp_;
   // Per sphere: velocity and angular velocity (rigid scenes), force, torque.
