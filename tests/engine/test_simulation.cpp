@@ -116,6 +116,52 @@ TEST(Simulation, ResultsDoNotDependOnThreadCount) {
   omp_set_num_threads(before);
 }
 
+// The pair loop runs the contact law over every listed pair, touching or
+// not, and zeroes what a pair not touching gets: two frictional spheres
+// after an oblique impact stay in the list (the skin is a radius) but keep
+// no spring, and move on at constant velocity and spin.
+TEST(Simulation, APairThatSeparatesKeepsNoSpringAndNoForce) {
+  State s;
+  s.material.friction = 0.3;
+  const Scalar R = 2.5e-3;
+  s.domain.lo = Vec3(-20 * R, -20 * R, -20 * R);
+  s.domain.hi = Vec3(20 * R, 20 * R, 20 * R);
+  s.domain.periodic = {false, false, false};
+  s.gravity = Vec3::Zero();
+  add_body(s, Vec3(-1.001 * R, 0, 0), Quat::Identity(), {Vec3::Zero()}, {R}, s.material.density);
+  add_body(s, Vec3(1.001 * R, 0, 0), Quat::Identity(), {Vec3::Zero()}, {R}, s.material.density);
+  s.bodies.v[0] = Vec3(0.05, 0.1, 0);
+  s.bodies.v[1] = Vec3(-0.05, -0.1, 0);
+  const Scalar dt = default_time_step(R, s.material);
+  Simulation sim(s, dt, R);
+  auto gap = [&] { return (s.bodies.x[1] - s.bodies.x[0]).norm() - 2 * R; };
+  bool touched = false;
+  for (int k = 0; k < 100000 && !(touched && gap() > 0); ++k) {
+    sim.run(1);
+    if (gap() < 0 && !touched) {
+      touched = true;
+      sim.run(2);
+      sim.store_history();
+      ASSERT_EQ(s.history.i.size(), 1u);  // a live spring while in contact
+      EXPECT_GT(s.history.spring[0].norm(), 0);
+    }
+  }
+  ASSERT_TRUE(touched);
+  ASSERT_GT(gap(), 0);
+  ASSERT_EQ(sim.neighbors().num_pairs(), 1u);  // still listed
+  sim.run(10);
+  sim.store_history();
+  EXPECT_TRUE(s.history.i.empty());
+  const Vec3 v0 = s.bodies.v[0], w0 = s.bodies.w[0], v1 = s.bodies.v[1];
+  EXPECT_GT(w0.norm(), 0);  // friction spun them up
+  sim.run(100);
+  ASSERT_LT(gap(), R / 2);  // not yet out of the list
+  EXPECT_EQ(s.bodies.v[0], v0);
+  EXPECT_EQ(s.bodies.w[0], w0);
+  EXPECT_EQ(s.bodies.v[1], v1);
+  EXPECT_TRUE(sim.contacts().empty());
+}
+
 // with_flags hands each combination of run-time flags to the matching
 // compile-time instance, in order.
 TEST(Dispatch, EveryCombinationReachesItsInstance) {
