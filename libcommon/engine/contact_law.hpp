@@ -13,15 +13,17 @@ namespace lsc {
   return {c ? a.x() : b.x(), c ? a.y() : b.y(), c ? a.z() : b.z()};
 }
 
-// What the force loop needs to know about one touching pair.
+// What the force loop needs to know about one pair.
 struct ContactGeometry {
   Vec3 n;         // unit normal, from j to i
-  Scalar xi;      // overlap R_i + R_j - |r_i - r_j| > 0
+  Scalar xi;      // overlap R_i + R_j - |r_i - r_j| > 0; 0 for a listed pair not touching
   Scalar r_star;  // R_i R_j / (R_i + R_j)
   Vec3 v_rel;     // velocity of i relative to j at the contact point
 };
 
-// Force on sphere i (j gets the opposite). `spring` is the stored Mindlin
+// Force on sphere i (j gets the opposite); finite and zero at xi = 0, with
+// the spring reset there (the pair loop evaluates it for every listed pair
+// and keeps the result only where they touch). `spring` is the stored Mindlin
 // spring of the pair: projected onto the current tangent plane and rescaled
 // to its length, incremented, and reset on sliding here. Friction=false ignores and leaves it at zero.
 template <bool Friction, bool Damping>
@@ -47,7 +49,10 @@ template <bool Friction, bool Damping>
     const Scalar len2 = spring.squaredNorm();
     spring -= spring.dot(c.n) * c.n;
     const Scalar proj2 = spring.squaredNorm();
-    spring *= proj2 > 0 ? std::sqrt(len2 / proj2) : Scalar(1);
+    // (Divisions by a safe denominator, so that no lane divides by zero and
+    // they vectorise without masks.)
+    const Scalar rescale = std::sqrt(len2 / (proj2 > 0 ? proj2 : Scalar(1)));
+    spring *= proj2 > 0 ? rescale : Scalar(1);
     // Tangential force, paper Eq. (4): the incremental Mindlin no-slip
     // spring ∫ 8 G* sqrt(R* xi) ds (Mindlin 1949; Di Renzo & Di Maio 2004)
     // plus the damping A_t sqrt(R* xi) v_t (Parteli & Poeschel 2016), capped
@@ -58,7 +63,8 @@ template <bool Friction, bool Damping>
     const Scalar cap = m.mu * fn;
     const Scalar ft2 = ft.squaredNorm();
     const bool slide = ft2 > cap * cap;
-    ft *= slide ? cap / std::sqrt(ft2) : Scalar(1);
+    const Scalar shrink = cap / std::sqrt(slide ? ft2 : Scalar(1));
+    ft *= slide ? shrink : Scalar(1);
     spring = select(slide, ft - damp, spring);  // consistent reset on sliding (Luding 2008, eq. 17)
     f += ft;
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <string>
 
 namespace lsc {
 
@@ -156,6 +157,10 @@ void NeighborList::build(const State& s) {
   }
   std::partial_sum(new_row.begin(), new_row.end(), new_row.begin());
   const std::size_t np = static_cast<std::size_t>(new_row[ns]);
+  // The pair loop indexes the pairs' Vec3 arrays as flat scalars, 3 p in int32.
+  if (np > static_cast<std::size_t>(INT32_MAX / 3))
+    throw Error("neighbour list: " + std::to_string(np) + " pairs, more than the engine's limit of " +
+                std::to_string(INT32_MAX / 3));
   std::vector<int32_t> new_col(np), new_irow(np);
   std::vector<Vec3> new_shift(np), new_spring(np, Vec3::Zero());
   const bool have_old = row.size() == ns + 1;

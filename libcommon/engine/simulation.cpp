@@ -31,7 +31,9 @@ std::pair<Index, Index> thread_rows(const std::vector<int32_t>& row) {
   return {bound(t), bound(t + 1)};
 }
 // Element k of an array of Vec3, loaded and stored by its scalars at
-// 3k, 3k+1, 3k+2: the form the vectoriser turns into gathers and scatters.
+// 3k, 3k+1, 3k+2: the form the vectoriser follows (gathers for the
+// spheres' data, strided accesses for the pairs').
+static_assert(sizeof(Vec3) == 3 * sizeof(Scalar), "Vec3 arrays are read as flat scalars");
 [[gnu::always_inline]] inline Vec3 load(const Vec3* a, int32_t k) {
   const Scalar* s = a->data();
   return {s[3 * k], s[3 * k + 1], s[3 * k + 2]};
@@ -57,12 +59,14 @@ struct PairArrays {
 // alone: a loop without branches (a pair not touching gets zero force and
 // its spring forgotten by selects), which the compiler vectorises.
 template <bool Friction, bool Damping, bool Rigid>
-void pair_forces(const PairArrays& a, const PairMaterial& pm, Scalar dt, int32_t p0, int32_t p1) {
+void pair_forces(const PairArrays& a, const PairMaterial pm, Scalar dt, int32_t p0, int32_t p1) {
   const Vec3 *X = a.x, *V = a.v, *W = a.w, *shift = a.shift;
   const int32_t *body = a.body, *irow = a.irow, *col = a.col;
   const Scalar* R = a.r;
   Vec3 *spring = a.spring, *PF = a.f, *PTI = a.ti, *PTJ = a.tj;
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC ivdep
+#endif
   for (int32_t p = p0; p < p1; ++p) {
     const int32_t i = irow[p], j = col[p];
     const Vec3 d = load(X, i) - load(X, j) - load(shift, p);

@@ -125,7 +125,8 @@ class Simulation {
   std::vector<int32_t> dynamic_, kinematic_;
   // Per pair: force on i, torques on i and j about their centres.
   std::vector<Vec3> pf_, pti_, ptj_;
-  // Per body: 1 / mass and 1 / principal moments of inertia.
+  // Per body: 1 / mass and 1 / principal moments of inertia, taken at
+  // construction like the material (a changed mass needs a new Simulation).
   std::vector<Scalar> inv_mass_;
   std::vector<Vec3> inv_inertia_;
   // Per body: velocity and angular velocity predicted for the step's end.

@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <map>
+
+#include "libcommon/engine/contact_law.hpp"
+#include "libcommon/engine/neighbor.hpp"
 #include "libcommon/engine/simulation.hpp"
 #include "scenes.hpp"
 
@@ -160,6 +164,60 @@ TEST(Simulation, APairThatSeparatesKeepsNoSpringAndNoForce) {
   EXPECT_EQ(s.bodies.w[0], w0);
   EXPECT_EQ(s.bodies.v[1], v1);
   EXPECT_TRUE(sim.contacts().empty());
+}
+
+// The vectorised pair loop against the contact law evaluated pair by pair
+// here: a sheared frictional gas's contacts with springs of every kind (as
+// loaded, tilted out of the tangent plane, far beyond the Coulomb cap, and
+// none), including periodic images and the wall floor. (A spring along the
+// normal is left out: its projection is rounding noise, which the law
+// rescales to the spring's length, so its direction is not reproducible.)
+TEST(Simulation, PairLoopMatchesTheContactLawPairByPair) {
+  State s = dense_frictional_gas();
+  {
+    Simulation sim(s, 2e-7, 0.2e-3);
+    sim.run(5000);
+    sim.store_history();
+  }
+  ASSERT_GT(s.history.i.size(), 32u);
+  std::map<std::pair<int32_t, int32_t>, Vec3> spring0;
+  for (std::size_t k = 0; k < s.history.i.size(); ++k) {
+    const int32_t i = s.history.i[k], j = s.history.j[k];
+    Vec3& sp = s.history.spring[k];
+    const Vec3 n = minimum_image(s.spheres.x[i] - s.spheres.x[j], s.domain).normalized();
+    if (k % 4 == 1) sp += sp.norm() * n;  // tilted out of the tangent plane by 45°
+    if (k % 4 == 2) sp *= 1e3;
+    if (k % 4 == 3) sp.setZero();
+    spring0[{i, j}] = sp;
+  }
+  const Scalar dt = 2e-7;
+  Simulation sim(s, dt, 0.2e-3);
+  sim.run(0);  // the forces of the current state, with the springs above
+  const std::vector<Contact> contacts = sim.contacts();
+  ASSERT_GT(contacts.size(), 32u);
+  ASSERT_GT(sim.neighbors().num_pairs(), 500u);  // the vector loop's main part runs
+  const PairMaterial pm = mix(s.material, s.material);
+  const auto& x = s.spheres.x;
+  const auto& r = s.spheres.r;
+  int sliding = 0, periodic = 0;
+  for (const Contact& k : contacts) {
+    const int32_t i = k.si, j = k.sj;
+    const Vec3 d = x[i] - x[j] - k.shift;
+    const Scalar dist = d.norm();
+    ContactGeometry c{d / dist, r[i] + r[j] - dist, r[i] * r[j] / (r[i] + r[j]),
+                      s.bodies.v[i] - s.bodies.v[j]};
+    const Scalar li = r[i] - 0.5 * c.xi, lj = r[j] - 0.5 * c.xi;
+    c.v_rel -= (li * s.bodies.w[i] + lj * s.bodies.w[j]).cross(c.n);
+    const auto it = spring0.find({i, j});
+    Vec3 sp = it == spring0.end() ? Vec3::Zero() : it->second;
+    const Vec3 f = contact_force<true, true>(pm, c, dt, sp);
+    EXPECT_LE((k.force - f).norm(), 1e-12 * f.norm()) << "pair " << i << "-" << j;
+    const Scalar fn = f.dot(c.n), ft = (f - fn * c.n).norm();
+    sliding += ft > (1 - 1e-9) * pm.mu * fn;
+    periodic += k.shift.squaredNorm() > 0;
+  }
+  EXPECT_GT(sliding, 5);  // the cap was exercised
+  EXPECT_GT(periodic, 0);
 }
 
 // with_flags hands each combination of run-time flags to the matching
