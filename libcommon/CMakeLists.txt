@@ -15,8 +15,11 @@ lsc_part(lscbase base Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt)
 target_compile_definitions(lscbase PUBLIC LSC_VERSION="${PROJECT_VERSION}")
 lsc_part(lscengine engine lscbase)
 # The engine never reads errno: sqrt becomes one instruction, without the
-# check and library call for a negative argument (results unchanged).
-target_compile_options(lscengine PRIVATE -fno-math-errno)
+# check and library call for a negative argument (results unchanged). Nor
+# does it trap on floating-point exceptions: the selects of the pair loop
+# may then evaluate both arms, which lets it vectorise without AVX-512's
+# masks (AVX2: 4 pairs per instruction; the values are IEEE as before).
+target_compile_options(lscengine PRIVATE -fno-math-errno -fno-trapping-math)
 lsc_part(lscio io lscengine ${HDF5_C_LIBRARIES})
 target_include_directories(lscio PUBLIC ${HDF5_C_INCLUDE_DIRS})
 lsc_part(lscscene scene lscio PkgConfig::TOMLPP)
