@@ -138,11 +138,20 @@ ours() {  # $1 AR, $2 threads
     awk '{print $8, $10, $4, $16}'
 }
 
+# Before each timed run: no process of the previous one left (an MPI run's
+# ranks and daemons can outlive mpirun by a moment, and lsc's segment on the
+# sphere bed lasts under a second), then a second's pause.
+settle() {
+  while pgrep -x 'lmp|liggghts|mpirun|orted|prted|prterun' > /dev/null; do sleep 0.2; done
+  sleep 1
+}
+
 declare -A rate contacts spheres step
 for r in $(seq "$repeats"); do
   for cores in 1 2; do
     for job in lsc:1 liggghts:1 lammps:1 lsc:5 lammps:5; do
       code=${job%%:*} ar=${job##*:}
+      settle
       case $code in
         lsc) out=$(ours "$ar" "$cores") ;;
         liggghts) out=$(peer liggghts "in.liggghts_AR$ar" "$cores") ;;
