@@ -71,7 +71,7 @@ def main():
             print(f"| {ar} | {mu} | {n} | {h * 1e3:.1f} | {w * 1e3:.1f} ± {w_se * 1e3:.1f} | {s:.4f} ± {s_se:.4f} |")
         if len(rows) > 2:
             mu, w, w_se, s, s_se = (np.array(c) for c in zip(*rows))
-            (wa, wb), (_, wb_se) = slope(mu, w, w_se)
+            (_, wb), (_, wb_se) = slope(mu, w, w_se)
             (sa, sb), (_, sb_se) = slope(mu, s, s_se)
             fits.append(f"AR {ar}: dW/dμ = {wb * 1e3:+.1f} ± {wb_se * 1e3:.1f} mm; "
                         f"d(W/H^(2/3))/dμ relative to its value at μ = 0: {sb / sa:+.2f} ± {sb_se / sa:.2f}")
