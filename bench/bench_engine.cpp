@@ -71,10 +71,12 @@ BENCHMARK_CAPTURE(run_bed, spheres_full_guarded, "LSC_BENCH_SPHERES", kFull, tru
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(run_bed, spheres_frictionless, "LSC_BENCH_SPHERES", kFrictionless)
     ->Arg(1)
+    ->Arg(2)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(run_bed, spheres_frictionless_undamped, "LSC_BENCH_SPHERES", kElastic)
     ->Arg(1)
+    ->Arg(2)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(run_bed, rods_full, "LSC_BENCH_RODS", kFull)
