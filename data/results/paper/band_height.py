@@ -6,15 +6,16 @@ The same number of particles packs looser at higher friction, so H grows
 with mu. In split-bottom cells the band widens with the filling height,
 W ~ H^(2/3) (Fenistein & van Hecke, Nature 425, 256 (2003), cylindrical
 cells; assumed here for the linear cell). W / H^(2/3) then compares the
-cases at equal height. Reads each fill's profiles_seed*.h5 (W and its
-standard error from /window_average/band_width, H from the attribute
-/layers@bed_height_window), averages the fills of a case (error: the
-larger of the propagated one and the spread between fills) and fits a
+cases at equal height. Reads each case's summary.json (W and its standard
+error over the fills, as lsc-summary combines them for the report) and
+its fills' profiles_seed*.h5 (H, the attribute /layers@bed_height_window,
+averaged; its spread of ~1 mm is left out of the errors), and fits a
 straight line in mu, weighted by the errors.
 
 Usage: data/results/paper/band_height.py [RESULTS_DIR] > band_height.md
 """
 import glob
+import json
 import os
 import sys
 
@@ -25,26 +26,18 @@ ROOT = sys.argv[1] if len(sys.argv) > 1 else os.path.dirname(os.path.abspath(__f
 MUS = ["0.01", "0.1", "0.2", "0.4", "0.8"]
 
 
-def fill(path):
-    """(H, W, se of W) of one fill [m]."""
-    with h5py.File(path, "r") as h:
-        w, se = h["window_average/band_width"][:2]
-        return float(h["layers"].attrs["bed_height_window"]), float(w), float(se)
-
-
 def case(folder):
-    """Means over the fills of a case: H, W, se(W), W/H^(2/3), its se, fills."""
-    fills = [fill(p) for p in sorted(glob.glob(os.path.join(folder, "profiles_seed*.h5")))]
-    if not fills:
+    """H (mean over the fills), W and its se (the case's summary), fills [m]."""
+    paths = sorted(glob.glob(os.path.join(folder, "profiles_seed*.h5")))
+    if not paths:
         return None
-    h, w, se = (np.array(c) for c in zip(*fills))
-    s = w / h ** (2 / 3)
-    s_se = np.sqrt(np.sum((se / h ** (2 / 3)) ** 2)) / len(s)
-    w_se = np.sqrt(np.sum(se**2)) / len(w)
-    if len(s) > 1:
-        s_se = max(s_se, np.std(s, ddof=1) / np.sqrt(len(s)))
-        w_se = max(w_se, np.std(w, ddof=1) / np.sqrt(len(w)))
-    return h.mean(), w.mean(), w_se, s.mean(), s_se, len(s)
+    heights = []
+    for p in paths:
+        with h5py.File(p, "r") as h:
+            heights.append(float(h["layers"].attrs["bed_height_window"]))
+    with open(os.path.join(folder, "summary.json")) as f:
+        summary = json.load(f)
+    return float(np.mean(heights)), summary["band_width"], summary["band_width_se"], len(paths)
 
 
 def slope(x, y, e):
@@ -66,7 +59,8 @@ def main():
             c = case(os.path.join(ROOT, f"ar{ar}", f"AR{ar}_mu{mu}"))
             if c is None:
                 continue
-            h, w, w_se, s, s_se, n = c
+            h, w, w_se, n = c
+            s, s_se = w / h ** (2 / 3), w_se / h ** (2 / 3)
             rows.append((float(mu), w, w_se, s, s_se))
             print(f"| {ar} | {mu} | {n} | {h * 1e3:.1f} | {w * 1e3:.1f} ± {w_se * 1e3:.1f} | {s:.4f} ± {s_se:.4f} |")
         if len(rows) > 2:
