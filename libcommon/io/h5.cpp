@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <system_error>
+#include <utility>
 
 namespace lsc::h5 {
 
@@ -177,6 +178,7 @@ void write_block(const Group& g, const std::string& name, hid_t ftype, hid_t mty
   if (n > 0)
     check_status(H5Dwrite(d.id(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), w, "cannot write dataset");
   if (!units.empty()) write_string_attr(d.id(), "units", units, w);
+  check_status(d.close(), w, "cannot write dataset");
 }
 
 // Appends `rows` rows of shape `row` to an extendible dataset (made on first use).
@@ -224,6 +226,7 @@ void append_block(const Group& g, const std::string& name, hid_t ftype, hid_t mt
                "cannot select rows");
   Handle ms(H5Screate_simple(int(rank), cnt.data(), nullptr));
   check_status(H5Dwrite(d.id(), mtype, ms.id(), fs.id(), H5P_DEFAULT, data), w, "cannot write rows");
+  check_status(d.close(), w, "cannot write rows");
 }
 
 // Reads rows [start, start+count) (all when `all`) of a dataset whose trailing
@@ -328,40 +331,31 @@ Handle& Handle::operator=(Handle o) noexcept {
   return *this;
 }
 
-void Handle::reset() {
-  if (id_ < 0) return;
-  if (H5Iis_valid(id_) <= 0) {  // already closed by AtomicFile
+herr_t Handle::close() {
+  if (id_ < 0) return 0;
+  const hid_t id = std::exchange(id_, -1);
+  if (H5Iis_valid(id) <= 0) {  // already closed by AtomicFile
     H5Eclear2(H5E_DEFAULT);
-    id_ = -1;
-    return;
+    return 0;
   }
-  switch (H5Iget_type(id_)) {
+  switch (H5Iget_type(id)) {
     case H5I_FILE:
-      H5Fclose(id_);
-      break;
+      return H5Fclose(id);
     case H5I_GROUP:
-      H5Gclose(id_);
-      break;
+      return H5Gclose(id);
     case H5I_DATASET:
-      H5Dclose(id_);
-      break;
+      return H5Dclose(id);
     case H5I_DATATYPE:
-      H5Tclose(id_);
-      break;
+      return H5Tclose(id);
     case H5I_DATASPACE:
-      H5Sclose(id_);
-      break;
+      return H5Sclose(id);
     case H5I_ATTR:
-      H5Aclose(id_);
-      break;
+      return H5Aclose(id);
     case H5I_GENPROP_LST:
-      H5Pclose(id_);
-      break;
+      return H5Pclose(id);
     default:
-      H5Idec_ref(id_);
-      break;
+      return H5Idec_ref(id) < 0 ? -1 : 0;
   }
-  id_ = -1;
 }
 
 // ---- Group ----
@@ -477,6 +471,7 @@ void Group::write_string(const std::string& name, const std::string& text) const
                  "cannot create dataset"));
   const char* p = text.c_str();
   check_status(H5Dwrite(d.id(), t.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p), w, "cannot write string");
+  check_status(d.close(), w, "cannot write string");
 }
 
 std::vector<double> Group::read_f64(const std::string& name) const {

@@ -23,7 +23,10 @@ class Handle {
   ~Handle() { reset(); }
   hid_t id() const { return id_; }
   bool valid() const { return id_ >= 0; }
-  void reset();                 // closes (drops this reference)
+  // Closes (drops this reference); close() returns HDF5's status, which for
+  // a dataset includes writing its cached chunks: a write can fail there.
+  void reset() { close(); }
+  herr_t close();
   void abandon() { id_ = -1; }  // forgets the id without closing it
 
  private:

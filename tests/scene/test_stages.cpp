@@ -563,13 +563,23 @@ TEST(Stages, FaultsAreCleanStopsThatKeepTheRun) {
     }
     return found;
   };
-  // Full disk: writes fail with EFBIG under a file-size limit.
-  EXPECT_EQ(sh("bash -c \"ulimit -f 100; trap '' XFSZ; exec " + bin + "/lsc-shear" + common + "\""), 1);
-  const std::string full = last_stderr();
-  EXPECT_NE(full.find("File too large"), std::string::npos) << full;
-  EXPECT_EQ(std::count(full.begin(), full.end(), '\n'), 1) << full;
-  EXPECT_FALSE(fs::exists(out));
-  EXPECT_TRUE(leftovers().empty()) << leftovers()[0];
+  // Full disk: writes fail with EFBIG under a file-size limit, at limits
+  // 20 KiB apart, so that the failure falls in different calls (a write, or
+  // the close of a dataset that writes its cached chunks; an ignored failed
+  // close let later writes crash inside HDF5).
+  for (int kib = 40; kib <= 300; kib += 20) {
+    EXPECT_EQ(sh("bash -c \"ulimit -f " + std::to_string(kib) + "; trap '' XFSZ; exec " + bin + "/lsc-shear" +
+                 common + "\""),
+              1)
+        << kib << " KiB";
+    const std::string full = last_stderr();
+    EXPECT_NE(full.find("File too large"), std::string::npos) << full;
+    EXPECT_EQ(std::count(full.begin(), full.end(), '\n'), 1) << full;
+    EXPECT_FALSE(fs::exists(out));
+    ASSERT_TRUE(leftovers().empty()) << leftovers()[0];
+    fs::remove_all(out + ".partial");
+    fs::remove(out + ".log");
+  }
   // A stop signal once a checkpoint is on disk: exit 128 + 15, checkpoints kept.
   const std::string err_file = at("signal.txt");
   const pid_t pid = fork();
