@@ -106,14 +106,11 @@ Scalar max_radius(const State& s) {
 
 }  // namespace
 
-bool NeighborList::needs_rebuild(const std::vector<Vec3>& x) const {
-  if (x.size() != x_at_build.size()) return true;
+bool NeighborList::moved(const std::vector<Vec3>& x, std::ptrdiff_t i0, std::ptrdiff_t i1) const {
   const Scalar limit2 = 0.25 * skin * skin;
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(x.size());
-  int moved = 0;
-#pragma omp parallel for schedule(static) reduction(| : moved) if (n > kParallelMin)
-  for (std::ptrdiff_t i = 0; i < n; ++i) moved |= (x[i] - x_at_build[i]).squaredNorm() > limit2;
-  return moved != 0;
+  bool out = false;
+  for (std::ptrdiff_t i = i0; i < i1; ++i) out |= (x[i] - x_at_build[i]).squaredNorm() > limit2;
+  return out;
 }
 
 void NeighborList::build(const State& s) {

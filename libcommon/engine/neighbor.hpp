@@ -33,8 +33,9 @@ struct NeighborList {
   int64_t builds = 0;
 
   std::size_t num_pairs() const { return col.size(); }
-  // True when some sphere moved more than skin/2 since the last build.
-  bool needs_rebuild(const std::vector<Vec3>& x) const;
+  // True when one of the spheres [i0, i1) at x moved more than skin/2
+  // since the last build.
+  bool moved(const std::vector<Vec3>& x, std::ptrdiff_t i0, std::ptrdiff_t i1) const;
   // Builds the list for the spheres of `s` (positions must be current),
   // keeping the springs of pairs already in the list.
   void build(const State& s);

@@ -12,24 +12,19 @@
 
 namespace lsc {
 
+// The arrays the pair loop reads and writes.
+struct PairArrays {
+  const Vec3 *x, *v, *w;  // sphere positions and velocities, body angular velocities
+  const int32_t* body;
+  const Scalar* r;
+  const int32_t *irow, *col;  // the pair's spheres i, j
+  const Vec3* shift;
+  Vec3* spring;
+  Vec3 *f, *ti, *tj;  // per pair: force on i, torques on i and j
+};
+
 namespace {
 using Index = std::ptrdiff_t;
-Index ssize(const std::vector<int32_t>& v) { return static_cast<Index>(v.size()); }
-// The rows [lo, hi) of the calling thread in a parallel region: the rows of
-// the CSR offsets `row` cut into one contiguous range per thread with about
-// equal numbers of entries (the wall spheres' rows hold many pairs, the last
-// particles' few). Each row's result depends on that row alone: the same
-// for any thread count.
-std::pair<Index, Index> thread_rows(const std::vector<int32_t>& row) {
-  const Index n = static_cast<Index>(row.size()) - 1;
-  const int nt = omp_get_num_threads(), t = omp_get_thread_num();
-  auto bound = [&](int k) {
-    if (k == nt) return n;
-    const int64_t target = static_cast<int64_t>(row[n]) * k / nt;
-    return static_cast<Index>(std::lower_bound(row.begin(), row.end(), target) - row.begin());
-  };
-  return {bound(t), bound(t + 1)};
-}
 // Element k of an array of Vec3, loaded and stored by its scalars at
 // 3k, 3k+1, 3k+2: the form the vectoriser follows (gathers for the
 // spheres' data, strided accesses for the pairs').
@@ -44,22 +39,14 @@ static_assert(sizeof(Vec3) == 3 * sizeof(Scalar), "Vec3 arrays are read as flat 
   s[3 * k + 1] = v.y();
   s[3 * k + 2] = v.z();
 }
-// The arrays the pair loop reads and writes.
-struct PairArrays {
-  const Vec3 *x, *v, *w;  // sphere positions and velocities, body angular velocities
-  const int32_t* body;
-  const Scalar* r;
-  const int32_t *irow, *col;  // the pair's spheres i, j
-  const Vec3* shift;
-  Vec3* spring;
-  Vec3 *f, *ti, *tj;  // per pair: force on i, torques on i and j
-};
-
 // Force and torques of the pairs p0 .. p1-1, each from that pair's state
 // alone: a loop without branches (a pair not touching gets zero force and
-// its spring forgotten by selects), which the compiler vectorises.
+// its spring forgotten by selects), which the compiler vectorises. Never
+// inlined: one compiled loop for the first forces of a run and its steps,
+// so that the two give the same bits (contracted multiply-adds included).
 template <bool Friction, bool Damping, bool Rigid>
-void pair_forces(const PairArrays& a, const PairMaterial pm, Scalar dt, int32_t p0, int32_t p1) {
+[[gnu::noinline]] void pair_forces(const PairArrays& a, const PairMaterial pm, Scalar dt, int32_t p0,
+                                   int32_t p1) {
   const Vec3 *X = a.x, *V = a.v, *W = a.w, *shift = a.shift;
   const int32_t *body = a.body, *irow = a.irow, *col = a.col;
   const Scalar* R = a.r;
@@ -136,9 +123,14 @@ Simulation::Simulation(State& state, Scalar dt, Scalar skin)
     rigid_ |= b.count[k] != 1;
     (b.kinematic[k] ? kinematic_ : dynamic_).push_back(static_cast<int32_t>(k));
   }
-  if (!rigid_)  // single-sphere scenes use body k == sphere k
-    for (std::size_t k = 0; k < b.size(); ++k)
-      if (b.first[k] != static_cast<int32_t>(k)) throw Error("sphere/body order broken");
+  // The spheres of the bodies in body order (each thread owns a range of
+  // bodies and their spheres; single-sphere scenes use body k == sphere k).
+  int32_t next = 0;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    if (b.first[k] != next) throw Error("sphere/body order broken");
+    next += b.count[k];
+  }
+  if (static_cast<std::size_t>(next) != s_.num_spheres()) throw Error("sphere/body order broken");
   vp_ = b.v;
   wp_ = b.w;
   // Inverse mass and principal moments, so that the kicks multiply.
@@ -159,8 +151,7 @@ Simulation::Simulation(State& state, Scalar dt, Scalar skin)
     for (std::size_t k = 0; k < b.size(); ++k) rot_[k] = b.q[k].toRotationMatrix();
   }
   update_sphere_positions(s_);
-  wrap_bodies();
-  nl_.build(s_);
+  rebuild_neighbors();
   nl_.import_history(s_.history);
 }
 
@@ -185,112 +176,133 @@ void Simulation::wrap_bodies() {
     update_sphere_positions(s_);
 }
 
-template <bool Rigid>
-void Simulation::refresh_neighbors() {
+void Simulation::rebuild_neighbors() {
   const double t0 = omp_get_wtime();
-  if (nl_.needs_rebuild(Rigid ? s_.spheres.x : s_.bodies.x)) {
-    if (!Rigid) s_.spheres.x = s_.bodies.x;
-    wrap_bodies();
-    nl_.build(s_);
+  if (!rigid_) s_.spheres.x = s_.bodies.x;
+  wrap_bodies();
+  nl_.build(s_);
+  // The work of a body in a step: its spheres' sums over their pairs, the
+  // spheres themselves, and its kick (rough weights; only the cut uses them).
+  const Bodies& b = s_.bodies;
+  body_cost_.assign(b.size() + 1, 0);
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    const int32_t s0 = b.first[k], s1 = s0 + b.count[k];
+    int64_t cost = (nl_.row[s1] - nl_.row[s0]) + (nl_.trow[s1] - nl_.trow[s0]) + 2 * b.count[k];
+    if (!b.kinematic[k]) cost += rigid_ ? 24 : 6;
+    body_cost_[k + 1] = body_cost_[k] + cost;
   }
   timers.neighbor += omp_get_wtime() - t0;
 }
 
-template <bool Friction, bool Damping, bool Rigid>
-void Simulation::compute_forces() {
-  const double t0 = omp_get_wtime();
-  const NeighborList& nl = nl_;
-  const std::size_t np = nl.num_pairs();
+std::pair<Simulation::Index, Simulation::Index> Simulation::thread_bodies() const {
+  const Index n = static_cast<Index>(body_cost_.size()) - 1;
+  const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+  auto bound = [&](int k) {
+    if (k == nt) return n;
+    const int64_t target = body_cost_[n] * k / nt;
+    return static_cast<Index>(std::lower_bound(body_cost_.begin(), body_cost_.end(), target) -
+                              body_cost_.begin());
+  };
+  return {bound(t), bound(t + 1)};
+}
+
+Simulation::Index Simulation::sphere_begin(Index k) const {
+  return k < static_cast<Index>(s_.bodies.size()) ? s_.bodies.first[k] : static_cast<Index>(s_.num_spheres());
+}
+
+PairArrays Simulation::pair_arrays() {
+  const std::size_t np = nl_.num_pairs();
   pf_.resize(np);
-  if (Friction) {
+  if (fx_.friction) {
     pti_.resize(np);
     ptj_.resize(np);
   }
-  const PairArrays pa{Rigid ? s_.spheres.x.data() : s_.bodies.x.data(),
-                      Rigid ? sv_.data() : vp_.data(),
-                      wp_.data(),
-                      s_.spheres.body.data(),
-                      s_.spheres.r.data(),
-                      nl.irow.data(),
-                      nl.col.data(),
-                      nl.shift.data(),
-                      nl_.spring.data(),
-                      pf_.data(),
-                      pti_.data(),
-                      ptj_.data()};
-  const Vec3 *PF = pf_.data(), *PTI = pti_.data(), *PTJ = ptj_.data();
-  Vec3* F = sf_.data();
-  Vec3* T = st_.data();
-  const Index ns = static_cast<Index>(s_.num_spheres());
+  return {rigid_ ? s_.spheres.x.data() : s_.bodies.x.data(),
+          rigid_ ? sv_.data() : vp_.data(),
+          wp_.data(),
+          s_.spheres.body.data(),
+          s_.spheres.r.data(),
+          nl_.irow.data(),
+          nl_.col.data(),
+          nl_.shift.data(),
+          nl_.spring.data(),
+          pf_.data(),
+          pti_.data(),
+          ptj_.data()};
+}
 
-  // Three passes: the pairs (a vectorised loop without branches), the
-  // rows' own pairs (force and torque on i), then the pairs in which a
-  // sphere is the second member.
-#pragma omp parallel if (ns > kParallelMin)
+// The forces of the current positions (before a run's first step).
+template <bool Friction, bool Damping, bool Rigid>
+void Simulation::compute_forces() {
+  const double t0 = omp_get_wtime();
+  const PairArrays pa = pair_arrays();
+  const Index np = static_cast<Index>(nl_.num_pairs());
+#pragma omp parallel if (static_cast <Index>(s_.num_spheres()) > kParallelMin)
   {
-    const auto [p0, p1] = thread_pairs(static_cast<Index>(np));
+    const auto [p0, p1] = thread_pairs(np);
     pair_forces<Friction, Damping, Rigid>(pa, pm_, dt_, static_cast<int32_t>(p0), static_cast<int32_t>(p1));
 #pragma omp barrier
-    const auto [a, b] = thread_rows(nl.row);
-    for (Index i = a; i < b; ++i) {
-      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
-      for (int32_t p = nl.row[i]; p < nl.row[i + 1]; ++p) {
-        fi += PF[p];
-        if constexpr (Friction) ti += PTI[p];
-      }
-      F[i] = fi;
-      if constexpr (Friction) T[i] = ti;
-    }
-#pragma omp barrier
-    // Then the pairs in which a sphere is the second member, in increasing
-    // p: a fixed order, independent of the thread count.
-    for (auto [k, end] = thread_rows(nl.trow); k < end; ++k) {
-      Vec3 f = F[k], t = Friction ? T[k] : Vec3::Zero();
-      for (int32_t q = nl.trow[k]; q < nl.trow[k + 1]; ++q) {
-        const int32_t p = nl.tpair[q];
-        f -= PF[p];
-        if constexpr (Friction) t += PTJ[p];
-      }
-      F[k] = f;
-      if constexpr (Friction) T[k] = t;
-    }
+    const auto [k0, k1] = thread_bodies();
+    sum_forces<Friction, Rigid>(k0, k1);
   }
-  if constexpr (Rigid) gather_bodies<Friction>();
   timers.force += omp_get_wtime() - t0;
 }
 
-// Body force and torque about the centre of mass.
-template <bool Friction>
-void Simulation::gather_bodies() {
-  const Vec3* X = s_.spheres.x.data();
-  const Bodies& b = s_.bodies;
-  const Index nd = ssize(dynamic_);
-#pragma omp parallel for schedule(static) if (nd > kParallelMin)
-  for (Index q = 0; q < nd; ++q) {
-    const int32_t k = dynamic_[q];
+// Sphere sums: each sphere's pairs as first member (force and torque on i),
+// then those in which it is the second member, in increasing p: a fixed
+// order, independent of the thread count. Rigid: then the body force and
+// torque about the centre of mass.
+template <bool Friction, bool Rigid>
+void Simulation::sum_forces(Index k0, Index k1) {
+  const NeighborList& nl = nl_;
+  const Vec3 *PF = pf_.data(), *PTI = pti_.data(), *PTJ = ptj_.data();
+  for (Index i = sphere_begin(k0); i < sphere_begin(k1); ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    for (int32_t sidx = b.first[k]; sidx < b.first[k] + b.count[k]; ++sidx) {
-      f += sf_[sidx];
-      t += (X[sidx] - b.x[k]).cross(sf_[sidx]);
-      if constexpr (Friction) t += st_[sidx];
+    for (int32_t p = nl.row[i]; p < nl.row[i + 1]; ++p) {
+      f += PF[p];
+      if constexpr (Friction) t += PTI[p];
     }
-    bf_[k] = f;
-    bt_[k] = t;
+    for (int32_t q = nl.trow[i]; q < nl.trow[i + 1]; ++q) {
+      const int32_t p = nl.tpair[q];
+      f -= PF[p];
+      if constexpr (Friction) t += PTJ[p];
+    }
+    sf_[i] = f;
+    if constexpr (Friction) st_[i] = t;
+  }
+  if constexpr (Rigid) {
+    const Vec3* X = s_.spheres.x.data();
+    const Bodies& b = s_.bodies;
+    for (Index k = k0; k < k1; ++k) {
+      if (b.kinematic[k]) continue;
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      for (int32_t i = b.first[k]; i < b.first[k] + b.count[k]; ++i) {
+        f += sf_[i];
+        t += (X[i] - b.x[k]).cross(sf_[i]);
+        if constexpr (Friction) t += st_[i];
+      }
+      bf_[k] = f;
+      bt_[k] = t;
+    }
+  }
+}
+
+void Simulation::place_spheres(Index k) {
+  const Bodies& b = s_.bodies;
+  Spheres& sp = s_.spheres;
+  for (int32_t i = b.first[k]; i < b.first[k] + b.count[k]; ++i) {
+    const Vec3 arm = rot_[k] * sp.offset[i];
+    sp.x[i] = b.x[k] + arm;
+    sv_[i] = vp_[k] + wp_[k].cross(arm);  // rigid-body velocity of the sphere centre
   }
 }
 
 void Simulation::update_sphere_kinematics(bool rotations) {
-  const Bodies& b = s_.bodies;
-  Spheres& sp = s_.spheres;
-  const Index nb = static_cast<Index>(b.size());
+  const Index nb = static_cast<Index>(s_.bodies.size());
 #pragma omp parallel for schedule(static) if (nb > kParallelMin)
   for (Index k = 0; k < nb; ++k) {
-    if (rotations) rot_[k] = b.q[k].toRotationMatrix();
-    for (int32_t i = b.first[k]; i < b.first[k] + b.count[k]; ++i) {
-      const Vec3 arm = rot_[k] * sp.offset[i];
-      sp.x[i] = b.x[k] + arm;
-      sv_[i] = vp_[k] + wp_[k].cross(arm);  // rigid-body velocity of the sphere centre
-    }
+    if (rotations) rot_[k] = s_.bodies.q[k].toRotationMatrix();
+    place_spheres(k);
   }
 }
 
@@ -318,79 +330,166 @@ void Simulation::prepare_run() {
     energy_t0_ = s_.time;
     energy_ref_ = true;
   }
+  moved_.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), 0);
 }
 
-template <bool Friction, bool Damping, bool Rigid>
-void Simulation::run_kernel(int64_t steps) {
+// Velocity Verlet: half kick, drift (and free rotation for rigid bodies);
+// walls move with their prescribed velocity.
+template <bool Friction, bool Rigid>
+bool Simulation::first_half(Index k0, Index k1) {
   Bodies& b = s_.bodies;
   const Scalar dt = dt_, h = 0.5 * dt_;
   const Vec3 g = fx_.gravity ? s_.gravity : Vec3::Zero();
-  const Index nd = ssize(dynamic_), nk = ssize(kinematic_);
   const Vec3* BF = Rigid ? bf_.data() : sf_.data();
   const Vec3* BT = Rigid ? bt_.data() : st_.data();
   constexpr bool kRotate = Friction || Rigid;
-  prepare_run<Friction, Damping, Rigid>();
-  const bool guarded = guards_.interval > 0;
-  for (int64_t step = 0; step < steps; ++step) {
-    double t0 = omp_get_wtime();
-    // Velocity Verlet: half kick, drift (and free rotation for rigid bodies).
-#pragma omp parallel for schedule(static) if (nd > kParallelMin)
-    for (Index q = 0; q < nd; ++q) {
-      const int32_t k = dynamic_[q];
-      const Vec3 a = inv_mass_[k] * BF[k] + g;
-      b.v[k] += h * a;
+  for (Index k = k0; k < k1; ++k) {
+    if (b.kinematic[k]) {
       b.x[k] += dt * b.v[k];
-      // Velocities at the end of the step, predicted with the old forces
-      // for the velocity-dependent forces (keeps damping second order), or
-      // the half-step ones (set_predicted_velocities).
-      vp_[k] = predict_ ? Vec3(b.v[k] + h * a) : b.v[k];
-      if constexpr (Rigid) {
-        // Angular momentum in the body frame, half kick, then the DLM split
-        // (rot_: the rotation at the step's start, then the new one).
-        const Vec3 tb = h * (rot_[k].transpose() * BT[k]);
-        Vec3 pi = b.inertia[k].cwiseProduct(rot_[k].transpose() * b.w[k]) + tb;
-        rotate_free(b.q[k], pi, b.inertia[k], dt);
-        rot_[k] = b.q[k].toRotationMatrix();
-        b.w[k] = rot_[k] * pi.cwiseProduct(inv_inertia_[k]);
-        wp_[k] = predict_
-                     ? Vec3(rot_[k] * (pi + rot_[k].transpose() * (h * BT[k])).cwiseProduct(inv_inertia_[k]))
-                     : b.w[k];
-      } else if constexpr (kRotate) {
-        const Vec3 dw = (h * inv_inertia_[k][0]) * BT[k];
-        b.w[k] += dw;
-        wp_[k] = predict_ ? Vec3(b.w[k] + dw) : b.w[k];
-      }
+      if constexpr (Rigid) place_spheres(k);
+      continue;
     }
-    // The work the walls do on the bed over the step (force at its start).
-    if (guarded) wall_work_ -= dt * wall_power();
-    for (Index q = 0; q < nk; ++q) b.x[kinematic_[q]] += dt * b.v[kinematic_[q]];
-    if constexpr (Rigid) update_sphere_kinematics(false);  // rot_ set by the kick
-    timers.integrate += omp_get_wtime() - t0;
-    refresh_neighbors<Rigid>();
-    compute_forces<Friction, Damping, Rigid>();
-    t0 = omp_get_wtime();
-    // Second half kick with the new forces.
-#pragma omp parallel for schedule(static) if (nd > kParallelMin)
-    for (Index q = 0; q < nd; ++q) {
-      const int32_t k = dynamic_[q];
-      b.v[k] += h * (inv_mass_[k] * BF[k] + g);
-      if constexpr (Rigid) {
-        Vec3 pi = b.inertia[k].cwiseProduct(rot_[k].transpose() * b.w[k]);
-        pi += h * (rot_[k].transpose() * BT[k]);
-        b.w[k] = rot_[k] * pi.cwiseProduct(inv_inertia_[k]);
-      } else if constexpr (kRotate) {
-        b.w[k] += (h * inv_inertia_[k][0]) * BT[k];
-      }
-    }
-    ++s_.step;
-    s_.time = t0_ + static_cast<Scalar>(s_.step - step0_) * dt;  // no drift from summing dt
-    timers.integrate += omp_get_wtime() - t0;
-    if (guards_.interval > 0 && s_.step % guards_.interval == 0) {
-      if constexpr (!Rigid) s_.spheres.x = s_.bodies.x;
-      check_guards();
+    const Vec3 a = inv_mass_[k] * BF[k] + g;
+    b.v[k] += h * a;
+    b.x[k] += dt * b.v[k];
+    // Velocities at the end of the step, predicted with the old forces
+    // for the velocity-dependent forces (keeps damping second order), or
+    // the half-step ones (set_predicted_velocities).
+    vp_[k] = predict_ ? Vec3(b.v[k] + h * a) : b.v[k];
+    if constexpr (Rigid) {
+      // Angular momentum in the body frame, half kick, then the DLM split
+      // (rot_: the rotation at the step's start, then the new one).
+      const Vec3 tb = h * (rot_[k].transpose() * BT[k]);
+      Vec3 pi = b.inertia[k].cwiseProduct(rot_[k].transpose() * b.w[k]) + tb;
+      rotate_free(b.q[k], pi, b.inertia[k], dt);
+      rot_[k] = b.q[k].toRotationMatrix();
+      b.w[k] = rot_[k] * pi.cwiseProduct(inv_inertia_[k]);
+      wp_[k] = predict_
+                   ? Vec3(rot_[k] * (pi + rot_[k].transpose() * (h * BT[k])).cwiseProduct(inv_inertia_[k]))
+                   : b.w[k];
+      place_spheres(k);
+    } else if constexpr (kRotate) {
+      const Vec3 dw = (h * inv_inertia_[k][0]) * BT[k];
+      b.w[k] += dw;
+      wp_[k] = predict_ ? Vec3(b.w[k] + dw) : b.w[k];
     }
   }
+  if constexpr (Rigid) return nl_.moved(s_.spheres.x, sphere_begin(k0), sphere_begin(k1));
+  return nl_.moved(b.x, k0, k1);
+}
+
+// Second half kick with the new forces.
+template <bool Friction, bool Rigid>
+void Simulation::second_half(Index k0, Index k1) {
+  Bodies& b = s_.bodies;
+  const Scalar h = 0.5 * dt_;
+  const Vec3 g = fx_.gravity ? s_.gravity : Vec3::Zero();
+  const Vec3* BF = Rigid ? bf_.data() : sf_.data();
+  const Vec3* BT = Rigid ? bt_.data() : st_.data();
+  for (Index k = k0; k < k1; ++k) {
+    if (b.kinematic[k]) continue;
+    b.v[k] += h * (inv_mass_[k] * BF[k] + g);
+    if constexpr (Rigid) {
+      Vec3 pi = b.inertia[k].cwiseProduct(rot_[k].transpose() * b.w[k]);
+      pi += h * (rot_[k].transpose() * BT[k]);
+      b.w[k] = rot_[k] * pi.cwiseProduct(inv_inertia_[k]);
+    } else if constexpr (Friction) {
+      b.w[k] += (h * inv_inertia_[k][0]) * BT[k];
+    }
+  }
+}
+
+// A run: the first step's first half, then segments of steps in one
+// parallel region each, with a neighbour rebuild between two segments.
+template <bool Friction, bool Damping, bool Rigid>
+void Simulation::run_kernel(int64_t steps) {
+  prepare_run<Friction, Damping, Rigid>();
+  if (steps > 0) {
+    const double t0 = omp_get_wtime();
+    // The work the walls do on the bed over the step (force at its start).
+    if (guards_.interval > 0) wall_work_ -= dt_ * wall_power();
+    bool rebuild = false;
+#pragma omp parallel if (static_cast <Index>(s_.num_spheres()) > kParallelMin) reduction(|| : rebuild)
+    {
+      const auto [k0, k1] = thread_bodies();
+      rebuild = first_half<Friction, Rigid>(k0, k1);
+    }
+    timers.integrate += omp_get_wtime() - t0;
+    int64_t done = 0;
+    std::exception_ptr error;
+    while (!error && done < steps) {
+      if (rebuild) rebuild_neighbors();
+      rebuild = false;
+      run_segment<Friction, Damping, Rigid>(done, steps, rebuild, error);
+    }
+    if (error) std::rethrow_exception(error);
+  }
   if constexpr (!Rigid) s_.spheres.x = s_.bodies.x;
+}
+
+// Two barriers a step: after the first halves (every position known), and
+// after the pair loop (every pair force known); each thread's sums and
+// kicks touch its own bodies and spheres only.
+template <bool Friction, bool Damping, bool Rigid>
+void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::exception_ptr& error) {
+  const PairArrays pa = pair_arrays();
+  const Index np = static_cast<Index>(nl_.num_pairs());
+  const int64_t first = done, step_at_first = s_.step;
+  const int64_t guard_every = guards_.interval;
+  int* moved = moved_.data();
+#pragma omp parallel if (static_cast <Index>(s_.num_spheres()) > kParallelMin)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const bool master = t == 0;  // keeps the step count, the timers and the wall work
+    const auto [p0, p1] = thread_pairs(np);
+    const auto [k0, k1] = thread_bodies();
+    for (int64_t n = first; n < steps; ++n) {
+      const double t0 = master ? omp_get_wtime() : 0;
+      pair_forces<Friction, Damping, Rigid>(pa, pm_, dt_, static_cast<int32_t>(p0), static_cast<int32_t>(p1));
+#pragma omp barrier
+      sum_forces<Friction, Rigid>(k0, k1);
+      const double t1 = master ? omp_get_wtime() : 0;
+      second_half<Friction, Rigid>(k0, k1);
+      if (master) {
+        ++s_.step;
+        s_.time = t0_ + static_cast<Scalar>(s_.step - step0_) * dt_;  // no drift from summing dt
+        timers.force += t1 - t0;
+      }
+      const int64_t step = step_at_first + (n - first) + 1;
+      if (guard_every > 0 && step % guard_every == 0) {
+#pragma omp barrier
+#pragma omp single
+        try {
+          if constexpr (!Rigid) s_.spheres.x = s_.bodies.x;
+          check_guards();
+        } catch (...) {
+          error = std::current_exception();
+        }
+        if (error) {
+          if (master) done = n + 1;
+          break;
+        }
+      }
+      if (n + 1 == steps) {
+        if (master) done = steps;
+        if (master) timers.integrate += omp_get_wtime() - t1;
+        break;
+      }
+      moved[t] = first_half<Friction, Rigid>(k0, k1);
+#pragma omp barrier
+      if (master && guard_every > 0) wall_work_ -= dt_ * wall_power();
+      if (master) timers.integrate += omp_get_wtime() - t1;
+      bool any = false;
+      for (int k = 0; k < nt; ++k) any = any || moved[k] != 0;
+      if (any) {
+        if (master) {
+          done = n + 1;
+          rebuild = true;
+        }
+        break;
+      }
+    }
+  }
 }
 
 void Simulation::run(int64_t steps) {

@@ -1,9 +1,14 @@
 // The DEM engine: velocity-Verlet time stepping of bodies made of spheres,
 // with the Hertz-Mindlin law, a Verlet neighbour list and kinematic walls.
+// The steps between two neighbour builds run in one parallel region with
+// two barriers a step; each thread owns a range of bodies (and their
+// spheres) for the sums and kicks, and a range of pairs for the contacts.
 // Enabled effects select one compiled kernel; a scene without friction,
 // damping or rigid bodies runs a kernel without that code.
 #pragma once
+#include <cstddef>
 #include <cstdint>
+#include <exception>
 #include <limits>
 #include <vector>
 
@@ -54,12 +59,18 @@ struct GuardError : Error {
   using Error::Error;
 };
 
+struct PairArrays;  // the pair loop's arrays (simulation.cpp)
+
+// Wall seconds by part of the step, as the first thread sees them (a wait
+// at a barrier counts to the part before it).
 struct StepTimers {
-  double neighbor = 0, force = 0, integrate = 0;  // wall seconds
+  double neighbor = 0, force = 0, integrate = 0;
 };
 
 class Simulation {
  public:
+  using Index = std::ptrdiff_t;
+
   // The kernel is chosen by effects_of(state) (material and gravity of the state).
   Simulation(State& state, Scalar dt, Scalar skin);
 
@@ -104,16 +115,36 @@ class Simulation {
   void prepare_run();
   template <bool Friction, bool Damping, bool Rigid>
   void run_kernel(int64_t steps);
+  // Steps from `done` on, whose first half (kick, drift) is done, in one
+  // parallel region; returns after the last step, a failed guard (`error`),
+  // or a first half after which the neighbour list must be rebuilt.
+  template <bool Friction, bool Damping, bool Rigid>
+  void run_segment(int64_t& done, int64_t steps, bool& rebuild, std::exception_ptr& error);
   template <bool Friction, bool Damping, bool Rigid>
   void compute_forces();
-  template <bool Friction>
-  void gather_bodies();  // sphere forces -> body force and torque (rigid)
-  template <bool Rigid>
-  void refresh_neighbors();
+  // The parts of a step on the bodies [k0, k1) of one thread (their spheres
+  // are first[k0] .. first[k1] - 1): the first half kick and drift, true
+  // where a sphere moved more than half the skin since the last build; the
+  // net force and torque of their spheres and, rigid, of the bodies; the
+  // second half kick.
+  template <bool Friction, bool Rigid>
+  bool first_half(Index k0, Index k1);
+  template <bool Friction, bool Rigid>
+  void sum_forces(Index k0, Index k1);
+  template <bool Friction, bool Rigid>
+  void second_half(Index k0, Index k1);
+  // The bodies [k0, k1) of the calling thread in a parallel region: one
+  // contiguous range per thread with about equal work (body_cost_).
+  std::pair<Index, Index> thread_bodies() const;
+  Index sphere_begin(Index k) const;
+  // The pair loop's arrays, its outputs sized to the list.
+  PairArrays pair_arrays();
+  void rebuild_neighbors();
   void wrap_bodies();
-  // Rigid scenes: sphere x and v from the bodies and rot_ (first recomputing
-  // rot_ from q when `rotations`; walls never turn, dynamic bodies' rot_ is
-  // set by the kick that turns them).
+  // Rigid scenes: sphere x and v of body k from the body and rot_.
+  void place_spheres(Index k);
+  // All bodies' spheres (first recomputing rot_ from q when `rotations`;
+  // walls never turn, dynamic bodies' rot_ is set by the kick that turns them).
   void update_sphere_kinematics(bool rotations);
 
   State& s_;
@@ -138,6 +169,10 @@ class Simulation {
   // Per body: rotation matrix of q, body -> world (rigid scenes): set at
   // construction, at the start of each run and where the kick turns a body.
   std::vector<Mat3> rot_;
+  // Cumulative work per body (its spheres' listed pairs, its spheres and
+  // kick), set at each neighbour build: body_cost_[k] is that of bodies < k.
+  std::vector<int64_t> body_cost_;
+  std::vector<int> moved_;    // per thread: its first half needs a rebuild
   Scalar wall_power() const;  // power of the contact forces on the walls, sum v . F [W]
   void check_energy();
 

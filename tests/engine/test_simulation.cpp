@@ -120,6 +120,38 @@ TEST(Simulation, ResultsDoNotDependOnThreadCount) {
   omp_set_num_threads(before);
 }
 
+// A run's steps between two neighbour builds run in one parallel region: a
+// run cut into pieces (one of a single step) gives the bits of one run, with
+// rebuilds inside and between the pieces, and a guard that trips inside a
+// threaded run stops it with a GuardError at a step that is a multiple of its interval.
+TEST(Simulation, RunsInPiecesEqualOneRunAndGuardsStopThreadedRuns) {
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(2);
+  for (int ar : {1, 4}) {
+    State a = dense_frictional_gas(ar), b = a;
+    Simulation one(a, 2e-7, 0.05e-3), pieces(b, 2e-7, 0.05e-3);
+    one.run(3000);
+    for (int steps : {1, 999, 2000}) pieces.run(steps);
+    ASSERT_GT(one.neighbors().builds, 3) << "AR " << ar << ": rebuilds inside the run";
+    EXPECT_EQ(a.step, b.step);
+    for (std::size_t k = 0; k < a.num_bodies(); ++k) {
+      EXPECT_EQ(a.bodies.x[k], b.bodies.x[k]) << "AR " << ar << ", body " << k;
+      EXPECT_EQ(a.bodies.w[k], b.bodies.w[k]) << "AR " << ar << ", body " << k;
+    }
+    Guards g;
+    g.interval = 7;
+    g.max_speed = 0.5 * a.bodies.v[0].norm() + 1e-9;  // some body is faster than that
+    State c = a;
+    Simulation guarded(c, 2e-7, 0.05e-3);
+    guarded.set_guards(g);
+    const int64_t start = c.step;
+    EXPECT_THROW(guarded.run(100), GuardError) << "AR " << ar;
+    EXPECT_EQ(c.step % 7, 0) << "AR " << ar;  // guards run at steps that are multiples of it
+    EXPECT_GT(c.step, start);
+  }
+  omp_set_num_threads(before);
+}
+
 // The pair loop runs the contact law over every listed pair, touching or
 // not, and zeroes what a pair not touching gets: two frictional spheres
 // after an oblique impact stay in the list (the skin is a radius) but keep
