@@ -142,7 +142,10 @@ ours() {  # $1 AR, $2 threads
 # ranks and daemons can outlive mpirun by a moment, and lsc's segment on the
 # sphere bed lasts under a second), then a second's pause.
 settle() {
-  while pgrep -x 'lmp|liggghts|mpirun|orted|prted|prterun' > /dev/null; do sleep 0.2; done
+  local name  # one name per pgrep: procps matches nothing for a pattern over 15 characters
+  for name in lmp liggghts mpirun orted prted prterun; do
+    while pgrep -x "$name" > /dev/null; do sleep 0.2; done
+  done
   sleep 1
 }
 

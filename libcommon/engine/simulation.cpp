@@ -206,6 +206,8 @@ std::pair<Simulation::Index, Simulation::Index> Simulation::thread_bodies() cons
   return {bound(t), bound(t + 1)};
 }
 
+bool Simulation::threaded() const { return static_cast<Index>(s_.num_spheres()) > kParallelMin; }
+
 Simulation::Index Simulation::sphere_begin(Index k) const {
   return k < static_cast<Index>(s_.bodies.size()) ? s_.bodies.first[k] : static_cast<Index>(s_.num_spheres());
 }
@@ -237,7 +239,7 @@ void Simulation::compute_forces() {
   const double t0 = omp_get_wtime();
   const PairArrays pa = pair_arrays();
   const Index np = static_cast<Index>(nl_.num_pairs());
-#pragma omp parallel if (static_cast <Index>(s_.num_spheres()) > kParallelMin)
+#pragma omp parallel if (threaded())
   {
     const auto [p0, p1] = thread_pairs(np);
     pair_forces<Friction, Damping, Rigid>(pa, pm_, dt_, static_cast<int32_t>(p0), static_cast<int32_t>(p1));
@@ -409,7 +411,7 @@ void Simulation::run_kernel(int64_t steps) {
     // The work the walls do on the bed over the step (force at its start).
     if (guards_.interval > 0) wall_work_ -= dt_ * wall_power();
     bool rebuild = false;
-#pragma omp parallel if (static_cast <Index>(s_.num_spheres()) > kParallelMin) reduction(|| : rebuild)
+#pragma omp parallel if (threaded()) reduction(|| : rebuild)
     {
       const auto [k0, k1] = thread_bodies();
       rebuild = first_half<Friction, Rigid>(k0, k1);
@@ -437,7 +439,7 @@ void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::e
   const int64_t first = done, step_at_first = s_.step;
   const int64_t guard_every = guards_.interval;
   int* moved = moved_.data();
-#pragma omp parallel if (static_cast <Index>(s_.num_spheres()) > kParallelMin)
+#pragma omp parallel if (threaded())
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     const bool master = t == 0;  // keeps the step count, the timers and the wall work

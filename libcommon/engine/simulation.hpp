@@ -137,6 +137,7 @@ class Simulation {
   // contiguous range per thread with about equal work (body_cost_).
   std::pair<Index, Index> thread_bodies() const;
   Index sphere_begin(Index k) const;
+  bool threaded() const;  // enough spheres for the step's loops to run on all threads
   // The pair loop's arrays, its outputs sized to the list.
   PairArrays pair_arrays();
   void rebuild_neighbors();
