@@ -9,3 +9,7 @@ endforeach()
 # The lsc side of the side-by-side benchmark against LIGGGHTS and LAMMPS.
 add_executable(lsc_peer_run ${CMAKE_CURRENT_SOURCE_DIR}/peers/lsc_peer_run.cpp)
 target_link_libraries(lsc_peer_run PRIVATE lsccommon)
+
+# The cross-core cache-line time, printed beside the side-by-side runs.
+add_executable(lsc_core_latency ${CMAKE_CURRENT_SOURCE_DIR}/peers/core_latency.cpp)
+target_link_libraries(lsc_core_latency PRIVATE OpenMP::OpenMP_CXX)

@@ -17,7 +17,7 @@ repeats=${REPEATS:-3} steps=${STEPS:-1000} warm=${WARMUP:-200} dt=${DT:-2e-5}
 cd "$root"
 scripts/install-deps.sh liggghts lammps openmpi-bin >/dev/null
 [ -f "$build/CMakeCache.txt" ] || cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$build" -j"$(nproc)" --target lsc_peer_run lsc-dump lsc-fill lsc-generate lsc-validate >/dev/null
+cmake --build "$build" -j"$(nproc)" --target lsc_peer_run lsc_core_latency lsc-dump lsc-fill lsc-generate lsc-validate >/dev/null
 data=$build/bench-data
 work=$data/peers${BED1:+-custom}
 mkdir -p "$work"
@@ -149,12 +149,14 @@ settle() {
   sleep 1
 }
 
-declare -A rate contacts spheres step
+declare -A rate contacts spheres step latency
 for r in $(seq "$repeats"); do
   for cores in 1 2; do
     for job in lsc:1 liggghts:1 lammps:1 lsc:5 lammps:5; do
       code=${job%%:*} ar=${job##*:}
       settle
+      # Where the VM's two vCPUs sit now: the cross-core cache-line time.
+      latency[$code AR$ar $cores]="${latency[$code AR$ar $cores]:-} $("$build/bin/lsc_core_latency")"
       case $code in
         lsc) out=$(ours "$ar" "$cores") ;;
         liggghts) out=$(peer liggghts "in.liggghts_AR$ar" "$cores") ;;
@@ -171,23 +173,29 @@ done
 /usr/bin/python3 - "$dt" <<PY
 import statistics, sys
 dt = float(sys.argv[1])
-rows = """$(for k in "${!rate[@]}"; do echo "$k|${rate[$k]}|${contacts[$k]}|${spheres[$k]}|${step[$k]}"; done)"""
-data = {}
+rows = """$(for k in "${!rate[@]}"; do echo "$k|${rate[$k]}|${contacts[$k]}|${spheres[$k]}|${step[$k]}|${latency[$k]}"; done)"""
+data, lat = {}, {}
 for line in rows.strip().splitlines():
-    key, rates, c, n, own = line.split("|")
+    key, rates, c, n, own, ns = line.split("|")
     data[key] = ([float(x) for x in rates.split()], float(c), int(n), float(own))
+    lat[key] = [float(x) for x in ns.split()]
 print(f"work: dt = {dt:g} s, skin = $skin m, restitution $e (lsc A_n = $An s at 0.2 m/s), mu = $mu, "
       f"E = $E Pa, $steps timed steps after $warm, $repeats repeats")
 print(f"{'code':9} {'bed':5} {'cores':>5} {'spheres':>8} {'contacts/sphere':>15} "
       f"{'sphere-steps/s (median)':>24} {'min':>10} {'max':>10} {'wall s per sim. s':>18} "
-      f"{'default dt':>11} {'wall s per sim. s at it':>24}")
+      f"{'default dt':>11} {'wall s per sim. s at it':>24} {'cross-core ns':>14}")
 med = {}
 for key in sorted(data):
     code, bed, cores = key.split()
     r, c, n, own = data[key]
     med[key] = statistics.median(r)
     print(f"{code:9} {bed:5} {cores:>5} {n:>8} {c:>15.3f} {med[key]:>24.4g} {min(r):>10.4g} {max(r):>10.4g} "
-          f"{n / med[key] / dt:>18.1f} {own:>11.4g} {n / med[key] / own:>24.1f}")
+          f"{n / med[key] / dt:>18.1f} {own:>11.4g} {n / med[key] / own:>24.1f} "
+          f"{' '.join(f'{x:.0f}' for x in lat[key]):>14}")
+every = [x for v in lat.values() for x in v]
+print(f"cross-core ns: one cache line from one core to the other just before each timed run "
+      f"(lsc_core_latency), {min(every):.0f}-{max(every):.0f} ns in this run; threads sharing data gain "
+      f"less where it is large (docs/performance.md)")
 print(f"default dt: lsc's own rule (20 steps per contact of the smallest sphere at 1 m/s); the peers at the "
       f"step of their inputs, {dt:g} s")
 def ratio(a, b):
