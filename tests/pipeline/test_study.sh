@@ -106,4 +106,12 @@ mk -n SEEDS_AR1_mu0.4=1 > "$runs/make5.log" 2>&1 || fail "make -n SEEDS_AR1_mu0.
 ! grep -q "AR1_mu0.4/seed2" "$runs/make5.log" || fail "SEEDS_AR1_mu0.4=1 still makes seed 2"
 grep -q "lsc-summary -o $runs/AR1_mu0.4/summary.json $runs/AR1_mu0.4/seed1/summary.json\$" "$runs/make5.log" ||
   fail "the summary of AR1_mu0.4 does not use seed 1 alone"
+# One fill outside SEEDS, asked for by its profiles.h5 alone: make keeps
+# its upstream stage files (none is an intermediate file deleted at the end).
+mk_one() { make -f Makefile.runs --no-print-directory BUILD="$build" SCENE=pipelines/tiny.toml RUNS="$runs" \
+             ARS=1 MUS=0.1 SEEDS=1 THREADS=1 "$@"; }
+mk_one "$runs/AR1_mu0.1/seed3/profiles.h5" > "$runs/make6.log" 2>&1 || { cat "$runs/make6.log"; fail "one fill"; }
+for f in particles filled sheared fields profiles; do
+  [ -f "$runs/AR1_mu0.1/seed3/$f.h5" ] || fail "make deleted seed3/$f.h5 after making seed3/profiles.h5"
+done
 echo "1 passed, 0 failed"
