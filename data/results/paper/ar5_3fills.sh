@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The AR 5 cases with the fills of ar5/ (their committed profiles_seedN.h5
+# and summary_seedN.json) and every newer fill finished under NEW (default
+# runs/paper: <case>/seed<s>/profiles.h5 + summary.json), combined per case
+# by lsc-summary, plotted by lsc-plot and reported by lsc-report into OUT
+# (default runs/paper_ar5_3fills). Usage, from the repository root:
+#   data/results/paper/ar5_3fills.sh [NEW] [OUT]
+set -euo pipefail
+new=${1:-runs/paper} out=${2:-runs/paper_ar5_3fills}
+py=/usr/bin/python3
+rm -rf "$out"
+mkdir -p "$out"
+cases=()
+for mu in 0.01 0.1 0.2 0.4 0.8; do
+  c=AR5_mu$mu
+  cases+=("$c")
+  for f in data/results/paper/ar5/$c/summary_seed*.json; do
+    s=$(basename "$f" .json)
+    s=${s#summary_seed}
+    mkdir -p "$out/$c/seed$s"
+    cp "$f" "$out/$c/seed$s/summary.json"
+    cp "data/results/paper/ar5/$c/profiles_seed$s.h5" "$out/$c/seed$s/profiles.h5"
+  done
+  for d in "$new/$c"/seed*; do
+    [ -f "$d/summary.json" ] && [ -f "$d/profiles.h5" ] || continue
+    mkdir -p "$out/$c/$(basename "$d")"
+    cp "$d/summary.json" "$d/profiles.h5" "$out/$c/$(basename "$d")/"
+    [ -d "$d/timing" ] && cp -r "$d/timing" "$out/$c/$(basename "$d")/"
+  done
+  $py tools/lsc-summary -o "$out/$c/summary.json" "$out/$c"/seed*/summary.json
+  mkdir -p "$out/$c/figures"
+  $py tools/lsc-plot "$out/$c"/seed*/profiles.h5 -o "$out/$c/figures" > /dev/null
+done
+firsts=()
+for c in "${cases[@]}"; do firsts+=("$(ls -d "$out/$c"/seed* | head -1)/profiles.h5"); done
+mkdir -p "$out/figures"
+$py tools/lsc-plot "${firsts[@]}" -o "$out/figures" > /dev/null
+$py tools/lsc-report "$out" "${cases[@]}" --scene pipelines/paper.toml
