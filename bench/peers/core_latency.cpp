@@ -14,13 +14,16 @@ int main() {
   alignas(64) static std::atomic<long> token{0};
   constexpr long kTrips = 100000;
   std::vector<double> one_way;
+  bool two = true;
   for (int round = 0; round < 5; ++round) {
     token.store(0);
     const double t0 = omp_get_wtime();
 #pragma omp parallel num_threads(2)
     {
       const long me = omp_get_thread_num();
-      if (omp_get_num_threads() == 2)
+#pragma omp single
+      two = omp_get_num_threads() == 2;
+      if (two)
         for (long i = 0; i < kTrips; ++i) {
           while (token.load(std::memory_order_acquire) != 2 * i + me) {
           }
@@ -28,6 +31,10 @@ int main() {
         }
     }
     one_way.push_back((omp_get_wtime() - t0) / kTrips / 2 * 1e9);
+  }
+  if (!two) {
+    std::fprintf(stderr, "lsc_core_latency: needs two threads (OMP_THREAD_LIMIT?)\n");
+    return 1;
   }
   std::sort(one_way.begin(), one_way.end());
   std::printf("%.0f\n", one_way[2]);

@@ -69,6 +69,10 @@ struct SnapshotRows {
     rms.write(k, bc.rms);
     st.write(k, bc.status);
   }
+  // Writes what the datasets still cache; throws if that fails.
+  void close() {
+    for (h5::RowDataset* d : {&phi, &v, &s, &sc, &sk, &p, &yc, &w, &r2, &rms, &st}) d->close();
+  }
 };
 
 // /average: the window mean and standard deviation of every field, the bed
@@ -148,7 +152,7 @@ FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, c
   const h5::Group snap = out.create_group("snapshots");
   snap.write("time", reader.times(), "s");
   snap.write("step", reader.steps());
-  const SnapshotRows rows(snap, hsize_t(n), hsize_t(g.ny), hsize_t(g.nz));
+  SnapshotRows rows(snap, hsize_t(n), hsize_t(g.ny), hsize_t(g.nz));
   std::vector<Scalar> bed(n), outside(n), mean_width(n);
   Scalar h_sum = 0, h_sum2 = 0;
   FieldsAccumulator acc;
@@ -172,6 +176,7 @@ FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, c
       ++next;
     }
   }
+  rows.close();
   snap.write("bed_height", bed, "m");
   snap.write("outside_fraction", outside, "1");
   snap.write("band/mean_width", mean_width, "m");

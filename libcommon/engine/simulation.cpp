@@ -253,9 +253,11 @@ void Simulation::compute_forces() {
 // Sphere sums: each sphere's pairs as first member (force and torque on i),
 // then those in which it is the second member, in increasing p: a fixed
 // order, independent of the thread count. Rigid: then the body force and
-// torque about the centre of mass.
+// torque about the centre of mass. Never inlined, like pair_forces and
+// first_half, which also run both before a run's steps and inside them: one
+// compiled copy, so that a run in pieces gives the bits of one run.
 template <bool Friction, bool Rigid>
-void Simulation::sum_forces(Index k0, Index k1) {
+[[gnu::noinline]] void Simulation::sum_forces(Index k0, Index k1) {
   const NeighborList& nl = nl_;
   const Vec3 *PF = pf_.data(), *PTI = pti_.data(), *PTJ = ptj_.data();
   for (Index i = sphere_begin(k0); i < sphere_begin(k1); ++i) {
@@ -338,7 +340,7 @@ void Simulation::prepare_run() {
 // Velocity Verlet: half kick, drift (and free rotation for rigid bodies);
 // walls move with their prescribed velocity.
 template <bool Friction, bool Rigid>
-bool Simulation::first_half(Index k0, Index k1) {
+[[gnu::noinline]] bool Simulation::first_half(Index k0, Index k1) {
   Bodies& b = s_.bodies;
   const Scalar dt = dt_, h = 0.5 * dt_;
   const Vec3 g = fx_.gravity ? s_.gravity : Vec3::Zero();
@@ -430,7 +432,8 @@ void Simulation::run_kernel(int64_t steps) {
 }
 
 // Two barriers a step: after the first halves (every position known), and
-// after the pair loop (every pair force known); each thread's sums and
+// after the pair loop (every pair force known), one more and a single where
+// the guards run; each thread's sums and
 // kicks touch its own bodies and spheres only.
 template <bool Friction, bool Damping, bool Rigid>
 void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::exception_ptr& error) {

@@ -581,6 +581,8 @@ void RowDataset::write_raw(hsize_t row, hid_t mtype, const void* data, std::size
   check_status(H5Dwrite(d_.id(), mtype, ms.id(), fs.id(), H5P_DEFAULT, data), where_, "cannot write row");
 }
 
+void RowDataset::close() { check_status(d_.close(), where_, "cannot write rows"); }
+
 void RowDataset::write(hsize_t row, const std::vector<double>& data) const {
   write_raw(row, H5T_NATIVE_DOUBLE, data.data(), data.size());
 }

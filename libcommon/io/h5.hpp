@@ -141,6 +141,8 @@ class RowDataset {
                           const std::vector<hsize_t>& row_dims);
   void write(hsize_t row, const std::vector<double>& data) const;
   void write(hsize_t row, const std::vector<int32_t>& data) const;
+  // Closes the dataset, writing its cached chunks: throws if that fails.
+  void close();
 
  private:
   RowDataset() = default;

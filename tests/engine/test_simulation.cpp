@@ -84,8 +84,8 @@ TEST(Simulation, ResultsDoNotDependOnSkin) {
   EXPECT_LT(scale, 1e-7);
 }
 
-// Pair forces are summed per sphere in a fixed order and each thread's rows
-// depend on those rows alone: bitwise identical for any thread count, for
+// Pair forces are summed per sphere in a fixed order and each thread's
+// bodies depend on those bodies alone: bitwise identical for any thread count, for
 // spheres and for rods.
 TEST(Simulation, ResultsDoNotDependOnThreadCount) {
   const int before = omp_get_max_threads();
