@@ -431,10 +431,10 @@ void Simulation::run_kernel(int64_t steps) {
   if constexpr (!Rigid) s_.spheres.x = s_.bodies.x;
 }
 
-// Two barriers a step: after the first halves (every position known), and
-// after the pair loop (every pair force known), one more and a single where
-// the guards run; each thread's sums and
-// kicks touch its own bodies and spheres only.
+// Two barriers a step: after the first halves (every position known) and
+// after the pair loop (every pair force known); a guard step adds one more
+// and a single. Each thread's sums and kicks touch its own bodies and
+// spheres only.
 template <bool Friction, bool Damping, bool Rigid>
 void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::exception_ptr& error) {
   const PairArrays pa = pair_arrays();
