@@ -1,6 +1,7 @@
 #include "libcommon/engine/state.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <limits>
 
 namespace lsc {
@@ -82,6 +83,56 @@ void update_sphere_positions(State& s) {
     const int32_t k = sp.body[i];
     sp.x[i] = b.count[k] == 1 ? b.x[k] : Vec3(b.x[k] + b.q[k] * sp.offset[i]);
   }
+}
+
+void permute_bodies(State& s, const std::vector<int32_t>& order) {
+  const Bodies& b = s.bodies;
+  const std::size_t nb = b.size();
+  std::vector<uint8_t> seen(nb, 0);
+  if (order.size() != nb) throw Error("permute_bodies: the order does not list every body once");
+  for (int32_t k : order) {
+    if (k < 0 || static_cast<std::size_t>(k) >= nb || seen[k])
+      throw Error("permute_bodies: the order does not list every body once");
+    seen[k] = 1;
+  }
+  State o;
+  Bodies& ob = o.bodies;
+  Spheres& os = o.spheres;
+  std::vector<int32_t> new_sphere(s.num_spheres());
+  for (std::size_t n = 0; n < nb; ++n) {
+    const int32_t k = order[n];
+    push_body(o, b.x[k], b.q[k], b.mass[k], b.inertia[k], b.count[k], b.kinematic[k] != 0, b.v[k]);
+    ob.q.back() = b.q[k];  // as stored (push_body normalises)
+    ob.w.back() = b.w[k];
+    for (int32_t i = b.first[k]; i < b.first[k] + b.count[k]; ++i) {
+      new_sphere[i] = static_cast<int32_t>(os.size());
+      os.x.push_back(s.spheres.x[i]);
+      os.r.push_back(s.spheres.r[i]);
+      os.body.push_back(static_cast<int32_t>(n));
+      os.offset.push_back(s.spheres.offset[i]);
+    }
+  }
+  // The spring is the tangential force on i: swapping i and j turns it.
+  ContactHistory& h = s.history;
+  for (std::size_t c = 0; c < h.i.size(); ++c) {
+    int32_t i = new_sphere[h.i[c]], j = new_sphere[h.j[c]];
+    if (i > j) {
+      std::swap(i, j);
+      h.spring[c] = -h.spring[c];
+    }
+    h.i[c] = i;
+    h.j[c] = j;
+  }
+  s.bodies = std::move(ob);
+  s.spheres = std::move(os);
+}
+
+std::vector<int32_t> slab_order(const State& s, int axis) {
+  std::vector<int32_t> order(s.num_bodies());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int32_t>(k);
+  const auto& x = s.bodies.x;
+  std::stable_sort(order.begin(), order.end(), [&](int32_t a, int32_t c) { return x[a][axis] < x[c][axis]; });
+  return order;
 }
 
 }  // namespace lsc

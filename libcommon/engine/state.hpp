@@ -87,6 +87,18 @@ int32_t add_wall_sphere(State& s, const Vec3& x, Scalar radius, const Vec3& v);
 // Recomputes sphere world positions from the bodies.
 void update_sphere_positions(State& s);
 
+// Puts the bodies in the order `order` (new body k is old body order[k], a
+// permutation of all bodies), their spheres following them in their own
+// order; the contact history is renumbered (i < j kept, the spring turned
+// with the pair). Throws Error when `order` is not a permutation.
+void permute_bodies(State& s, const std::vector<int32_t>& order);
+
+// The bodies by their centre's coordinate on `axis` (ties by index). The
+// engine gives each thread a contiguous range of bodies, so in this order
+// each thread owns a slab across the axis and only the spheres near a slab's
+// faces are read by two threads.
+std::vector<int32_t> slab_order(const State& s, int axis);
+
 // One touching sphere pair, for output and coarse-graining.
 struct Contact {
   int32_t si, sj;  // spheres
