@@ -27,11 +27,16 @@ const FilledBed& bed(const char* env) {
 
 // fx picks the kernel through the material (effects_of): an effect left out
 // is switched off by zeroing its coefficient. `guarded`: the production run
-// guards (scene_guards, every 100 steps), to measure their cost.
-void run_bed(benchmark::State& st, const char* env, Effects fx, bool guarded = false) {
+// guards (scene_guards, every 100 steps), to measure their cost. `order`:
+// the bodies first put in order of their coordinate on that axis
+// (slab_order; -1: as in the file, y order since lsc-fill writes it). In z
+// order, as in the fills before, each thread owns a layer and far more
+// contacts join the two threads' bodies (SPEC bed: 9.5 % against 2.2 %).
+void run_bed(benchmark::State& st, const char* env, Effects fx, bool guarded = false, int order = -1) {
   const FilledBed& b = bed(env);
   omp_set_num_threads(static_cast<int>(st.range(0)));
   State s = b.state;
+  if (order >= 0) permute_bodies(s, slab_order(s, order));
   if (!fx.friction) s.material.friction = 0;
   if (!fx.damping) s.material.damping = 0;
   // dt = 2e-5 s for spheres as in the LIGGGHTS reference run; rods use the
@@ -65,6 +70,11 @@ BENCHMARK_CAPTURE(run_bed, spheres_full, "LSC_BENCH_SPHERES", kFull)
     ->Arg(2)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, spheres_full_zorder, "LSC_BENCH_SPHERES", kFull, false, 2)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(run_bed, spheres_full_guarded, "LSC_BENCH_SPHERES", kFull, true)
     ->Arg(1)
     ->UseRealTime()
@@ -80,6 +90,11 @@ BENCHMARK_CAPTURE(run_bed, spheres_frictionless_undamped, "LSC_BENCH_SPHERES", k
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(run_bed, rods_full, "LSC_BENCH_RODS", kFull)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, rods_full_zorder, "LSC_BENCH_RODS", kFull, false, 2)
     ->Arg(1)
     ->Arg(2)
     ->UseRealTime()

@@ -55,7 +55,17 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
   // Pour in rounds: fill the cell up to the top of the side walls with
   // non-overlapping particles, let them fall for pour_time, repeat.
   const Scalar pour_time = 0.15;
-  std::size_t placed = place_particles(s, c, diameters, 0, c.cell_length()[2]);
+  // After each placement all bodies, walls included, go in y order: the
+  // engine gives each thread a contiguous range of bodies, which is then a
+  // slab across y that the fill and the shear hardly mix (particles fall
+  // and flow along x; docs/performance.md). The order is kept from here on:
+  // indices stay stable in every file.
+  auto pour = [&](std::size_t first) {
+    const std::size_t n = place_particles(s, c, diameters, first, c.cell_length()[2]);
+    permute_bodies(s, slab_order(s, 1));
+    return n;
+  };
+  std::size_t placed = pour(0);
   if (placed == 0) throw Error("fill: cannot place a single particle in the cell; the cell is too small");
   const Scalar dt = scene_time_step(c, s);
   Scalar mass = 0;
@@ -99,7 +109,7 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
     }
     sim.store_history();
     if (placed == diameters.size()) break;
-    const std::size_t more = place_particles(s, c, diameters, placed, c.cell_length()[2]);
+    const std::size_t more = pour(placed);
     if (more == 0)
       throw Error("fill: cannot place " + std::to_string(diameters.size()) +
                   " particles without overlap in the cell (" + std::to_string(placed) +

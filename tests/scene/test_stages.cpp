@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <numeric>
 #include <thread>
 
 #include "libcommon/base/cli.hpp"
@@ -97,6 +98,24 @@ TEST(Fill, SmallCellSettlesWithoutOverlapsAtTheExpectedHeight) {
   const double H = f.open_group("fill").attr_double("height");
   EXPECT_GT(H, volume / (0.70 * area));
   EXPECT_LT(H, volume / (0.45 * area) + c.wall_diameter);
+  // The bodies, walls included, in y order (slabs for the threads): fewer
+  // contacts join the two halves of the body range than in z order (layers,
+  // as the pours came) and hardly more than in the y order of the final
+  // positions (settling moved the bodies a little since the last pour).
+  auto joining = [&](const std::vector<int32_t>& order) {
+    std::vector<std::size_t> rank(s.num_bodies());
+    for (std::size_t k = 0; k < order.size(); ++k) rank[order[k]] = k;
+    const std::size_t cut = s.num_bodies() / 2;
+    int n = 0;
+    for (std::size_t c = 0; c < s.history.i.size(); ++c)
+      n += (rank[s.spheres.body[s.history.i[c]]] < cut) != (rank[s.spheres.body[s.history.j[c]]] < cut);
+    return n;
+  };
+  std::vector<int32_t> as_stored(s.num_bodies());
+  std::iota(as_stored.begin(), as_stored.end(), 0);
+  const int in_file = joining(as_stored), layers = joining(slab_order(s, 2)), now = joining(slab_order(s, 1));
+  EXPECT_LT(in_file, layers) << "contacts joining the halves of the body range";
+  EXPECT_LE(in_file, 2 * now) << "contacts joining the halves of the body range";
 }
 
 TEST(Shear, ParticlesTouchingEachWallMoveWithIt) {
