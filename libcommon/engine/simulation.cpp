@@ -84,17 +84,10 @@ template <bool Friction, bool Damping, bool Rigid>
     }
   }
 }
-// The pairs [lo, hi) of the calling thread in a parallel region: n pairs
-// cut at multiples of kPairBlock. The vectorised pair loop then meets each
-// pair at the same place of a vector (main loop, epilogue or remainder) for
-// any thread count, so its bits do not depend on it.
+// The pairs are cut at multiples of kPairBlock: the vectorised pair loop
+// then meets each pair at the same place of a vector (main loop, epilogue or
+// remainder) for any thread count, so its bits do not depend on it.
 constexpr Index kPairBlock = 16;
-std::pair<Index, Index> thread_pairs(Index n) {
-  const int nt = omp_get_num_threads(), t = omp_get_thread_num();
-  const Index blocks = (n + kPairBlock - 1) / kPairBlock;
-  auto bound = [&](int k) { return std::min(n, blocks * k / nt * kPairBlock); };
-  return {bound(t), bound(t + 1)};
-}
 // The likely cause named by the guards of a blow-up.
 constexpr const char* kStepCause =
     "the time step is too large for the contact (run.dt), or material.damping or material.youngs is too "
@@ -206,6 +199,17 @@ std::pair<Simulation::Index, Simulation::Index> Simulation::thread_bodies() cons
   return {bound(t), bound(t + 1)};
 }
 
+// The pairs of a thread's bodies k0 .. k1-1: the rows of their spheres (the
+// pairs in which they are the first member), so that the thread computes
+// the pairs of its own slab; cut at a multiple of kPairBlock.
+std::pair<Simulation::Index, Simulation::Index> Simulation::thread_pairs(Index k0, Index k1) const {
+  const Index np = static_cast<Index>(nl_.num_pairs()), nb = static_cast<Index>(s_.bodies.size());
+  auto cut = [&](Index k) {
+    return k == nb ? np : std::min<Index>(np, nl_.row[sphere_begin(k)] / kPairBlock * kPairBlock);
+  };
+  return {cut(k0), cut(k1)};
+}
+
 bool Simulation::threaded() const { return static_cast<Index>(s_.num_spheres()) > kParallelMin; }
 
 Simulation::Index Simulation::sphere_begin(Index k) const {
@@ -238,13 +242,12 @@ template <bool Friction, bool Damping, bool Rigid>
 void Simulation::compute_forces() {
   const double t0 = omp_get_wtime();
   const PairArrays pa = pair_arrays();
-  const Index np = static_cast<Index>(nl_.num_pairs());
 #pragma omp parallel if (threaded())
   {
-    const auto [p0, p1] = thread_pairs(np);
+    const auto [k0, k1] = thread_bodies();
+    const auto [p0, p1] = thread_pairs(k0, k1);
     pair_forces<Friction, Damping, Rigid>(pa, pm_, dt_, static_cast<int32_t>(p0), static_cast<int32_t>(p1));
 #pragma omp barrier
-    const auto [k0, k1] = thread_bodies();
     sum_forces<Friction, Rigid>(k0, k1);
   }
   timers.force += omp_get_wtime() - t0;
@@ -438,7 +441,6 @@ void Simulation::run_kernel(int64_t steps) {
 template <bool Friction, bool Damping, bool Rigid>
 void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::exception_ptr& error) {
   const PairArrays pa = pair_arrays();
-  const Index np = static_cast<Index>(nl_.num_pairs());
   const int64_t first = done, step_at_first = s_.step;
   const int64_t guard_every = guards_.interval;
   int* moved = moved_.data();
@@ -446,8 +448,8 @@ void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::e
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     const bool master = t == 0;  // keeps the step count, the timers and the wall work
-    const auto [p0, p1] = thread_pairs(np);
     const auto [k0, k1] = thread_bodies();
+    const auto [p0, p1] = thread_pairs(k0, k1);
     for (int64_t n = first; n < steps; ++n) {
       const double t0 = master ? omp_get_wtime() : 0;
       pair_forces<Friction, Damping, Rigid>(pa, pm_, dt_, static_cast<int32_t>(p0), static_cast<int32_t>(p1));

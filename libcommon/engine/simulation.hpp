@@ -136,6 +136,7 @@ class Simulation {
   // The bodies [k0, k1) of the calling thread in a parallel region: one
   // contiguous range per thread with about equal work (body_cost_).
   std::pair<Index, Index> thread_bodies() const;
+  std::pair<Index, Index> thread_pairs(Index k0, Index k1) const;
   Index sphere_begin(Index k) const;
   bool threaded() const;  // enough spheres for the step's loops to run on all threads
   // The pair loop's arrays, its outputs sized to the list.
