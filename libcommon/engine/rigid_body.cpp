@@ -1,6 +1,7 @@
 #include "libcommon/engine/rigid_body.hpp"
 
 #include <cmath>
+#include <cstddef>
 
 namespace lsc {
 
@@ -19,9 +20,11 @@ namespace {
 // rotation by 4 atan(phi/4) = phi - phi^3/48 + ...: no trigonometry, still
 // orthogonal, odd in h (time reversible) and a function of the conserved
 // pi_A only (each sub-step stays the exact flow of a modified Hamiltonian).
+// q = (w, v) and pi in scalars, so that a loop over bodies vectorises.
 template <int A>
-inline void rotate_axis(Quat& q, Vec3& pi, const Vec3& inertia, Scalar h) {
-  const Scalar t = 0.25 * h * pi[A] / inertia[A];
+[[gnu::always_inline]] inline void rotate_axis(Scalar& w, Scalar (&v)[3], Scalar (&pi)[3],
+                                               const Scalar (&inv_i)[3], Scalar h) {
+  const Scalar t = 0.25 * h * pi[A] * inv_i[A];
   const Scalar inv = 1 / (1 + t * t);
   const Scalar ch = (1 - t * t) * inv, sh = 2 * t * inv;  // cos, sin of the half angle
   const Scalar c = ch * ch - sh * sh, s = 2 * sh * ch;    // cos, sin of the angle
@@ -31,21 +34,43 @@ inline void rotate_axis(Quat& q, Vec3& pi, const Vec3& inertia, Scalar h) {
   pi[B] = c * pb + s * pd;
   pi[D] = -s * pb + c * pd;
   // q <- q * (ch, sh e_A), the Hamilton product written out for an axis.
-  const Scalar w = q.w(), qa = q.vec()[A], qb = q.vec()[B], qd = q.vec()[D];
-  q.w() = w * ch - qa * sh;
-  q.vec()[A] = w * sh + qa * ch;
-  q.vec()[B] = qb * ch + qd * sh;
-  q.vec()[D] = qd * ch - qb * sh;
+  const Scalar w0 = w, qa = v[A], qb = v[B], qd = v[D];
+  w = w0 * ch - qa * sh;
+  v[A] = w0 * sh + qa * ch;
+  v[B] = qb * ch + qd * sh;
+  v[D] = qd * ch - qb * sh;
 }
 }  // namespace
 
+void rotate_free(Quat* q, Vec3* pi, const Vec3* inv_inertia, std::ptrdiff_t n, Scalar dt) {
+  static_assert(sizeof(Quat) == 4 * sizeof(Scalar), "quaternions are read as (x, y, z, w) scalars");
+  Scalar* Q = q->coeffs().data();
+  Scalar* P = pi->data();
+  const Scalar* I = inv_inertia->data();
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC ivdep
+#endif
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    Scalar v[3] = {Q[4 * k], Q[4 * k + 1], Q[4 * k + 2]}, w = Q[4 * k + 3];
+    Scalar p[3] = {P[3 * k], P[3 * k + 1], P[3 * k + 2]};
+    const Scalar ii[3] = {I[3 * k], I[3 * k + 1], I[3 * k + 2]};
+    rotate_axis<0>(w, v, p, ii, 0.5 * dt);
+    rotate_axis<1>(w, v, p, ii, 0.5 * dt);
+    rotate_axis<2>(w, v, p, ii, dt);
+    rotate_axis<1>(w, v, p, ii, 0.5 * dt);
+    rotate_axis<0>(w, v, p, ii, 0.5 * dt);
+    const Scalar norm = 1 / std::sqrt(w * w + v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (int a = 0; a < 3; ++a) {
+      Q[4 * k + a] = v[a] * norm;
+      P[3 * k + a] = p[a];
+    }
+    Q[4 * k + 3] = w * norm;
+  }
+}
+
 void rotate_free(Quat& q, Vec3& pi, const Vec3& inertia, Scalar dt) {
-  rotate_axis<0>(q, pi, inertia, 0.5 * dt);
-  rotate_axis<1>(q, pi, inertia, 0.5 * dt);
-  rotate_axis<2>(q, pi, inertia, dt);
-  rotate_axis<1>(q, pi, inertia, 0.5 * dt);
-  rotate_axis<0>(q, pi, inertia, 0.5 * dt);
-  q.normalize();
+  const Vec3 inv = inertia.cwiseInverse();
+  rotate_free(&q, &pi, &inv, 1, dt);
 }
 
 }  // namespace lsc

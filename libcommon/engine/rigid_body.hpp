@@ -1,5 +1,6 @@
 // Rigid multi-sphere bodies: the rod shape and the rotation integrator.
 #pragma once
+#include <cstddef>
 #include <vector>
 
 #include "libcommon/engine/state.hpp"
@@ -19,5 +20,8 @@ void rod_shape(Scalar d_eq, int aspect_ratio, std::vector<Vec3>& offsets, std::v
 // 4 atan(omega_a h / 4) (no trigonometric calls). Second order, symplectic,
 // keeps |q| = 1 and |pi| exactly, and carries the gyroscopic term.
 void rotate_free(Quat& q, Vec3& pi, const Vec3& inertia, Scalar dt);
+// The same for bodies 0 .. n-1 of arrays, with the inverse principal moments
+// (0 for a body that does not turn): one loop across bodies, vectorised.
+void rotate_free(Quat* q, Vec3* pi, const Vec3* inv_inertia, std::ptrdiff_t n, Scalar dt);
 
 }  // namespace lsc

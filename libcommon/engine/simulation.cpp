@@ -140,6 +140,7 @@ Simulation::Simulation(State& state, Scalar dt, Scalar skin)
     sv_.assign(ns, Vec3::Zero());
     bf_.assign(b.size(), Vec3::Zero());
     bt_.assign(b.size(), Vec3::Zero());
+    pi_.assign(b.size(), Vec3::Zero());
     rot_.resize(b.size());
     for (std::size_t k = 0; k < b.size(); ++k) rot_[k] = b.q[k].toRotationMatrix();
   }
@@ -353,7 +354,7 @@ template <bool Friction, bool Rigid>
   for (Index k = k0; k < k1; ++k) {
     if (b.kinematic[k]) {
       b.x[k] += dt * b.v[k];
-      if constexpr (Rigid) place_spheres(k);
+      if constexpr (Rigid) pi_[k] = Vec3::Zero();  // turns by nothing below
       continue;
     }
     const Vec3 a = inv_mass_[k] * BF[k] + g;
@@ -364,24 +365,32 @@ template <bool Friction, bool Rigid>
     // the half-step ones (set_predicted_velocities).
     vp_[k] = predict_ ? Vec3(b.v[k] + h * a) : b.v[k];
     if constexpr (Rigid) {
-      // Angular momentum in the body frame, half kick, then the DLM split
-      // (rot_: the rotation at the step's start, then the new one).
-      const Vec3 tb = h * (rot_[k].transpose() * BT[k]);
-      Vec3 pi = b.inertia[k].cwiseProduct(rot_[k].transpose() * b.w[k]) + tb;
-      rotate_free(b.q[k], pi, b.inertia[k], dt);
-      rot_[k] = b.q[k].toRotationMatrix();
-      b.w[k] = rot_[k] * pi.cwiseProduct(inv_inertia_[k]);
-      wp_[k] = predict_
-                   ? Vec3(rot_[k] * (pi + rot_[k].transpose() * (h * BT[k])).cwiseProduct(inv_inertia_[k]))
-                   : b.w[k];
-      place_spheres(k);
+      // Angular momentum in the body frame after the half kick (rot_: the
+      // rotation at the step's start).
+      pi_[k] = b.inertia[k].cwiseProduct(rot_[k].transpose() * b.w[k]) + h * (rot_[k].transpose() * BT[k]);
     } else if constexpr (kRotate) {
       const Vec3 dw = (h * inv_inertia_[k][0]) * BT[k];
       b.w[k] += dw;
       wp_[k] = predict_ ? Vec3(b.w[k] + dw) : b.w[k];
     }
   }
-  if constexpr (Rigid) return nl_.moved(s_.spheres.x, sphere_begin(k0), sphere_begin(k1));
+  if constexpr (Rigid) {
+    // The DLM split for all the range's bodies in one vectorised loop, then
+    // the new rotation, angular velocity and sphere positions.
+    rotate_free(b.q.data() + k0, pi_.data() + k0, inv_inertia_.data() + k0, k1 - k0, dt);
+    for (Index k = k0; k < k1; ++k) {
+      if (!b.kinematic[k]) {
+        const Vec3& pi = pi_[k];
+        rot_[k] = b.q[k].toRotationMatrix();
+        b.w[k] = rot_[k] * pi.cwiseProduct(inv_inertia_[k]);
+        wp_[k] = predict_
+                     ? Vec3(rot_[k] * (pi + rot_[k].transpose() * (h * BT[k])).cwiseProduct(inv_inertia_[k]))
+                     : b.w[k];
+      }
+      place_spheres(k);
+    }
+    return nl_.moved(s_.spheres.x, sphere_begin(k0), sphere_begin(k1));
+  }
   return nl_.moved(b.x, k0, k1);
 }
 

@@ -171,6 +171,7 @@ class Simulation {
   // Per body: rotation matrix of q, body -> world (rigid scenes): set at
   // construction, at the start of each run and where the kick turns a body.
   std::vector<Mat3> rot_;
+  std::vector<Vec3> pi_;  // rigid: body-frame angular momentum within a first half
   // Cumulative work per body (its spheres' listed pairs, its spheres and
   // kick), set at each neighbour build: body_cost_[k] is that of bodies < k.
   std::vector<int64_t> body_cost_;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "libcommon/engine/rigid_body.hpp"
 #include "libcommon/engine/simulation.hpp"
@@ -86,4 +87,42 @@ TEST(RigidBody, SymmetricTopPrecessesAtTheoreticalRate) {
   EXPECT_LT((L_end - L).norm(), 1e-9 * L.norm());
   const double e0 = 0.5 * w_body.dot(I.cwiseProduct(w_body));
   EXPECT_NEAR(sim.kinetic_energy() / e0, 1.0, 1e-6);  // bounded splitting error
+}
+
+// The vectorised loop over bodies gives each body the bits it gets alone
+// (the scalar remainder), wherever it falls in a vector: a thread's range
+// of bodies may start anywhere, so the results must not depend on it. And
+// it conserves |pi| and |q| and leaves a body with zero inverse moments
+// (a wall sphere) as it was.
+TEST(RigidBody, FreeRotationOfManyBodiesEqualsOneAtATime) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<Scalar> g(0, 1);
+  const int n = 37;
+  std::vector<Quat> q(n);
+  std::vector<Vec3> pi(n), inv(n);
+  for (int k = 0; k < n; ++k) {
+    q[k] = Quat(g(rng), g(rng), g(rng), g(rng)).normalized();
+    pi[k] = 1e-6 * Vec3(g(rng), g(rng), g(rng));
+    inv[k] = Vec3(1 + std::abs(g(rng)), 1 + std::abs(g(rng)), 3 + std::abs(g(rng))) * 1e5;
+  }
+  inv[7].setZero();  // a wall sphere: unit orientation, no angular momentum
+  q[7] = Quat::Identity();
+  pi[7].setZero();
+  const Scalar dt = 2e-5;
+  for (int start : {0, 1, 3, 5}) {
+    std::vector<Quat> qa = q, qb = q;
+    std::vector<Vec3> pa = pi, pb = pi;
+    rotate_free(qa.data() + start, pa.data() + start, inv.data() + start, n - start, dt);
+    for (int k = start; k < n; ++k) {
+      rotate_free(&qb[k], &pb[k], &inv[k], 1, dt);
+      EXPECT_EQ(qa[k].coeffs(), qb[k].coeffs()) << "body " << k << " from " << start;
+      EXPECT_EQ(pa[k], pb[k]) << "body " << k << " from " << start;
+      EXPECT_NEAR(pa[k].norm(), pi[k].norm(), 1e-14 * pi[k].norm() + 1e-30);
+      EXPECT_NEAR(qa[k].norm(), 1, 1e-15);
+    }
+  }
+  std::vector<Quat> qw = q;
+  std::vector<Vec3> pw = pi;
+  rotate_free(qw.data(), pw.data(), inv.data(), n, dt);
+  EXPECT_EQ(qw[7].coeffs(), q[7].coeffs());
 }
