@@ -18,6 +18,7 @@ import re
 import numpy as np
 
 import lsc
+from lsc import atomic
 
 # The observables of the study, from each seed's summary.json (lsc-profiles)
 # and from sheared.h5 (the rest): key -> label. delta_p_mid is the middle
@@ -310,7 +311,4 @@ def to_json(obj):
 
 
 def write_json(path, obj):
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        json.dump(to_json(obj), f, indent=1)
-    os.replace(tmp, path)
+    atomic.write_text(path, json.dumps(to_json(obj), indent=1))

@@ -140,5 +140,28 @@ class Reader(unittest.TestCase):
             lsc.read_summary(self.path("junk.h5"))
 
 
+class Atomic(unittest.TestCase):
+    """lsc.atomic: an output is replaced whole, or not at all when its writer fails."""
+
+    def test_replaces_whole_or_keeps_the_old_file(self):
+        from lsc import atomic
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "figure.png")
+            atomic.write_text(path, "old")
+            with self.assertRaises(RuntimeError):
+                with atomic.output(path) as tmp:
+                    self.assertTrue(tmp.endswith(".png"), tmp)  # writers pick the format by it
+                    with open(tmp, "w") as f:
+                        f.write("half")
+                    raise RuntimeError("writer failed")
+            with open(path) as f:
+                self.assertEqual(f.read(), "old")
+            self.assertEqual(os.listdir(d), ["figure.png"])
+            atomic.write_json(path, {"a": 1}, indent=1)
+            with open(path) as f:
+                self.assertEqual(json.load(f), {"a": 1})
+            self.assertEqual(os.listdir(d), ["figure.png"])
+
+
 if __name__ == "__main__":
     unittest.main()
