@@ -140,6 +140,23 @@ class Reader(unittest.TestCase):
             lsc.read_summary(self.path("junk.h5"))
 
 
+class Fit(unittest.TestCase):
+    """lsc.fit.weighted_line against the normal equations solved here."""
+
+    def test_weighted_line(self):
+        from lsc import fit
+        x, y, se = [0.0, 0.1, 0.4, 0.8], [1.0, 1.3, 1.7, 2.9], [0.1, 0.2, 0.1, 0.4]
+        (a, b), (sa, sb) = fit.weighted_line(x, y, se)
+        wt = 1 / np.array(se) ** 2
+        m = np.vstack([np.ones(4), x]).T
+        cov = np.linalg.inv(m.T @ (m * wt[:, None]))
+        beta = cov @ (m.T @ (wt * np.array(y)))
+        np.testing.assert_allclose([a, b], beta, rtol=1e-12)
+        np.testing.assert_allclose([sa, sb], np.sqrt(np.diag(cov)), rtol=1e-12)
+        self.assertIsNone(fit.weighted_line([1, 1], [1, 2], [1, 1]))  # one distinct x
+        self.assertIsNone(fit.weighted_line([0, 1], [1, 2], [1, None]))  # a point without an error
+
+
 class Atomic(unittest.TestCase):
     """lsc.atomic: an output is replaced whole, or not at all when its writer fails."""
 

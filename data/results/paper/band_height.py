@@ -22,6 +22,9 @@ import sys
 import h5py
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "python"))
+from lsc import fit  # noqa: E402
+
 ROOT = sys.argv[1] if len(sys.argv) > 1 else os.path.dirname(os.path.abspath(__file__))
 MUS = ["0.01", "0.1", "0.2", "0.4", "0.8"]
 
@@ -40,15 +43,6 @@ def case(folder):
     return float(np.mean(heights)), summary["band_width"], summary["band_width_se"], len(paths)
 
 
-def slope(x, y, e):
-    """Weighted straight line y = a + b x: b and its standard error."""
-    wt = 1 / np.asarray(e) ** 2
-    a = np.vstack([np.ones_like(x), x]).T
-    cov = np.linalg.inv(a.T @ (a * wt[:, None]))
-    beta = cov @ (a.T @ (wt * np.asarray(y)))
-    return beta, np.sqrt(np.diag(cov))
-
-
 def main():
     print("| AR | μ | fills | H [mm] | W [mm] | W / H^(2/3) [m^(1/3)] |")
     print("|---|---|---|---|---|---|")
@@ -64,9 +58,9 @@ def main():
             rows.append((float(mu), w, w_se, s, s_se))
             print(f"| {ar} | {mu} | {n} | {h * 1e3:.1f} | {w * 1e3:.1f} ± {w_se * 1e3:.1f} | {s:.4f} ± {s_se:.4f} |")
         if len(rows) > 2:
-            mu, w, w_se, s, s_se = (np.array(c) for c in zip(*rows))
-            (_, wb), (_, wb_se) = slope(mu, w, w_se)
-            (sa, sb), (_, sb_se) = slope(mu, s, s_se)
+            mu, w, w_se, s, s_se = zip(*rows)
+            (_, wb), (_, wb_se) = fit.weighted_line(mu, w, w_se)
+            (sa, sb), (_, sb_se) = fit.weighted_line(mu, s, s_se)
             fits.append(f"AR {ar}: dW/dμ = {wb * 1e3:+.1f} ± {wb_se * 1e3:.1f} mm; "
                         f"d(W/H^(2/3))/dμ relative to its value at μ = 0: {sb / sa:+.2f} ± {sb_se / sa:.2f}")
     print()

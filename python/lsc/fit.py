@@ -1,0 +1,23 @@
+"""Straight-line fits of results that carry standard errors."""
+import math
+
+
+def _finite(v):
+    return v is not None and isinstance(v, (int, float)) and math.isfinite(v)
+
+
+def weighted_line(x, y, se):
+    """Least-squares line y = a + b x with weights 1/se^2: ((a, b), (se_a,
+    se_b)). Points without a finite positive se are left out; None when fewer
+    than two distinct x remain."""
+    pts = [(float(a), float(b), float(s)) for a, b, s in zip(x, y, se)
+           if _finite(a) and _finite(b) and _finite(s) and s > 0]
+    if len({a for a, _, _ in pts}) < 2:
+        return None
+    w = [1 / s ** 2 for _, _, s in pts]
+    sw = sum(w)
+    xm = sum(wi * a for wi, (a, _, _) in zip(w, pts)) / sw
+    ym = sum(wi * b for wi, (_, b, _) in zip(w, pts)) / sw
+    sxx = sum(wi * (a - xm) ** 2 for wi, (a, _, _) in zip(w, pts))
+    slope = sum(wi * (a - xm) * (b - ym) for wi, (a, b, _) in zip(w, pts)) / sxx
+    return (ym - slope * xm, slope), (math.sqrt(1 / sw + xm ** 2 / sxx), math.sqrt(1 / sxx))
