@@ -30,8 +30,9 @@ const FilledBed& bed(const char* env) {
 // guards (scene_guards, every 100 steps), to measure their cost. `order`:
 // the bodies first put in order of their coordinate on that axis
 // (slab_order; -1: as in the file, y order since lsc-fill writes it). In z
-// order, as in the fills before, each thread owns a layer and far more
-// contacts join the two threads' bodies (SPEC bed: 9.5 % against 2.2 %).
+// order (close to the fills before, which also put all walls first) each
+// thread owns a layer and far more contacts join the two threads' bodies
+// (SPEC bed: 9.5 % against 2.2 %; the old fill order 13.7 %).
 void run_bed(benchmark::State& st, const char* env, Effects fx, bool guarded = false, int order = -1) {
   const FilledBed& b = bed(env);
   omp_set_num_threads(static_cast<int>(st.range(0)));

@@ -354,7 +354,7 @@ template <bool Friction, bool Rigid>
   for (Index k = k0; k < k1; ++k) {
     if (b.kinematic[k]) {
       b.x[k] += dt * b.v[k];
-      if constexpr (Rigid) pi_[k] = Vec3::Zero();  // turns by nothing below
+      if constexpr (Rigid) pi_[k] = Vec3::Zero();  // turns by nothing below (q only renormalised)
       continue;
     }
     const Vec3 a = inv_mass_[k] * BF[k] + g;

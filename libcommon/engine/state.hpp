@@ -55,7 +55,8 @@ struct Spheres {
 };
 
 // Tangential spring of each live contact, keyed by the sphere indices
-// (i < j); sphere indices are stable for the life of a state.
+// (i < j); sphere indices are stable for the life of a state (only
+// permute_bodies renumbers them, which lsc-fill does while it places).
 struct ContactHistory {
   std::vector<int32_t> i, j;
   std::vector<Vec3> spring;  // stored tangential force of the Mindlin spring [N]
@@ -90,7 +91,9 @@ void update_sphere_positions(State& s);
 // Puts the bodies in the order `order` (new body k is old body order[k], a
 // permutation of all bodies), their spheres following them in their own
 // order; the contact history is renumbered (i < j kept, the spring turned
-// with the pair). Throws Error when `order` is not a permutation.
+// with the pair). Throws Error when `order` is not a permutation. A
+// Simulation built on the state must not be used afterwards (build a new
+// one: its lists and neighbour list follow the old order).
 void permute_bodies(State& s, const std::vector<int32_t>& order);
 
 // The bodies by their centre's coordinate on `axis` (ties by index). The

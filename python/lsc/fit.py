@@ -1,9 +1,10 @@
 """Straight-line fits of results that carry standard errors."""
 import math
+import numbers
 
 
 def _finite(v):
-    return v is not None and isinstance(v, (int, float)) and math.isfinite(v)
+    return isinstance(v, numbers.Real) and math.isfinite(v)
 
 
 def weighted_line(x, y, se):

@@ -93,7 +93,8 @@ TEST(RigidBody, SymmetricTopPrecessesAtTheoreticalRate) {
 // (the scalar remainder), wherever it falls in a vector: a thread's range
 // of bodies may start anywhere, so the results must not depend on it. And
 // it conserves |pi| and |q| and leaves a body with zero inverse moments
-// (a wall sphere) as it was.
+// and a unit orientation (a wall sphere) as it was (an orientation not of
+// unit length to the last bit would only be renormalised).
 TEST(RigidBody, FreeRotationOfManyBodiesEqualsOneAtATime) {
   std::mt19937_64 rng(5);
   std::normal_distribution<Scalar> g(0, 1);

@@ -59,8 +59,11 @@ def main():
             print(f"| {ar} | {mu} | {n} | {h * 1e3:.1f} | {w * 1e3:.1f} ± {w_se * 1e3:.1f} | {s:.4f} ± {s_se:.4f} |")
         if len(rows) > 2:
             mu, w, w_se, s, s_se = zip(*rows)
-            (_, wb), (_, wb_se) = fit.weighted_line(mu, w, w_se)
-            (sa, sb), (_, sb_se) = fit.weighted_line(mu, s, s_se)
+            lw, ls = fit.weighted_line(mu, w, w_se), fit.weighted_line(mu, s, s_se)
+            if lw is None or ls is None:
+                sys.exit(f"band_height.py: AR {ar}: no straight line through the cases (errors missing)")
+            (_, wb), (_, wb_se) = lw
+            (sa, sb), (_, sb_se) = ls
             fits.append(f"AR {ar}: dW/dμ = {wb * 1e3:+.1f} ± {wb_se * 1e3:.1f} mm; "
                         f"d(W/H^(2/3))/dμ relative to its value at μ = 0: {sb / sa:+.2f} ± {sb_se / sa:.2f}")
     print()
