@@ -3,10 +3,14 @@
 # and summary_seedN.json) and every newer fill finished under NEW (default
 # runs/paper: <case>/seed<s>/profiles.h5 + summary.json), combined per case
 # by lsc-summary, plotted by lsc-plot and reported by lsc-report into OUT
-# (default runs/paper_ar5_3fills). Usage, from the repository root:
-#   data/results/paper/ar5_3fills.sh [NEW] [OUT]
+# (default runs/paper_ar5_3fills). With DEST (data/results/paper/ar5_3fills
+# for the committed results), the small results are copied there: the
+# report, its figures (PNG), and for each case with newer fills its
+# summary, figures and those fills' summaries, profiles and stage times.
+# Usage, from the repository root:
+#   data/results/paper/ar5_3fills.sh [NEW] [OUT] [DEST]
 set -euo pipefail
-new=${1:-runs/paper} out=${2:-runs/paper_ar5_3fills}
+new=${1:-runs/paper} out=${2:-runs/paper_ar5_3fills} dest=${3:-}
 py=/usr/bin/python3
 rm -rf "$out"
 mkdir -p "$out"
@@ -36,3 +40,25 @@ for c in "${cases[@]}"; do firsts+=("$(ls -d "$out/$c"/seed* | head -1)/profiles
 mkdir -p "$out/figures"
 $py tools/lsc-plot "${firsts[@]}" -o "$out/figures" > /dev/null
 $py tools/lsc-report "$out" "${cases[@]}" --scene pipelines/paper.toml
+[ -n "$dest" ] || exit 0
+for c in "${cases[@]}"; do
+  fills=()
+  for d in "$out/$c"/seed*; do
+    s=${d##*/seed}
+    [ -f "data/results/paper/ar5/$c/summary_seed$s.json" ] || fills+=("$s")
+  done
+  [ ${#fills[@]} -gt 0 ] || continue
+  rm -rf "${dest:?}/$c"
+  mkdir -p "$dest/$c/figures"
+  cp "$out/$c/summary.json" "$dest/$c/"
+  cp "$out/$c"/figures/*.png "$out/$c/figures/captions.json" "$dest/$c/figures/"
+  for s in "${fills[@]}"; do
+    cp "$out/$c/seed$s/summary.json" "$dest/$c/summary_seed$s.json"
+    cp "$out/$c/seed$s/profiles.h5" "$dest/$c/profiles_seed$s.h5"
+    [ -d "$out/$c/seed$s/timing" ] && cp -r "$out/$c/seed$s/timing" "$dest/$c/timing_seed$s"
+  done
+done
+rm -rf "$dest/figures"
+mkdir -p "$dest/figures"
+cp "$out"/figures/*.png "$out/figures/captions.json" "$dest/figures/"
+cp "$out/report.md" "$out/report.html" "$dest/"
