@@ -32,6 +32,7 @@ std::vector<Field> fields(SceneConfig& c) {
       {"cell", "size", std::vector<Scalar*>{&c.size[0], &c.size[1], &c.size[2]}},
       {"cell", "shear_speed", &c.shear_speed},
       {"cell", "wall_lattice", &c.wall_lattice},
+      {"cell", "split_row_density", &c.split_row_density},
       {"particles", "count", &c.count},
       {"particles", "mean_diameter", &c.mean_diameter},
       {"particles", "spread", &c.spread},
@@ -278,6 +279,8 @@ void SceneConfig::validate(bool step_bound) const {
   require_positive("cell.wall_diameter", wall_diameter);
   if (wall_lattice != "square" && wall_lattice != "triangular")
     throw UsageError("cell.wall_lattice = \"" + wall_lattice + "\": must be \"square\" or \"triangular\"");
+  require(split_row_density >= 1 && split_row_density <= 8, "cell.split_row_density", "must lie in [1, 8]",
+          split_row_density);
   for (int a = 0; a < 3; ++a) require_positive("cell.size", size[a]);
   require_nonnegative("cell.shear_speed", shear_speed);
   require(count > 0, "particles.count", "must be > 0", count);

@@ -17,6 +17,12 @@ struct SceneConfig {
   // The lattice of the bottom halves' wall spheres (make_cell): "square" or
   // "triangular". Files written before the setting existed used "square".
   std::string wall_lattice = "square";
+  // Spheres per lattice spacing along x in the two bottom rows beside the
+  // split (make_cell): 1 keeps the lattice; more make those rows nearly
+  // smooth ridges along x, so that no pocket between the two walls closes
+  // as they slide (docs/reliability.md). Files written before the setting
+  // existed used 1.
+  int split_row_density = 1;
   // [particles]
   int count = 4500;
   Scalar mean_diameter = 7.6e-3;

@@ -33,18 +33,23 @@ State make_cell(const SceneConfig& c) {
   const Scalar ywall = L[1] / 2;
   // Bottom halves: rows j at y = (j + 1/2) h inside the side walls, h = d_p
   // (square) or sqrt(3)/2 d_p with the odd rows shifted by half a sphere in
-  // x (triangular); side walls: columns at y = +-Ly/2 from z = 0 up to Lz, on
-  // the same x lattice.
+  // x (triangular); the rows j = 0 and -1 beside the split carry
+  // split_row_density spheres per lattice spacing; side walls: columns at
+  // y = +-Ly/2 from z = 0 up to Lz, on the same x lattice.
   const bool triangular = c.wall_lattice == "triangular";
   const Scalar h = triangular ? std::sqrt(Scalar(3)) / 2 * dp : dp;
   const int rows_half = static_cast<int>(std::ceil(ywall / h));
   for (int i = 0; i < nx; ++i) {
     for (int m = 0; m <= rows_half; ++m)
       for (int sign : {-1, 1}) {
-        const int j = sign > 0 ? m : -(m + 1);
-        const Scalar x = (i + (triangular && (j & 1) ? 0.0 : 0.5)) * L[0] / nx, y = (j + 0.5) * h;
+        const int j = sign > 0 ? m : -(m + 1), per = m == 0 ? c.split_row_density : 1;
+        const Scalar y = (j + 0.5) * h;
         // Up to the side wall, leaving no gap a particle could fall through.
-        if (std::abs(y) < ywall - 0.25 * dp) add_wall_sphere(s, Vec3(x, y, 0), dp / 2, Vec3::Zero());
+        if (std::abs(y) >= ywall - 0.25 * dp) continue;
+        for (int q = 0; q < per; ++q) {
+          const Scalar x = (i + (triangular && (j & 1) ? 0.0 : 0.5) + Scalar(q) / per) * L[0] / nx;
+          add_wall_sphere(s, Vec3(x, y, 0), dp / 2, Vec3::Zero());
+        }
       }
     for (int k = 0; k < nz; ++k)
       for (int sign : {-1, 1})

@@ -4,9 +4,12 @@
 // that make_cell places.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
+#include "libcommon/base/cli.hpp"
 #include "libcommon/scene/config.hpp"
 #include "libcommon/scene/shear_cell.hpp"
 
@@ -129,4 +132,55 @@ TEST(ShearCell, BedHeightOfAStepProfile) {
   phi[11] = 0.4;  // 0.4 >= 0.3: counts; crossing between 11.5 (0.4) and 12.5 (0)
   EXPECT_NEAR(bed_height(z, phi), 11.5 + 0.1 / 0.4, 1e-12);
   EXPECT_TRUE(std::isnan(bed_height(z, std::vector<Scalar>(20, 0))));
+}
+
+TEST(ShearCell, DenseRowsBesideTheSplitLiftTheSmallestRodSphereAtEveryOffset) {
+  SceneConfig c;
+  c.size = Vec3(5, 25, 20);
+  c.wall_lattice = "triangular";
+  const Scalar r = 0.5 * c.mean_diameter * (1 - c.spread) / std::cbrt(5.0);
+  const Scalar dp = c.wall_diameter, h = std::sqrt(3.0) / 2 * dp, R = dp / 2;
+  const Scalar friction_angle = std::atan(0.8) * 180 / kPi;  // the study's largest mu
+  for (int n : {1, 2, 3, 4}) {
+    c.split_row_density = n;
+    c.validate(false);
+    const State s = make_cell(c);
+    Scalar worst = 90;
+    for (int k = 0; k < 16; ++k)  // between the two rows beside the split: pockets of both walls
+      worst = std::min(worst, deepest_pocket(s, r, dp * k / 16, 0.5 * h).elevation);
+    // The deepest pocket: the two rows' gaps (d_p / n wide) side by side, the
+    // sphere touching four wall spheres at sqrt(h^2 / 4 + d_p^2 / (4 n^2))
+    // horizontally; n = 1 is the rectangle of the test above.
+    const Scalar z = std::sqrt((R + r) * (R + r) - h * h / 4 - dp * dp / (4 * n * n));
+    const Scalar expected = std::asin(z / (R + r)) * 180 / kPi;
+    std::printf("split rows of %d spheres per d_p: deepest contact elevation %.1f deg (expected %.1f)\n", n,
+                worst, expected);
+    EXPECT_NEAR(worst, expected, 0.5) << n;
+    // A closing pocket lifts the sphere where its contacts are steeper than
+    // the friction angle; the lattice alone (n = 1) is not, at mu = 0.8.
+    if (n == 1) EXPECT_LT(worst, friction_angle);
+    if (n >= 3) EXPECT_GT(worst, friction_angle + 10);
+  }
+}
+
+TEST(ShearCell, DenseRowsBesideTheSplitAddSpheresOnlyThere) {
+  SceneConfig c;
+  c.size = Vec3(5, 25, 20);
+  c.wall_lattice = "triangular";
+  const std::size_t plain = make_cell(c).num_spheres();
+  c.split_row_density = 3;
+  const State s = make_cell(c);
+  const Scalar dp = c.wall_diameter, h = std::sqrt(3.0) / 2 * dp;
+  // Two rows of 5 spheres each become rows of 15, d_p / 3 apart, at y = +-h/2.
+  EXPECT_EQ(s.num_spheres(), plain + 2 * 5 * 2);
+  for (Scalar y : {-0.5 * h, 0.5 * h}) {
+    std::vector<Scalar> xs;
+    for (std::size_t k = 0; k < s.num_spheres(); ++k)
+      if (s.spheres.x[k][2] == 0 && std::abs(s.spheres.x[k][1] - y) < 1e-12) xs.push_back(s.spheres.x[k][0]);
+    ASSERT_EQ(xs.size(), 15u) << y;
+    std::sort(xs.begin(), xs.end());
+    for (std::size_t q = 1; q < xs.size(); ++q) EXPECT_NEAR(xs[q] - xs[q - 1], dp / 3, 1e-12) << y;
+  }
+  c.split_row_density = 0;
+  EXPECT_THROW(c.validate(false), UsageError);
 }
