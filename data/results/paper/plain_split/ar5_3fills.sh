@@ -3,12 +3,12 @@
 # and summary_seedN.json) and every newer fill finished under NEW (default
 # runs/paper: <case>/seed<s>/profiles.h5 + summary.json), combined per case
 # by lsc-summary, plotted by lsc-plot and reported by lsc-report into OUT
-# (default runs/paper_ar5_3fills). With DEST (data/results/paper/ar5_3fills
+# (default runs/paper_ar5_3fills). With DEST (data/results/paper/plain_split/ar5_3fills
 # for the committed results), the small results are copied there: the
 # report, its figures (PNG), and for each case with newer fills its
 # summary, figures and those fills' summaries, profiles and stage times.
 # Usage, from the repository root:
-#   data/results/paper/ar5_3fills.sh [NEW] [OUT] [DEST]
+#   data/results/paper/plain_split/ar5_3fills.sh [NEW] [OUT] [DEST]
 set -euo pipefail
 new=${1:-runs/paper} out=${2:-runs/paper_ar5_3fills} dest=${3:-}
 py=/usr/bin/python3
@@ -18,12 +18,12 @@ cases=()
 for mu in 0.01 0.1 0.2 0.4 0.8; do
   c=AR5_mu$mu
   cases+=("$c")
-  for f in data/results/paper/ar5/$c/summary_seed*.json; do
+  for f in data/results/paper/plain_split/ar5/$c/summary_seed*.json; do
     s=$(basename "$f" .json)
     s=${s#summary_seed}
     mkdir -p "$out/$c/seed$s"
     cp "$f" "$out/$c/seed$s/summary.json"
-    cp "data/results/paper/ar5/$c/profiles_seed$s.h5" "$out/$c/seed$s/profiles.h5"
+    cp "data/results/paper/plain_split/ar5/$c/profiles_seed$s.h5" "$out/$c/seed$s/profiles.h5"
   done
   for d in "$new/$c"/seed*; do
     [ -f "$d/summary.json" ] && [ -f "$d/profiles.h5" ] || continue
@@ -45,7 +45,7 @@ for c in "${cases[@]}"; do
   fills=()
   for d in "$out/$c"/seed*; do
     s=${d##*/seed}
-    [ -f "data/results/paper/ar5/$c/summary_seed$s.json" ] || fills+=("$s")
+    [ -f "data/results/paper/plain_split/ar5/$c/summary_seed$s.json" ] || fills+=("$s")
   done
   [ ${#fills[@]} -gt 0 ] || continue
   rm -rf "${dest:?}/$c"
