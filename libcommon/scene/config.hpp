@@ -19,8 +19,9 @@ struct SceneConfig {
   std::string wall_lattice = "square";
   // Spheres per lattice spacing along x in the two bottom rows beside the
   // split (make_cell): 1 keeps the lattice; more make those rows nearly
-  // smooth ridges along x, so that no pocket between the two walls closes
-  // as they slide (docs/reliability.md). Files written before the setting
+  // smooth ridges along x, so that the pockets between the two walls hardly
+  // close as they slide and stay steeper than the friction angle
+  // (docs/reliability.md). Files written before the setting
   // existed used 1.
   int split_row_density = 1;
   // [particles]
@@ -100,7 +101,8 @@ std::vector<std::string> config_differences(const SceneConfig& a, const SceneCon
 // Settings fixed once a stage has run: the particle sizes and shapes by
 // lsc-generate, and in addition the cell and the fill by lsc-fill.
 inline const std::vector<std::string> kFixedByParticles{"particles."};
-inline const std::vector<std::string> kFixedByFill{"particles.", "cell.wall_diameter", "cell.size", "fill."};
+inline const std::vector<std::string> kFixedByFill{"particles.",        "cell.wall_diameter",     "cell.size",
+                                                   "cell.wall_lattice", "cell.split_row_density", "fill."};
 
 // Throws UsageError naming every setting of `requested` that differs from
 // `stored` (read from `source`), starts with one of `fixed` ("" = any) and

@@ -181,6 +181,36 @@ TEST(ShearCell, DenseRowsBesideTheSplitAddSpheresOnlyThere) {
     std::sort(xs.begin(), xs.end());
     for (std::size_t q = 1; q < xs.size(); ++q) EXPECT_NEAR(xs[q] - xs[q - 1], dp / 3, 1e-12) << y;
   }
-  c.split_row_density = 0;
-  EXPECT_THROW(c.validate(false), UsageError);
+  for (int bad : {0, 9}) {
+    c.split_row_density = bad;
+    EXPECT_THROW(c.validate(false), UsageError) << bad;
+  }
+}
+
+TEST(ShearCell, SplitRowDensityOneIsThePlainLatticeInItsOrder) {
+  // The wall spheres of files written before the setting existed: the
+  // lattice formula of make_cell then, in its loop order, bit for bit.
+  for (const char* lattice : {"square", "triangular"}) {
+    SceneConfig c;
+    c.size = Vec3(5, 25, 20);
+    c.wall_lattice = lattice;
+    const State s = make_cell(c);
+    const Scalar dp = c.wall_diameter, ywall = c.cell_length()[1] / 2, Lx = c.cell_length()[0];
+    const bool tri = c.wall_lattice == "triangular";
+    const Scalar h = tri ? std::sqrt(Scalar(3)) / 2 * dp : dp;
+    std::vector<Vec3> expected;
+    for (int i = 0; i < 5; ++i) {
+      for (int m = 0; m <= static_cast<int>(std::ceil(ywall / h)); ++m)
+        for (int sign : {-1, 1}) {
+          const int j = sign > 0 ? m : -(m + 1);
+          const Scalar x = (i + (tri && (j & 1) ? 0.0 : 0.5)) * Lx / 5, y = (j + 0.5) * h;
+          if (std::abs(y) < ywall - 0.25 * dp) expected.emplace_back(x, y, 0);
+        }
+      for (int k = 0; k < 20; ++k)
+        for (int sign : {-1, 1}) expected.emplace_back((i + 0.5) * Lx / 5, sign * ywall, k * dp);
+    }
+    ASSERT_EQ(s.num_spheres(), expected.size()) << lattice;
+    for (std::size_t k = 0; k < expected.size(); ++k)
+      ASSERT_TRUE(s.spheres.x[k] == expected[k]) << lattice << " sphere " << k;
+  }
 }

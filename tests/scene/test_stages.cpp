@@ -289,7 +289,7 @@ TEST(Shear, PhysicsOverridesTakeEffectAndAreRecorded) {
   for (const std::string flag :
        {"--set particles.aspect_ratio=5", "--set particles.count=10", "--set particles.seed=9",
         "--set cell.size=[6,7,9]", "--set cell.wall_diameter=0.009", "--set particles.spread=0.1",
-        "--set fill.min_time=0.5"}) {
+        "--set fill.min_time=0.5", "--set cell.wall_lattice=triangular", "--set cell.split_row_density=3"}) {
     EXPECT_EQ(sh(common + " " + flag + " -o " + at("refused.h5")), kExitUsage) << flag;
     const std::string key = flag.rfind("--set ", 0) == 0 ? flag.substr(6, flag.find('=') - 6) : "particles.";
     EXPECT_NE(last_stderr().find(key), std::string::npos) << flag << ": " << last_stderr();
