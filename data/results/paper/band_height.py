@@ -12,7 +12,10 @@ its fills' profiles_seed*.h5 (H, the attribute /layers@bed_height_window,
 averaged; its spread of ~1 mm is left out of the errors), and fits a
 straight line in mu, weighted by the errors.
 
-Usage: data/results/paper/band_height.py [RESULTS_DIR] > band_height.md
+RESULTS_DIR holds the case folders AR<ar>_mu<mu>/ (collect.sh's layout)
+or ar<ar>/AR<ar>_mu<mu>/ (plain_split/'s).
+
+Usage: data/results/paper/band_height.py RESULTS_DIR > band_height.md
 """
 import glob
 import json
@@ -25,7 +28,6 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "python"))
 from lsc import fit  # noqa: E402
 
-ROOT = sys.argv[1] if len(sys.argv) > 1 else os.path.dirname(os.path.abspath(__file__))
 MUS = ["0.01", "0.1", "0.2", "0.4", "0.8"]
 
 
@@ -44,15 +46,21 @@ def case(folder):
 
 
 def main():
+    if len(sys.argv) != 2:
+        sys.exit("usage: band_height.py RESULTS_DIR > band_height.md")
+    root = sys.argv[1]
+    found = False
     print("| AR | μ | fills | H [mm] | W [mm] | W / H^(2/3) [m^(1/3)] |")
     print("|---|---|---|---|---|---|")
     fits = []
     for ar in ("5", "1"):
         rows = []
         for mu in MUS:
-            c = case(os.path.join(ROOT, f"ar{ar}", f"AR{ar}_mu{mu}"))
+            name = f"AR{ar}_mu{mu}"
+            c = case(os.path.join(root, f"ar{ar}", name)) or case(os.path.join(root, name))
             if c is None:
                 continue
+            found = True
             h, w, w_se, n = c
             s, s_se = w / h ** (2 / 3), w_se / h ** (2 / 3)
             rows.append((float(mu), w, w_se, s, s_se))
@@ -66,6 +74,8 @@ def main():
             (sa, sb), (_, sb_se) = ls
             fits.append(f"AR {ar}: dW/dμ = {wb * 1e3:+.1f} ± {wb_se * 1e3:.1f} mm; "
                         f"d(W/H^(2/3))/dμ relative to its value at μ = 0: {sb / sa:+.2f} ± {sb_se / sa:.2f}")
+    if not found:
+        sys.exit(f"band_height.py: no case with profiles_seed*.h5 under {root}")
     print()
     for f in fits:
         print(f"- {f}")

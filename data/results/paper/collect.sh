@@ -3,39 +3,49 @@
 # (RUNS/report.md, as `make -f Makefile.runs paper` or its report target
 # writes it) into DEST, the committed layout: report.md, report.html and
 # figures/ (across cases) at the top, and per case AR<AR>_mu<mu>/ its
-# summary.json and figures/ and per fill summary_seed<s>.json,
-# profiles_seed<s>.h5 and timing_seed<s>/ (the stages' wall times). The
-# report's links (case/figures/...) stay valid. DEST (a folder of its own,
-# e.g. data/results/paper/dense_split) is replaced only once everything has
-# been copied.
+# summary.json and figures/ and, for the fills that summary combines
+# (seed_list), summary_seed<s>.json, profiles_seed<s>.h5 and timing_seed<s>/
+# (the stages' wall times). The report's links (case/figures/...) stay
+# valid. DEST is a folder of its own (data/results/paper/dense_split), replaced
+# only once everything has been copied.
 # Usage, from the repository root:
 #   data/results/paper/collect.sh RUNS DEST
 set -euo pipefail
-runs=${1:?usage: collect.sh RUNS DEST} dest=${2:?usage: collect.sh RUNS DEST}
-[ -f "$runs/report.md" ] || { echo "collect.sh: $runs/report.md: no report (make its report target first)" >&2; exit 1; }
+usage="usage: collect.sh RUNS DEST"
+runs=${1:?$usage} dest=${2:?$usage}
+runs=${runs%/} dest=${dest%/}
+py=${PYTHON:-/usr/bin/python3}
+die() { echo "collect.sh: $*" >&2; exit 1; }
+[ -f "$runs/report.md" ] || die "$runs/report.md: no report (make its report target first)"
+r=$(realpath -m "$runs") d=$(realpath -m "$dest")
+[[ $d != "$r" && $d != "$r"/* && $r != "$d"/* ]] || die "DEST $dest and RUNS $runs must not contain each other"
+[ ! -e "$dest.old" ] || die "$dest.old exists (left by an interrupted run?): restore or remove it first"
 mkdir -p "$(dirname "$dest")"
 tmp=$(mktemp -d "$(dirname "$dest")/.collect.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
+chmod 755 "$tmp"
 cp "$runs/report.md" "$runs/report.html" "$tmp/"
 mkdir "$tmp/figures"
 cp "$runs"/figures/*.png "$runs/figures/captions.json" "$tmp/figures/"
-for d in "$runs"/AR*_mu*/; do
-  c=$(basename "$d")
-  [ -f "$d/summary.json" ] || continue
-  mkdir -p "$tmp/$c/figures"
-  cp "$d/summary.json" "$tmp/$c/"
-  cp "$d"/figures/*.png "$d/figures/captions.json" "$tmp/$c/figures/"
-  # The fills the case's summary combines (seed_list), not every folder.
-  for s in $($py -c 'import json, sys; print(*json.load(open(sys.argv[1]))["seed_list"])' "$d/summary.json"); do
-    f=${d}seed$s
-    cp "$f/summary.json" "$tmp/$c/summary_seed$s.json"
-    cp "$f/profiles.h5" "$tmp/$c/profiles_seed$s.h5"
-    if [ -d "$f/timing" ]; then cp -r "$f/timing" "$tmp/$c/timing_seed$s"; fi
+n=0
+for c in "$runs"/AR*_mu*; do
+  [ -f "$c/summary.json" ] || continue
+  name=$(basename "$c")
+  mkdir -p "$tmp/$name/figures"
+  cp "$c/summary.json" "$tmp/$name/"
+  cp "$c"/figures/*.png "$c/figures/captions.json" "$tmp/$name/figures/"
+  seeds=$("$py" -c 'import json, sys; print(*json.load(open(sys.argv[1]))["seed_list"])' "$c/summary.json")
+  [ -n "$seeds" ] || die "$c/summary.json: no seed_list"
+  for s in $seeds; do
+    cp "$c/seed$s/summary.json" "$tmp/$name/summary_seed$s.json"
+    cp "$c/seed$s/profiles.h5" "$tmp/$name/profiles_seed$s.h5"
+    if [ -d "$c/seed$s/timing" ]; then cp -r "$c/seed$s/timing" "$tmp/$name/timing_seed$s"; fi
   done
+  n=$((n + 1))
 done
-rm -rf "$dest.old"
-[ -d "$dest" ] && mv "$dest" "$dest.old"
+[ $n -gt 0 ] || die "no case with a summary.json under $runs"
+if [ -d "$dest" ]; then mv "$dest" "$dest.old"; fi
 mv "$tmp" "$dest"
 trap - EXIT
 rm -rf "$dest.old"
-echo "collect.sh: $(ls -d "$dest"/AR*_mu* | wc -l) cases into $dest"
+echo "collect.sh: $n cases into $dest"

@@ -17,7 +17,10 @@ def pm(v, se, digits=0, scale=1.0, sign=False):
     if v is None:
         return "–"
     f = f"{{:{'+' if sign else ''}.{digits}f}}"
-    return f"{f.format(v * scale)} ± {abs(se or 0) * scale:.{digits}f}".replace("-", "−")
+    text = f.format(v * scale)
+    if float(text) == 0:  # no "-0"
+        text = f.format(0.0)
+    return f"{text} ± {abs(se or 0) * scale:.{digits}f}".replace("-", "−")
 
 
 def row(mu, fill, d):
@@ -39,14 +42,15 @@ def main():
     if len(sys.argv) < 2:
         sys.exit(__doc__.strip().splitlines()[-1])
     root, ar = sys.argv[1], sys.argv[2] if len(sys.argv) > 2 else "5"
-    cases = sorted(glob.glob(os.path.join(root, f"AR{ar}_mu*")), key=lambda c: float(c.split("_mu")[1]))
+    cases = sorted(glob.glob(os.path.join(root, f"AR{ar}_mu*")),
+                   key=lambda c: float(os.path.basename(c).split("_mu")[1]))
     if not cases:
         sys.exit(f"fills_table.py: no AR{ar}_mu* case under {root}")
     print("| μ | fill | window [s] | P_A [Pa] | P_B [Pa] | ΔP_1 | ΔP_2 | ΔP_3 | ΔP_1 at t = 0 | ΔP_2 at t = 0 "
           "| φ_A − φ_B | θ_x at A [°] | W [mm] |")
     print("|" + "---|" * 13)
     for c in cases:
-        mu = c.split("_mu")[1]
+        mu = os.path.basename(c).split("_mu")[1]
         seeds = sorted(glob.glob(os.path.join(c, "summary_seed*.json")),
                        key=lambda p: int(p.rsplit("seed", 1)[1][:-5]))
         for p in seeds:
