@@ -22,3 +22,15 @@ def weighted_line(x, y, se):
     sxx = sum(wi * (a - xm) ** 2 for wi, (a, _, _) in zip(w, pts))
     slope = sum(wi * (a - xm) * (b - ym) for wi, (a, b, _) in zip(w, pts)) / sxx
     return (ym - slope * xm, slope), (math.sqrt(1 / sw + xm ** 2 / sxx), math.sqrt(1 / sxx))
+
+
+def ratio_excess(a, se_a, b, se_b):
+    """a / b - 1 and its standard error by first-order propagation of
+    independent errors: (r, se), se None when an error is missing; None when
+    a or b is missing or b is 0."""
+    if not (_finite(a) and _finite(b)) or b == 0:
+        return None
+    r = a / b - 1
+    if not (_finite(se_a) and _finite(se_b)):
+        return r, None
+    return r, math.hypot(se_a / b, a * se_b / b ** 2)

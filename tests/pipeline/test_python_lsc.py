@@ -141,7 +141,7 @@ class Reader(unittest.TestCase):
 
 
 class Fit(unittest.TestCase):
-    """lsc.fit.weighted_line against the normal equations solved here."""
+    """lsc.fit against independent calculations written here."""
 
     def test_weighted_line(self):
         from lsc import fit
@@ -155,6 +155,20 @@ class Fit(unittest.TestCase):
         np.testing.assert_allclose([sa, sb], np.sqrt(np.diag(cov)), rtol=1e-12)
         self.assertIsNone(fit.weighted_line([1, 1], [1, 2], [1, 1]))  # one distinct x
         self.assertIsNone(fit.weighted_line([0, 1], [1, 2], [1, None]))  # a point without an error
+
+    def test_ratio_excess(self):
+        """a / b - 1 with the error propagated through numerical derivatives."""
+        from lsc import fit
+        a, sa, b, sb = 117.0, 3.8, 96.0, 5.4
+        r, se = fit.ratio_excess(a, sa, b, sb)
+        h = 1e-6
+        da = ((a + h) / b - (a - h) / b) / (2 * h)
+        db = (a / (b + h) - a / (b - h)) / (2 * h)
+        self.assertAlmostEqual(r, a / b - 1, places=12)
+        self.assertAlmostEqual(se, np.hypot(da * sa, db * sb), places=8)
+        self.assertEqual(fit.ratio_excess(a, None, b, sb), (a / b - 1, None))
+        self.assertIsNone(fit.ratio_excess(a, sa, 0.0, sb))
+        self.assertIsNone(fit.ratio_excess(float("nan"), sa, b, sb))
 
 
 class Atomic(unittest.TestCase):

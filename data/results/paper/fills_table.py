@@ -3,7 +3,8 @@
 study (collect.sh's layout): per fill its summary_seed<s>.json, per case
 its summary.json (the fills combined, lsc-summary), ± one standard error.
 ΔP_j = P_A - P_B in slice j of the middle layer (1 = lowest), in Pa; "at
-t = 0" is the same in the filled bed.
+t = 0" is the same in the filled bed; P_A/P_B - 1 is the AR 1 claim's
+measure (lsc-report's, by lsc.fit.ratio_excess).
 
 Usage: data/results/paper/fills_table.py RESULTS_DIR [AR] > table.md
 """
@@ -11,6 +12,9 @@ import glob
 import json
 import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "python"))
+from lsc import fit  # noqa: E402
 
 
 def pm(v, se, digits=0, scale=1.0, sign=False):
@@ -27,9 +31,10 @@ def row(mu, fill, d):
     dp, dps = d["delta_p"], d["delta_p_se"]
     st, sts = d["delta_p_start"], d["delta_p_start_se"]
     w = d["window"]
+    ratio = fit.ratio_excess(d["p_A"], d["p_A_se"], d["p_B"], d["p_B_se"]) or (None, None)
     return "| " + " | ".join([
         mu, fill, f"{w[0]:g}–{w[1]:g}",
-        pm(d["p_A"], d["p_A_se"]), pm(d["p_B"], d["p_B_se"]),
+        pm(d["p_A"], d["p_A_se"]), pm(d["p_B"], d["p_B_se"]), pm(*ratio, 2, sign=True),
         *(pm(dp[j], dps[j], sign=True) for j in range(3)),
         *(pm(st[j], sts[j], sign=True) for j in range(2)),
         pm(d["delta_phi"], d["delta_phi_se"], 3, sign=True),
@@ -46,9 +51,9 @@ def main():
                    key=lambda c: float(os.path.basename(c).split("_mu")[1]))
     if not cases:
         sys.exit(f"fills_table.py: no AR{ar}_mu* case under {root}")
-    print("| μ | fill | window [s] | P_A [Pa] | P_B [Pa] | ΔP_1 | ΔP_2 | ΔP_3 | ΔP_1 at t = 0 | ΔP_2 at t = 0 "
+    print("| μ | fill | window [s] | P_A [Pa] | P_B [Pa] | P_A/P_B − 1 | ΔP_1 | ΔP_2 | ΔP_3 | ΔP_1 at t = 0 | ΔP_2 at t = 0 "
           "| φ_A − φ_B | θ_x at A [°] | W [mm] |")
-    print("|" + "---|" * 13)
+    print("|" + "---|" * 14)
     for c in cases:
         mu = os.path.basename(c).split("_mu")[1]
         seeds = sorted(glob.glob(os.path.join(c, "summary_seed*.json")),
