@@ -641,6 +641,29 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
       EXPECT_GT(dark, 0.3) << n;  // the colour map fills the axes
     }
   }
+
+  // A second aspect ratio (the same file, relabelled AR 1): the figures
+  // across cases get one panel per aspect ratio, side by side.
+  const std::string ar1 = file("profiles_ar1.h5");
+  fs::copy_file(file("profiles.h5"), ar1);
+  ASSERT_EQ(sh("/usr/bin/python3 -c \"import h5py, re; f = h5py.File('" + ar1 +
+               "', 'r+'); c = f['config'].asstr()[()]; del f['config']; "
+               "f['config'] = re.sub(r'aspect_ratio *= *5', 'aspect_ratio = 1', c)\""),
+            0)
+      << err();
+  ASSERT_EQ(sh(plot + " " + file("profiles.h5") + " " + ar1 + " -o " + file("fig2")), 0) << err();
+  EXPECT_TRUE(fs::exists(file("fig2/pressure_ratio_vs_y_AR1.png")));
+  const auto width = [&](const std::string& png) {
+    EXPECT_EQ(
+        sh("/usr/bin/python3 -c \"import matplotlib.image as m; print(m.imread('" + png + "').shape[1])\""),
+        0)
+        << err();
+    return std::stoi(out());
+  };
+  for (const char* n : {"pressure_vs_z", "excess_vs_time", "pressure_vs_y"})
+    EXPECT_EQ(width(file(std::string("fig2/") + n + ".png")),
+              2 * width(file(std::string("fig/") + n + ".png")))
+        << n;
 }
 
 TEST_F(ProfilesTool, BadInputFailsWithOneLineAndLeavesOutputUntouched) {
