@@ -5,9 +5,10 @@
 # figures/ (across cases) at the top, and per case AR<AR>_mu<mu>/ its
 # summary.json and figures/ and, for the fills that summary combines
 # (seed_list), summary_seed<s>.json, profiles_seed<s>.h5 and timing_seed<s>/
-# (the stages' wall times). The report's links (case/figures/...) stay
-# valid. DEST is a folder of its own (data/results/paper/dense_split), replaced
-# only once everything has been copied.
+# (the stages' wall times); band_height.md (band_height.py) at the top. The
+# report's links (case/figures/...) stay valid. DEST is a folder of its own
+# (data/results/paper/dense_split), replaced only once everything has been
+# copied.
 # Usage, from the repository root:
 #   data/results/paper/collect.sh RUNS DEST
 set -euo pipefail
@@ -44,6 +45,7 @@ for c in "$runs"/AR*_mu*; do
   n=$((n + 1))
 done
 [ $n -gt 0 ] || die "no case with a summary.json under $runs"
+"$py" "$(dirname "$0")/band_height.py" "$tmp" > "$tmp/band_height.md"
 if [ -d "$dest" ]; then mv "$dest" "$dest.old"; fi
 mv "$tmp" "$dest"
 trap - EXIT
