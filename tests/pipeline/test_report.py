@@ -5,6 +5,7 @@ import importlib.machinery
 import importlib.util
 import math
 import os
+import re
 import sys
 import unittest
 
@@ -78,6 +79,14 @@ class Claims(unittest.TestCase):
         self.assertEqual(rows["AR 5: ⟨θ_x⟩ at A in 20–25°"], report.FAILS)
         self.assertEqual(rows["AR 5: ΔP grows with μ"], report.UNTESTED)
         self.assertTrue(any(c.startswith("AR 1") and v == report.UNTESTED for c, v in rows.items()))
+
+    def test_markdown_rows_keep_their_cells(self):
+        """A claim that contains "|" (|P_A/P_B − 1|) stays one cell."""
+        for claim, numbers, v in report.claims([case(1, 0.1), case(1, 0.8)], TARGETS):
+            line = report.md_row([claim, numbers, v])
+            cells = [c for c in re.split(r"(?<!\\)\|", line)[1:-1]]
+            self.assertEqual(len(cells), 3, line)
+            self.assertEqual(cells[0].strip().replace("\\|", "|"), claim)
 
     def test_window_before_steady_state_is_not_resolved(self):
         rows = report.claims([case(5, 0.4, window_before_steady=1, theta_x_A_deg=40.0)], TARGETS)
