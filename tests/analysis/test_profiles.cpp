@@ -654,16 +654,19 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
   ASSERT_EQ(sh(plot + " " + file("profiles.h5") + " " + ar1 + " -o " + file("fig2")), 0) << err();
   EXPECT_TRUE(fs::exists(file("fig2/pressure_ratio_vs_y_AR1.png")));
   const auto width = [&](const std::string& png) {
-    EXPECT_EQ(
-        sh("/usr/bin/python3 -c \"import matplotlib.image as m; print(m.imread('" + png + "').shape[1])\""),
-        0)
-        << err();
+    if (sh("/usr/bin/python3 -c \"import matplotlib.image as m; print(m.imread('" + png + "').shape[1])\"") !=
+        0) {
+      ADD_FAILURE() << png << ": " << err();
+      return -1;
+    }
     return std::stoi(out());
   };
   for (const char* n : {"pressure_vs_z", "excess_vs_time", "pressure_vs_y"})
     EXPECT_EQ(width(file(std::string("fig2/") + n + ".png")),
               2 * width(file(std::string("fig/") + n + ".png")))
         << n;
+  // Rod alignment: only the rods' panel.
+  EXPECT_EQ(width(file("fig2/alignment_vs_time.png")), width(file("fig/alignment_vs_time.png")));
 }
 
 TEST_F(ProfilesTool, BadInputFailsWithOneLineAndLeavesOutputUntouched) {

@@ -88,6 +88,19 @@ class Claims(unittest.TestCase):
             self.assertEqual(len(cells), 3, line)
             self.assertEqual(cells[0].strip().replace("\\|", "|"), claim)
 
+    def test_wide_figures_are_found_from_the_png_header(self):
+        import tempfile
+        with tempfile.TemporaryDirectory() as d:
+            def png(name, w, h, magic=b"\x89PNG\r\n\x1a\n"):
+                path = os.path.join(d, name)
+                with open(path, "wb") as f:
+                    f.write(magic + b"\x00\x00\x00\rIHDR" + w.to_bytes(4, "big") + h.to_bytes(4, "big"))
+                return path
+            self.assertTrue(report.wide_png(png("two.png", 1920, 720)))
+            self.assertFalse(report.wide_png(png("one.png", 960, 720)))
+            self.assertFalse(report.wide_png(png("junk.png", 1920, 720, magic=b"notapng!")))
+            self.assertFalse(report.wide_png(os.path.join(d, "missing.png")))
+
     def test_window_before_steady_state_is_not_resolved(self):
         rows = report.claims([case(5, 0.4, window_before_steady=1, theta_x_A_deg=40.0)], TARGETS)
         per_case = [r for r in rows if r[2] != report.UNTESTED and "grows" not in r[0] and "band" not in r[0]]

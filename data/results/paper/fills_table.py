@@ -24,7 +24,8 @@ def pm(v, se, digits=0, scale=1.0, sign=False):
     text = f.format(v * scale)
     if float(text) == 0:  # no "-0"
         text = f.format(0.0)
-    return f"{text} ± {abs(se or 0) * scale:.{digits}f}".replace("-", "−")
+    err = "?" if se is None else f"{abs(se) * scale:.{digits}f}"
+    return f"{text} ± {err}".replace("-", "−")
 
 
 def row(mu, fill, d):
