@@ -2,13 +2,15 @@
 # Copies the small results of a paper study that Make has reported on
 # (RUNS/report.md, as `make -f Makefile.runs paper` or its report target
 # writes it) into DEST, the committed layout: report.md, report.html and
-# figures/ (across cases) at the top, and per case AR<AR>_mu<mu>/ its
-# summary.json and figures/ and, for the fills that summary combines
+# figures/ (across cases) at the top, and per case the report lists,
+# AR<AR>_mu<mu>/, its summary.json and figures/ and, for the fills that
+# summary combines
 # (seed_list), summary_seed<s>.json, profiles_seed<s>.h5 and timing_seed<s>/
 # (the stages' wall times); band_height.md (band_height.py) at the top. The
 # report's links (case/figures/...) stay valid. DEST is a folder of its own
 # (data/results/paper/dense_split), replaced only once everything has been
-# copied.
+# copied; whatever else it held is gone then (write comparisons and other
+# additions after collecting).
 # Usage, from the repository root:
 #   data/results/paper/collect.sh RUNS DEST
 set -euo pipefail
@@ -28,10 +30,15 @@ chmod 755 "$tmp"
 cp "$runs/report.md" "$runs/report.html" "$tmp/"
 mkdir "$tmp/figures"
 cp "$runs"/figures/*.png "$runs/figures/captions.json" "$tmp/figures/"
+# The cases the report lists (its table "Numbers per case"), not every
+# case folder that RUNS happens to hold.
+# (The wall-time table lists them again: each once.)
+cases=$(grep -oE '^\| AR[0-9]+_mu[0-9.]+ \|' "$runs/report.md" | tr -d '| ' | awk '!seen[$0]++' || true)
+[ -n "$cases" ] || die "$runs/report.md lists no case"
 n=0
-for c in "$runs"/AR*_mu*; do
-  [ -f "$c/summary.json" ] || continue
-  name=$(basename "$c")
+for name in $cases; do
+  c=$runs/$name
+  [ -f "$c/summary.json" ] || die "$c/summary.json: missing (the report lists $name)"
   mkdir -p "$tmp/$name/figures"
   cp "$c/summary.json" "$tmp/$name/"
   cp "$c"/figures/*.png "$c/figures/captions.json" "$tmp/$name/figures/"
@@ -44,7 +51,6 @@ for c in "$runs"/AR*_mu*; do
   done
   n=$((n + 1))
 done
-[ $n -gt 0 ] || die "no case with a summary.json under $runs"
 "$py" "$(dirname "$0")/band_height.py" "$tmp" > "$tmp/band_height.md"
 if [ -d "$dest" ]; then mv "$dest" "$dest.old"; fi
 mv "$tmp" "$dest"
