@@ -56,9 +56,9 @@ int run(int argc, char** argv) {
       ++c.count;
     }
   const Scalar overlap = max_relative_overlap(s);
-  if (overlap > kMaxOverlapFraction)
+  if (overlap > c.max_overlap)
     throw Error(data + ": overlapping particles (largest overlap " + std::to_string(overlap) +
-                " of the smaller radius, limit " + std::to_string(kMaxOverlapFraction) + ")");
+                " of the smaller radius, limit " + std::to_string(c.max_overlap) + ", run.max_overlap)");
   h5::AtomicFile out(output);
   write_provenance(out.file(), "state", {"lsc-import", command_line(argc, argv), c.to_toml()});
   write_state(out.file().create_group("state"), s);

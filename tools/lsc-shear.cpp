@@ -44,12 +44,12 @@ int run(int argc, char** argv) {
   State initial = read_state(in.open_group(extend.empty() ? "state" : "final"));
   const Scalar overlap = max_relative_overlap(initial);
   // Contact deformations of a settled bed are a few % of a radius; beyond
-  // the engine's limit (the run guards') it is an overlapping, broken state.
-  if (overlap > kMaxOverlapFraction)
+  // the scene's limit (the run guards') it is an overlapping, broken state.
+  if (overlap > c.max_overlap)
     throw Error(
         fmt::format("{}: overlapping initial particles (largest overlap {:.3g} of the smaller radius, "
-                    "limit {:g})",
-                    source, overlap, kMaxOverlapFraction));
+                    "limit {:g}, run.max_overlap)",
+                    source, overlap, c.max_overlap));
   ShearOptions o;
   o.output = output;
   o.resume = resume;

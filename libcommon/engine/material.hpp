@@ -45,13 +45,11 @@ struct TimeStepRule {
 };
 Scalar default_time_step(Scalar min_radius, const Material& m, TimeStepRule rule = {});
 
-// The largest overlap the engine accepts, as a fraction of the smaller
-// radius of a pair: half a radius is a broken state, not a contact. The run
-// guards stop beyond it, lsc-validate refuses impacts that would reach it,
-// and the time-step bound holds up to it. Soft scenes come near it without
-// anything broken: with E = 2.5 MPa (pipelines/quick.toml) rod spheres
-// pressed into the bottom wall lattice reach a quarter of their radius at
-// mu = 0.8 (about a tenth expected at E = 10 MPa; docs/reliability.md).
+// The largest overlap the engine can accept at all, as a fraction of the
+// smaller radius of a pair: half a radius is a broken state, not a contact.
+// lsc-validate refuses impacts that would reach it. A scene accepts less
+// (run.max_overlap, SceneConfig): its guards stop beyond that and its
+// time-step bound holds up to it.
 inline constexpr Scalar kMaxOverlapFraction = 0.5;
 
 // Stability bound of the time step for one pair of the damped Hertz law

@@ -51,6 +51,7 @@ std::vector<Field> fields(SceneConfig& c) {
       {"run", "skin", &c.skin},
       {"run", "threads", &c.threads},
       {"run", "thermo_interval", &c.thermo_interval},
+      {"run", "max_overlap", &c.max_overlap},
       {"fill", "max_time", &c.fill_max_time},
       {"fill", "min_time", &c.fill_min_time},
       {"fill", "kinetic_tolerance", &c.fill_kinetic_tolerance},
@@ -257,11 +258,10 @@ SceneStepBound scene_step_bound(const SceneConfig& c) {
   const Scalar r_min = min_sphere_radius(c), r_max = r_min * (1 + c.spread) / (1 - c.spread);
   const Scalar r_wall = c.wall_diameter / 2;
   auto mass = [&](Scalar r) { return c.material.density * 4.0 / 3.0 * kPi * r * r * r; };
-  SceneStepBound worst{{std::numeric_limits<Scalar>::infinity(), 0, 0, false}, ""};
+  SceneStepBound worst{{std::numeric_limits<Scalar>::infinity(), 0, 0, false}, "", c.max_overlap};
   auto check = [&](const std::string& name, Scalar ri, Scalar rj, Scalar m_star) {
-    const StepBound b =
-        pair_step_bound(pm, m_star, ri * rj / (ri + rj), kMaxOverlapFraction * std::min(ri, rj));
-    if (b.dt < worst.bound.dt) worst = {b, name};
+    const StepBound b = pair_step_bound(pm, m_star, ri * rj / (ri + rj), c.max_overlap * std::min(ri, rj));
+    if (b.dt < worst.bound.dt) worst = {b, name, c.max_overlap};
   };
   check("smallest particle pair", r_min, r_min, mass(r_min) / 2);
   check("largest particle pair", r_max, r_max, mass(r_max) / 2);
@@ -271,7 +271,7 @@ SceneStepBound scene_step_bound(const SceneConfig& c) {
 
 std::string SceneStepBound::describe() const {
   return fmt::format(
-      "{:.4g} s ({} at {:g} % overlap: {})", bound.dt, pair, kMaxOverlapFraction * 100,
+      "{:.4g} s ({} at {:g} % overlap, run.max_overlap: {})", bound.dt, pair, max_overlap * 100,
       bound.damping_limited ? "the damping rate, 1/(A_n omega^2)" : "the contact frequency, 1/omega");
 }
 
@@ -306,6 +306,8 @@ void SceneConfig::validate(bool step_bound) const {
   require_positive("run.skin", skin);
   require(threads >= 0, "run.threads", "must be >= 0", threads);
   require_positive("run.thermo_interval", thermo_interval);
+  require(std::isfinite(max_overlap) && max_overlap > 0 && max_overlap <= kMaxOverlapFraction,
+          "run.max_overlap", "must lie in (0, 0.5] (a fraction of the smaller radius)", max_overlap);
   require_positive("fill.max_time", fill_max_time);
   require_nonnegative("fill.min_time", fill_min_time);
   require_positive("fill.kinetic_tolerance", fill_kinetic_tolerance);

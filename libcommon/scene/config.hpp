@@ -42,6 +42,15 @@ struct SceneConfig {
   Scalar skin = 0.2;
   int threads = 0;
   Scalar thermo_interval = 0.1;  // simulated time between lines of the thermo log [s]
+  // The largest overlap the scene accepts, a fraction of the smaller radius
+  // of a pair: the run guards stop a fill or shear beyond it, and the
+  // time-step bound (scene_step_bound) is evaluated at it, so that a run
+  // within it is stable by the bound. At most kMaxOverlapFraction (0.5, the
+  // default, which files written before the setting existed had): the
+  // square lattice at the split pinches rods to 0.47 of a radius in
+  // transients (docs/reliability.md). A scene whose fills and shears stay
+  // far below may accept less and so allow a larger step.
+  Scalar max_overlap = 0.5;
   // [fill]
   Scalar fill_max_time = 5.0, fill_min_time = 0.2, fill_kinetic_tolerance = 1e-5, fill_check_interval = 0.01;
   // [shear]
@@ -70,13 +79,14 @@ struct SceneConfig {
 };
 
 // The time-step bound of a scene: pair_step_bound (material.hpp) at
-// kMaxOverlapFraction of the smaller radius, over its smallest and largest
+// run.max_overlap of the smaller radius, over its smallest and largest
 // particle spheres, with each other and with a wall sphere; the masses are
 // those of one constituent sphere (a rod's effective mass at a contact is
 // larger, so the bound is conservative). `pair` names the limiting pair.
 struct SceneStepBound {
   StepBound bound;
   std::string pair;
+  Scalar max_overlap;            // the overlap it holds up to, a fraction of the smaller radius
   std::string describe() const;  // "<dt> s (<pair>, limited by ...)"
 };
 SceneStepBound scene_step_bound(const SceneConfig& c);

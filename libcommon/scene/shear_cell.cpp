@@ -225,6 +225,7 @@ Guards scene_guards(const SceneConfig& c) {
   const Vec3 L = c.cell_length();
   Guards g;
   g.interval = 100;
+  g.max_overlap = c.max_overlap;
   g.max_speed = kSpeedLimitFactor * std::max(c.shear_speed, std::sqrt(2 * c.gravity * L[2]));
   g.lo = Vec3(-std::numeric_limits<Scalar>::infinity(), -L[1] / 2, -c.wall_diameter / 2);
   g.hi = Vec3(std::numeric_limits<Scalar>::infinity(), L[1] / 2, std::numeric_limits<Scalar>::infinity());

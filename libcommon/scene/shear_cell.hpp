@@ -53,7 +53,7 @@ Scalar min_particle_radius(const State& s);
 Scalar scene_time_step(const SceneConfig& c, const State& s);
 
 // The run guards of the LSC (simulation.hpp), checked every 100 steps:
-// overlaps up to kMaxOverlapFraction; speeds up to kSpeedLimitFactor times
+// overlaps up to run.max_overlap; speeds up to kSpeedLimitFactor times
 // the largest physical speed, max(V0, free fall over the cell height
 // sqrt(2 g Lz)); centres inside the side walls' centre planes |y| <= Ly/2
 // and above z = -d_p/2 (below the bottom wall spheres' centre plane by half

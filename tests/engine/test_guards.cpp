@@ -5,6 +5,7 @@
 // step that stay bounded and close to the converged restitution, and rod
 // contacts that stress the rigid-body code (side by side, crossed, on end,
 // across the periodic boundary).
+#include <fmt/core.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +17,7 @@
 #include "libcommon/engine/simulation.hpp"
 #include "libcommon/engine/validation.hpp"
 #include "libcommon/scene/config.hpp"
+#include "libcommon/scene/shear_cell.hpp"
 #include "scenes.hpp"
 
 using namespace lsc;
@@ -94,6 +96,68 @@ TEST(StepBound, SceneRefusesStepsAndMaterialsAboveIt) {
   SceneConfig rods;
   rods.aspect_ratio = 5;
   EXPECT_LT(scene_step_bound(rods).bound.dt, bound);
+}
+
+// run.max_overlap is one setting for the guard and the bound: the bound is
+// the smallest pair's at that overlap (computed here directly), halving the
+// accepted overlap raises a damping-limited bound by sqrt(2) (gamma grows
+// as sqrt(xi)), and it decides whether the rods' 10 steps per contact (the
+// peers' ~2e-5 s) are accepted.
+TEST(StepBound, IsEvaluatedAtTheScenesAcceptedOverlap) {
+  SceneConfig rods;
+  rods.aspect_ratio = 5;
+  for (Scalar f : {0.5, 0.25, 0.1}) {
+    rods.max_overlap = f;
+    const Scalar r = min_sphere_radius(rods), m = 850 * 4.0 / 3.0 * kPi * r * r * r;
+    const StepBound pair = pair_step_bound(mix(material(), material()), m / 2, r / 2, f * r);
+    EXPECT_DOUBLE_EQ(scene_step_bound(rods).bound.dt, pair.dt) << f;  // the smallest pair limits
+    EXPECT_NE(scene_step_bound(rods).describe().find(fmt::format("at {:g} % overlap", f * 100)),
+              std::string::npos);
+  }
+  rods.max_overlap = 0.5;
+  const StepBound half = scene_step_bound(rods).bound;
+  rods.max_overlap = 0.25;
+  const StepBound quarter = scene_step_bound(rods).bound;
+  ASSERT_TRUE(half.damping_limited && quarter.damping_limited);
+  EXPECT_NEAR(quarter.dt / half.dt, std::sqrt(2.0), 1e-12);
+  rods.step_rule.steps_per_contact = 10;
+  EXPECT_NO_THROW(rods.validate());
+  rods.max_overlap = 0.5;
+  EXPECT_THROW(rods.validate(), UsageError);
+  for (Scalar bad : {0.0, -0.1, 0.51, std::nan("")}) {
+    SceneConfig c;
+    c.max_overlap = bad;
+    EXPECT_THROW(c.validate(), UsageError) << bad;
+  }
+}
+
+// The scene's guards stop at its accepted overlap, not at the engine's half
+// radius; and a pair of the smallest rod spheres pressed to just under it
+// and released at the scene's bound separates without gaining energy (the
+// run within the limit is stable by the bound).
+TEST(Guards, StopAtTheScenesAcceptedOverlapAndTheBoundHoldsBelowIt) {
+  SceneConfig c;
+  c.aspect_ratio = 5;
+  c.max_overlap = 0.25;
+  const Guards g = scene_guards(c);
+  EXPECT_EQ(g.max_overlap, 0.25);
+  const Scalar R = min_sphere_radius(c);
+  Guards plain;  // only the overlap guard: the pair is in open space
+  plain.max_overlap = g.max_overlap;
+  EXPECT_NE(guard_message(pair_state(R, 0.3 * R), plain, 1).find("overlap"), std::string::npos);
+  State s = pair_state(R, 0.24 * R);
+  const Scalar dt = scene_step_bound(c).bound.dt;
+  const Scalar k = 4.0 / 3.0 * mix(material(), material()).e_star * std::sqrt(R / 2);
+  const Scalar stored = 0.4 * k * std::pow(0.24 * R, 2.5);  // elastic energy of the pressed pair
+  Simulation sim(s, dt, 1e-4);
+  sim.set_guards(plain);
+  sim.run(2000);
+  const State& out = sim.state();
+  const Scalar m = out.bodies.mass[0];
+  const Scalar ekin = 0.5 * m * (out.bodies.v[0].squaredNorm() + out.bodies.v[1].squaredNorm());
+  EXPECT_GT((out.bodies.x[1] - out.bodies.x[0]).norm(), 2 * R);  // separated
+  EXPECT_GT(ekin, 0.0);
+  EXPECT_LT(ekin, stored);
 }
 
 TEST(Guards, StopOnOverlapNaNSpeedAndLeavingTheCell) {
