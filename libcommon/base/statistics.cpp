@@ -42,14 +42,29 @@ Scalar integrated_autocorrelation_time(const std::vector<Scalar>& x) {
   // Sokal's window: sum rho(t) up to the first M with M >= 5 tau(M),
   // searched up to n/4 (beyond, the estimated rho(t) are dominated by the
   // subtracted mean and sum to -1/2). No such M: the window is shorter than
-  // a few correlation times; count it as one independent sample (n/2).
+  // a few correlation times (NaN: the caller takes batch means).
   constexpr Scalar kWindow = 5;
   Scalar tau = 0.5;
   for (std::size_t t = 1; t <= n / 4; ++t) {
     tau += autocov(t) / c0;
     if (Scalar(t) >= kWindow * tau) return std::clamp(tau, Scalar(0.5), Scalar(n) / 2);
   }
-  return Scalar(n) / 2;
+  return kNaN;
+}
+
+Scalar batch_means_se(const std::vector<Scalar>& x, int batches) {
+  const std::size_t len = batches > 1 ? x.size() / std::size_t(batches) : 0;
+  if (len < 2) return kNaN;
+  const std::size_t skip = x.size() - len * std::size_t(batches);  // the oldest samples
+  std::vector<Scalar> means(std::size_t(batches), 0);
+  for (std::size_t b = 0; b < means.size(); ++b) {
+    for (std::size_t i = 0; i < len; ++i) means[b] += x[skip + b * len + i];
+    means[b] /= Scalar(len);
+  }
+  const Scalar m = mean_of(means);
+  Scalar ss = 0;
+  for (Scalar v : means) ss += (v - m) * (v - m);
+  return std::sqrt(ss / Scalar(batches - 1) / Scalar(batches));
 }
 
 Estimate time_average(const std::vector<Scalar>& series) {
@@ -62,8 +77,16 @@ Estimate time_average(const std::vector<Scalar>& series) {
   for (Scalar v : x) ss += (v - e.mean) * (v - e.mean);
   const Scalar var = ss / Scalar(e.n - 1);
   e.tau_int = integrated_autocorrelation_time(x);
-  // Var(mean) = 2 tau_int sigma^2 / n (Sokal 1997, eq. 3.20).
-  e.se_time = std::sqrt(2 * e.tau_int * var / Scalar(e.n));
+  if (std::isfinite(e.tau_int)) {
+    // Var(mean) = 2 tau_int sigma^2 / n (Sokal 1997, eq. 3.20).
+    e.se_time = std::sqrt(2 * e.tau_int * var / Scalar(e.n));
+  } else {
+    // Too short for Sokal's window: batch means, at least independent samples.
+    const Scalar independent = std::sqrt(var / Scalar(e.n));
+    const Scalar batch = batch_means_se(x);
+    e.se_time = std::isfinite(batch) ? std::max(batch, independent) : std::sqrt(var);
+    e.tau_int = var > 0 ? Scalar(e.n) * e.se_time * e.se_time / (2 * var) : Scalar(0.5);
+  }
   e.se = e.se_time;
   return e;
 }

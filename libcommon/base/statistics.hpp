@@ -26,13 +26,23 @@ struct Estimate {
 // Integrated autocorrelation time tau_int = 1/2 + sum_{t=1}^{M} rho(t) of a
 // series (in samples; 1/2 for uncorrelated samples), with Sokal's automatic
 // window: the smallest M >= c tau_int(M), c = 5 (Madras & Sokal 1988, J.
-// Stat. Phys. 50:109, eq. 2.20 ff.), searched up to M = n/4; without one
-// the series holds less than a few correlation times and counts as one
-// independent sample: tau_int = n/2 (se = the sample std). Clamped to
-// [1/2, n/2]. NaN for n < 2.
+// Stat. Phys. 50:109, eq. 2.20 ff.), searched up to M = n/4, clamped to
+// [1/2, n/2]. NaN for n < 2, and NaN when no such window exists below n/4:
+// the series holds less than a few correlation times (time_average then
+// takes batch means).
 Scalar integrated_autocorrelation_time(const std::vector<Scalar>& x);
 
-// Mean and se_time of a series (non-finite entries left out, order kept).
+// Standard error of the mean by non-overlapping batch means (Flegal & Jones
+// 2010): the series cut into `batches` contiguous batches of equal length
+// (the first n mod batches samples left out), se = sd(batch means) /
+// sqrt(batches). NaN when a batch would hold fewer than 2 samples.
+Scalar batch_means_se(const std::vector<Scalar>& x, int batches = 5);
+
+// Mean and se_time of a series (non-finite entries left out, order kept):
+// se_time = sqrt(2 tau_int s^2 / n) with Sokal's window, or, where the
+// series is too short for one, by batch means (5 batches), never below the
+// independent-samples error s / sqrt(n); tau_int then is the one that
+// error implies, n se_time^2 / (2 s^2).
 Estimate time_average(const std::vector<Scalar>& x);
 
 // The spatial error of a quantity averaged over two mirror positions with

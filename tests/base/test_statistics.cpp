@@ -35,14 +35,37 @@ TEST(Statistics, AutocorrelationTimeOfAR1) {
   EXPECT_DOUBLE_EQ(integrated_autocorrelation_time(std::vector<Scalar>(10, 3.0)), 0.5);
   EXPECT_TRUE(std::isnan(integrated_autocorrelation_time({1.0})));
   // A window shorter than a few correlation times (here 40 samples of a
-  // process with tau = 19.5) counts as one independent sample: tau = n/2,
-  // so its se is the sample std, not a fraction of it.
+  // process with tau = 19.5) has no Sokal window: NaN, and time_average
+  // takes batch means (5 batches of 8, computed here by hand), which is not
+  // below the independent-samples error.
   const auto short_series = ar1(0.95, 40, rng);
-  EXPECT_DOUBLE_EQ(integrated_autocorrelation_time(short_series), 20.0);
+  EXPECT_TRUE(std::isnan(integrated_autocorrelation_time(short_series)));
   const Estimate e = time_average(short_series);
-  Scalar ss = 0;
-  for (Scalar v : short_series) ss += (v - e.mean) * (v - e.mean);
-  EXPECT_NEAR(e.se, std::sqrt(ss / 39), 1e-12);
+  double bm[5] = {0, 0, 0, 0, 0}, m = 0, ss = 0, sx = 0;
+  for (int i = 0; i < 40; ++i) bm[i / 8] += short_series[i] / 8;
+  for (double b : bm) m += b / 5;
+  for (double b : bm) ss += (b - m) * (b - m);
+  for (Scalar v : short_series) sx += (v - e.mean) * (v - e.mean);
+  EXPECT_NEAR(e.se, std::max(std::sqrt(ss / 4 / 5), std::sqrt(sx / 39 / 40)), 1e-12);
+  EXPECT_NEAR(e.tau_int, 40 * e.se * e.se / (2 * sx / 39), 1e-9);
+}
+
+// Batch means (the fallback of short windows) give a 95 % interval, with
+// the t quantile of 4 degrees of freedom (2.776), that covers the true mean
+// of an AR(1) series about 95 % of the time when a batch spans many
+// correlation times (n = 200, tau = 4.5, batches of 40).
+TEST(Statistics, BatchMeansIntervalCoversTheTrueMean) {
+  std::mt19937_64 rng(7);
+  int covered = 0;
+  const int reps = 2000;
+  for (int r = 0; r < reps; ++r) {
+    const auto x = ar1(0.8, 200, rng);
+    double m = 0;
+    for (Scalar v : x) m += v / 200;
+    covered += std::abs(m) < 2.776 * batch_means_se(x);
+  }
+  EXPECT_NEAR(covered / double(reps), 0.95, 0.03);
+  EXPECT_TRUE(std::isnan(batch_means_se({1, 2, 3, 4, 5, 6, 7, 8, 9})));  // batches of 1
 }
 
 // The estimated standard error of one series matches the true spread of
