@@ -28,18 +28,41 @@ namespace {
 
 using namespace lsc;
 
+// lsc-profiles --from-profiles: the summary of a profiles.h5 with the present
+// window estimators, its window and steady state as stored.
+int resummarize(const std::string& input, const std::string& summary, const std::vector<double>& window,
+                const SceneFlags& flags) {
+  if (summary.empty()) throw UsageError("--from-profiles needs --summary (the summary.json to write)");
+  if (!window.empty()) throw UsageError("--from-profiles keeps the stored window: leave out --window");
+  if (!flags.config_path.empty() || !flags.sets.empty())
+    throw UsageError("--from-profiles takes no scene settings: the profiles file's are used");
+  const OutputClaim claim(summary, {input});
+  h5::File f = open_checked(input, "profiles");
+  Profiles p = read_profiles_series(f, input);
+  window_estimates(p);
+  write_text_atomic(summary, summary_json(p));
+  std::printf("lsc-profiles: %s from %s (%zu snapshots in the window)\n", summary.c_str(), input.c_str(),
+              p.window.size());
+  return 0;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{
       "Profiles of SPEC §4 from coarse-grained fields (kind \"fields\") and the snapshot series "
       "they came from (kind \"snapshots\"), written as kind \"profiles\"."};
   app.set_version_flag("--version", LSC_VERSION);
-  std::string fields_path, snaps_path, output, summary;
+  std::string fields_path, snaps_path, output, summary, from_profiles;
   std::vector<double> window;
   int voronoi_snapshots = 5;
-  app.add_option("--fields", fields_path, "coarse-grained fields, e.g. fields.h5")->required();
-  app.add_option("--snapshots", snaps_path, "the snapshot series coarse-grained, e.g. sheared.h5")
-      ->required();
-  app.add_option("-o,--output", output, "profiles file to write, e.g. profiles.h5")->required();
+  CLI::Option* fields_opt = app.add_option("--fields", fields_path, "coarse-grained fields, e.g. fields.h5");
+  CLI::Option* snaps_opt =
+      app.add_option("--snapshots", snaps_path, "the snapshot series coarse-grained, e.g. sheared.h5");
+  CLI::Option* out_opt = app.add_option("-o,--output", output, "profiles file to write, e.g. profiles.h5");
+  CLI::Option* from_opt = app.add_option(
+      "--from-profiles", from_profiles,
+      "instead: re-derive the summary (--summary, required) from this profiles.h5's series, window and "
+      "steady state with the present estimators (the window cannot change)");
+  from_opt->excludes(fields_opt)->excludes(snaps_opt)->excludes(out_opt);
   app.add_option("--summary", summary,
                  "summary of the window averages (JSON) to write (default: summary.json beside --output)");
   app.add_option("--window", window,
@@ -51,6 +74,9 @@ int run(int argc, char** argv) {
   SceneFlags flags;
   flags.add_to(app, SceneFlags::kThreads);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
+  if (!from_profiles.empty()) return resummarize(from_profiles, summary, window, flags);
+  if (fields_path.empty() || snaps_path.empty() || output.empty())
+    throw UsageError("--fields, --snapshots and --output are required (or --from-profiles)");
   if (summary.empty()) summary = (std::filesystem::path(output).parent_path() / "summary.json").string();
   if (!window.empty()) {
     require(std::isfinite(window[0]), "--window BEGIN", "must be finite", window[0]);

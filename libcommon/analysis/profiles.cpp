@@ -331,6 +331,65 @@ std::vector<Estimate> scaled(std::vector<Estimate> v, Scalar f) {
   return v;
 }
 
+// The window's a/b - 1 with the error of its linearised series
+// a_k / b - a b_k / b^2 (bars: window means), which keeps the covariance of
+// a and b; the mirror term from the ratios to either side of b.
+Estimate ratio_window(const std::vector<Scalar>& a, const std::vector<Scalar>& b,
+                      const std::vector<Scalar>& bm, const std::vector<Scalar>& bp,
+                      const std::vector<int64_t>& w) {
+  const Scalar ma = time_average(pick(a, w)).mean, mb = time_average(pick(b, w)).mean;
+  std::vector<Scalar> u(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) u[k] = a[k] / mb - ma * b[k] / (mb * mb);
+  Estimate e = time_average(pick(u, w));
+  e.mean = ma / mb - 1;
+  const Scalar rm = ma / time_average(pick(bm, w)).mean, rp = ma / time_average(pick(bp, w)).mean;
+  return with_space(e, 0.5 * std::abs(rm - rp));
+}
+
+// K = (sigma_xx + sigma_yy) / (2 sigma_zz) per snapshot.
+std::vector<Scalar> lateral_ratio(const PositionSeries& s) {
+  std::vector<Scalar> k;
+  for (const Vec3& v : s.stress) k.push_back((v[0] + v[1]) / (2 * v[2]));
+  return k;
+}
+
+// Window statistics of the paired series of one run (Profiles' comment).
+void paired_statistics(Profiles& p) {
+  const std::vector<int64_t>& w = p.window;
+  p.p_excess_mid = window_of(minus(p.A.pressure, p.B.pressure), p.Bm.pressure, p.Bp.pressure, w);
+  p.p_ratio_excess = ratio_window(p.A.pressure, p.B.pressure, p.Bm.pressure, p.Bp.pressure, w);
+  const std::vector<Scalar> kA = lateral_ratio(p.A), kB = lateral_ratio(p.B), kBm = lateral_ratio(p.Bm),
+                            kBp = lateral_ratio(p.Bp);
+  p.k_A = window_of(kA, w);
+  p.k_B = window_of(kB, kBm, kBp, w);
+  p.k_A_minus_B = window_of(minus(kA, kB), kBm, kBp, w);
+  for (int j = 0; j < 2; ++j) {
+    p.slice_drop_A[j] = window_of(minus(p.A.slice_pressure[j], p.A.slice_pressure[j + 1]), w);
+    p.slice_drop_B[j] = window_of(minus(p.B.slice_pressure[j], p.B.slice_pressure[j + 1]),
+                                  minus(p.Bm.slice_pressure[j], p.Bm.slice_pressure[j + 1]),
+                                  minus(p.Bp.slice_pressure[j], p.Bp.slice_pressure[j + 1]), w);
+  }
+  std::vector<Scalar> zz = p.A.stress_component(2);
+  for (Scalar& v : zz) v -= p.A.stress[0][2];
+  p.sigma_zz_A_change = window_of(zz, w);
+}
+
+// The end surface at A minus the mean of B's two sides (nearest grid y).
+Estimate surface_drop(const Profiles& p) {
+  auto at = [&](Scalar y) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < p.y_centres.size(); ++i)
+      if (std::abs(p.y_centres[i] - y) < std::abs(p.y_centres[best] - y)) best = i;
+    return p.surface_end[best];
+  };
+  const Estimate a = at(p.cfg.position_a), bm = at(-p.cfg.position_b), bp = at(p.cfg.position_b);
+  Estimate e;
+  e.n = a.n;
+  e.mean = a.mean - 0.5 * (bm.mean + bp.mean);
+  e.se_time = std::sqrt(a.se * a.se + 0.25 * (bm.se * bm.se + bp.se * bp.se));
+  return with_space(e, 0.5 * std::abs(bm.mean - bp.mean));
+}
+
 // Window statistics of the time series: A, B, their differences.
 void window_statistics(Profiles& p) {
   const std::vector<int64_t>& w = p.window;
@@ -495,6 +554,12 @@ void laguerre_packing(const ProfilesData& d, const ProfilesOptions& opt, Profile
 
 }  // namespace
 
+void window_estimates(Profiles& p) {
+  window_statistics(p);
+  paired_statistics(p);
+  p.surface_drop_A = surface_drop(p);
+}
+
 namespace {
 
 // The sizes compute_profiles relies on (read_profiles_data checks the files
@@ -540,7 +605,7 @@ Profiles compute_profiles(const ProfilesData& d, const SceneConfig& cfg, const P
   p.surface_end = profile_estimates(rows.surface, p.y_centres);
   field_stats(rows.field_p, p.field_pressure, &p.field_pressure_std);
   field_stats(rows.field_phi, p.field_phi, nullptr);
-  window_statistics(p);
+  window_estimates(p);
   band_statistics(d, p);
   velocity_profiles(d, p);
   p.series = d.series;

@@ -254,6 +254,17 @@ struct Profiles {
   std::array<Estimate, 3> delta_P, delta_P_start;  // per slice, A - B
   Estimate delta_phi, sigma_yy_minus_xx_A, sigma_zz_minus_xx_A, band_width_w;
   Estimate theta_x_B_change;  // theta_x at B: window minus snapshot 0 [deg]
+  // Per-snapshot pairs of this run (their covariance kept): the middle
+  // layer's P_A - P_B and P_A / P_B - 1 (ratio of the window means, its
+  // error from the linearised series); the lateral stress ratio K =
+  // (sigma_xx + sigma_yy) / (2 sigma_zz) per snapshot at A and B and K_A -
+  // K_B; the drops P_j - P_{j+1} between adjacent slices at A and B;
+  // sigma_zz at A in the window minus its value in the filled bed.
+  Estimate p_excess_mid, p_ratio_excess, k_A, k_B, k_A_minus_B, sigma_zz_A_change;
+  std::array<Estimate, 2> slice_drop_A, slice_drop_B;
+  // The free surface at A minus B's at the end (window means per y,
+  // independent errors) [m].
+  Estimate surface_drop_A;
   SteadyState steady;
 
   // middle-layer profiles vs y; P0 = pressure at B at t = 0
@@ -288,6 +299,13 @@ struct Profiles {
   std::vector<Scalar> voronoi_phi_A, voronoi_phi_B;
   MeanSpread voronoi_window_phi_A, voronoi_window_phi_B;  // over those in the window
 };
+
+// The window estimates of profiles whose series, window, end profiles and
+// band fit are set: A, B and their differences, the paired quantities, the
+// surface drop. compute_profiles calls it, and so does lsc-profiles
+// --from-profiles on a profiles.h5 read back (read_profiles_series), to
+// re-derive a summary with the present estimators.
+void window_estimates(Profiles& p);
 
 // The profiles of SPEC §4 with the config `cfg` (fields.h5's /config, the
 // window possibly overridden). Throws lsc::Error naming the fields file when

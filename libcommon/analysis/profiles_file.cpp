@@ -109,7 +109,10 @@ void write_estimate(const h5::Group& g, const std::string& name, const Estimate&
                     const std::string& units) {
   write_estimates(g, name, {e}, units, true);
 }
-std::vector<Estimate> list(const std::array<Estimate, 3>& a) { return {a.begin(), a.end()}; }
+template <std::size_t N>
+std::vector<Estimate> list(const std::array<Estimate, N>& a) {
+  return {a.begin(), a.end()};
+}
 
 void write_geometry(const h5::Group& f, const Profiles& p) {
   const h5::Group grid = f.create_group("grid");
@@ -339,6 +342,7 @@ std::string summary_json(const Profiles& p) {
   j.number("snapshots_in_window", Scalar(p.window.size()));
   j.number("steady_from", p.steady.steady_from);
   j.number("steady_from_strain", p.steady.steady_from * p.cfg.shear_speed / p.cfg.wall_diameter);
+  j.number("strain_per_second", p.cfg.shear_speed / p.cfg.wall_diameter);
   j.number("window_before_steady", !(p.steady.steady_from <= p.cfg.window_begin) ? 1 : 0);
   j.number("column_width", p.cfg.column_width);
   j.estimates("delta_p", list(p.delta_P));
@@ -360,7 +364,87 @@ std::string summary_json(const Profiles& p) {
   j.estimate("sigma_yy_minus_xx_A", p.sigma_yy_minus_xx_A);
   j.estimate("sigma_zz_minus_xx_A", p.sigma_zz_minus_xx_A);
   j.estimate("band_width", p.band_width_w);
+  // The paper's W: the fit of the window-mean velocity profile, averaged
+  // over the middle layer's rows (its error comes from the fills alone).
+  j.estimate("band_width_field", Estimate{p.band_mean_width.mean, kProfilesNaN});
+  j.estimate("p_excess_mid", p.p_excess_mid);
+  j.estimate("p_ratio_excess", p.p_ratio_excess);
+  j.estimates("p_A_slices", list(p.wA.slice_pressure));
+  j.estimates("p_B_slices", list(p.wB.slice_pressure));
+  j.estimates("slice_drop_A", list(p.slice_drop_A));
+  j.estimates("slice_drop_B", list(p.slice_drop_B));
+  j.estimate("sigma_xx_B", p.wB.stress[0]);
+  j.estimate("sigma_yy_B", p.wB.stress[1]);
+  j.estimate("sigma_zz_B", p.wB.stress[2]);
+  j.estimate("k_A", p.k_A);
+  j.estimate("k_B", p.k_B);
+  j.estimate("k_A_minus_B", p.k_A_minus_B);
+  j.number("sigma_zz_A_start", p.A.stress.empty() ? kProfilesNaN : p.A.stress[0][2]);
+  j.estimate("sigma_zz_A_change", p.sigma_zz_A_change);
+  j.estimate("surface_drop_A", p.surface_drop_A);
   return j.str();
+}
+
+namespace {
+
+PositionSeries read_position_series(const h5::Group& ts, const std::string& q) {
+  PositionSeries s;
+  s.pressure = ts.read_f64("pressure_" + q);
+  s.phi = ts.read_f64("phi_" + q);
+  s.stress = ts.read_vec3("stress_" + q);
+  s.theta_x = ts.read_f64("theta_x_" + q);
+  s.rods = ts.read_i64("theta_x_count_" + q);
+  const std::vector<Scalar> sl = ts.read_flat_f64("slice_pressure_" + q);
+  for (std::size_t k = 0; k + 2 < sl.size(); k += 3)
+    for (int j = 0; j < 3; ++j) s.slice_pressure[j].push_back(sl[k + std::size_t(j)]);
+  if (s.phi.size() != s.pressure.size() || s.stress.size() != s.pressure.size() ||
+      s.slice_pressure[0].size() != s.pressure.size())
+    throw Error(ts.where("*_" + q) + ": the series of position " + q + " differ in length");
+  return s;
+}
+
+std::vector<Estimate> read_estimates(const h5::Group& g, const std::string& name) {
+  const std::vector<Scalar> v = g.read_flat_f64(name);
+  std::vector<Estimate> out;
+  for (std::size_t k = 0; k + 5 < v.size(); k += 6)
+    out.push_back({v[k], v[k + 1], v[k + 2], v[k + 3], v[k + 4], int64_t(v[k + 5])});
+  return out;
+}
+
+}  // namespace
+
+Profiles read_profiles_series(const h5::Group& f, const std::string& path) {
+  Profiles p;
+  try {
+    p.cfg = parse_config(f.read_string("config"), path + ": /config");
+    p.y_centres = f.open_group("grid").read_f64("y_centres");
+    const h5::Group ts = f.open_group("time_series");
+    p.time = ts.read_f64("time");
+    p.bed_height = ts.read_f64("bed_height");
+    p.band_width = ts.read_f64("band_width");
+    p.A = read_position_series(ts, "A");
+    p.B = read_position_series(ts, "B");
+    p.Bm = read_position_series(ts, "B_minus");
+    p.Bp = read_position_series(ts, "B_plus");
+    const h5::Group w = f.open_group("window");
+    p.window = w.read_i64("snapshots");
+    p.cfg.window_begin = w.attr_double("begin");
+    p.cfg.window_end = w.attr_double("end");
+    const h5::Group yp = f.open_group("profiles_y");
+    p.P0 = yp.attr_double("P0");
+    p.surface_end = read_estimates(yp, "surface_end");
+    p.band_mean_width.mean = f.open_group("band").attr_double("mean_width");
+    const h5::Group st = f.open_group("steady");
+    p.steady.steady_from = st.attr_double("steady_from");
+  } catch (const Error& e) {
+    throw Error(path + ": not a complete profiles file: " + e.what());
+  }
+  const std::size_t n = p.time.size();
+  for (int64_t k : p.window)
+    if (k < 0 || std::size_t(k) >= n) throw Error(path + ": /window/snapshots: index outside the series");
+  if (p.A.pressure.size() != n || p.B.pressure.size() != n || p.surface_end.size() != p.y_centres.size())
+    throw Error(path + ": the time series and the grid disagree in length");
+  return p;
 }
 
 }  // namespace lsc

@@ -30,6 +30,12 @@ ProfilesData read_profiles_data(const ProfilesInput& in);
 // `out`; the provenance is the caller's.
 void write_profiles(const h5::Group& out, const Profiles& p);
 
+// What window_estimates and summary_json need, read back from a profiles.h5
+// `f` (its config, times, A/B series, window, end surface, P0, band fit and
+// steady state); the window estimates are left to window_estimates. Throws
+// lsc::Error naming `path` when a part is missing.
+Profiles read_profiles_series(const h5::Group& f, const std::string& path);
+
 // The case's summary.json (docs/hdf5-schema.md, "summary.json"): the
 // window averages the study reports, each with its "<key>_se".
 std::string summary_json(const Profiles& p);

@@ -669,6 +669,48 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
   EXPECT_EQ(width(file("fig2/alignment_vs_time.png")), width(file("fig/alignment_vs_time.png")));
 }
 
+// The paired quantities of one run are consistent with its window means,
+// and --from-profiles re-derives the summary from profiles.h5 alone, equal
+// to the one lsc-profiles wrote from the fields (the estimators unchanged).
+TEST_F(ProfilesTool, PairedQuantitiesAndASummaryFromTheProfilesFile) {
+  ASSERT_EQ(run("--fields " + file("fields.h5") + " --snapshots " + file("sheared.h5") + " -o " +
+                file("profiles.h5") + " --window 1 3 --voronoi-snapshots 0 --threads 1"),
+            0)
+      << err();
+  auto read = [&](const std::string& name) {
+    std::ifstream js(file(name));
+    return std::string((std::istreambuf_iterator<char>(js)), {});
+  };
+  const std::string summary = read("summary.json");
+  auto value = [&](const std::string& key, int i = -1) {
+    auto at = summary.find("\"" + key + "\": ");
+    if (at == std::string::npos) return std::nan("");
+    at += key.size() + 4;
+    for (int k = 0; k <= i; ++k) at = summary.find_first_of(k ? "," : "[", at) + 1;
+    return std::strtod(summary.c_str() + at, nullptr);
+  };
+  EXPECT_NEAR(value("p_excess_mid"), value("p_A") - value("p_B"), 1e-9);
+  EXPECT_GT(value("p_excess_mid"), 0);  // the Gaussian excess at A
+  EXPECT_NEAR(value("p_ratio_excess"), value("p_A") / value("p_B") - 1, 1e-12);
+  EXPECT_NEAR(value("slice_drop_A", 0), value("p_A_slices", 0) - value("p_A_slices", 1), 1e-9);
+  EXPECT_NEAR(value("slice_drop_B", 1), value("p_B_slices", 1) - value("p_B_slices", 2), 1e-9);
+  EXPECT_GT(value("slice_drop_B", 0), 0);  // hydrostatic: P falls with z
+  EXPECT_NEAR(value("k_A_minus_B"), value("k_A") - value("k_B"), 1e-12);
+  EXPECT_NEAR(value("strain_per_second"), cfg_.shear_speed / cfg_.wall_diameter, 1e-12);
+  ASSERT_EQ(run("--from-profiles " + file("profiles.h5") + " --summary " + file("again.json")), 0) << err();
+  EXPECT_EQ(read("again.json"), summary);
+  // Misuse: no --summary, fields as well, a window, a file of another kind.
+  EXPECT_EQ(run("--from-profiles " + file("profiles.h5")), 2);
+  EXPECT_NE(run("--from-profiles " + file("profiles.h5") + " --fields " + file("fields.h5") + " --summary " +
+                file("x.json")),
+            0);
+  EXPECT_EQ(run("--from-profiles " + file("profiles.h5") + " --summary " + file("x.json") + " --window 1 2"),
+            2);
+  EXPECT_EQ(run("--from-profiles " + file("fields.h5") + " --summary " + file("x.json")), 1);
+  EXPECT_NE(err().find("expected 'profiles'"), std::string::npos) << err();
+  EXPECT_FALSE(fs::exists(file("x.json")));
+}
+
 TEST_F(ProfilesTool, BadInputFailsWithOneLineAndLeavesOutputUntouched) {
   {
     std::ofstream o(file("profiles.h5"));
