@@ -8,7 +8,7 @@ pkgs=(
   libeigen3-dev libhdf5-dev libvtk9-dev libcgal-dev libgmp-dev libmpfr-dev
   libcli11-dev libtomlplusplus-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-h5py python3-numpy python3-matplotlib
+  python3 python3-h5py python3-numpy python3-matplotlib python3-scipy
   xvfb
   "$@"
 )

@@ -57,3 +57,5 @@ set_tests_properties(accuracy_quick PROPERTIES TIMEOUT 600 RESOURCE_LOCK makefil
 
 # The report's verdict rules and the seed combination (Python, Debian's python3).
 add_test(NAME report_claims COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_report.py)
+# The fill combination's intervals cover the truth of synthetic studies (python/lsc/stats.py).
+add_test(NAME fill_statistics COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_stats.py)

@@ -40,20 +40,29 @@ def case(ar, mu, **kw):
 
 
 class Rules(unittest.TestCase):
+    # Each rule takes a value and the half-width h of its 95 % interval.
     def test_positive(self):
-        self.assertEqual(report.positive(3, 1, 2), report.HOLDS)
-        self.assertEqual(report.positive(1, 1, 2), report.OPEN)
-        self.assertEqual(report.positive(-3, 1, 2), report.FAILS)
-        self.assertEqual(report.positive(3, None, 2), report.OPEN)
+        self.assertEqual(report.positive(3, 2), report.HOLDS)
+        self.assertEqual(report.positive(1, 2), report.OPEN)
+        self.assertEqual(report.positive(-3, 2), report.FAILS)
+        self.assertEqual(report.positive(3, None), report.OPEN)
 
     def test_within_and_small(self):
-        self.assertEqual(report.within(22, 0.5, 20, 25, 2), report.HOLDS)
-        self.assertEqual(report.within(22, 5, 20, 25, 2), report.OPEN)  # too uncertain to tell
-        self.assertEqual(report.within(40, 1, 20, 25, 2), report.FAILS)
-        self.assertEqual(report.within(19.5, 1, 20, 25, 2), report.OPEN)
-        self.assertEqual(report.small(1, 1, 5, 2), report.HOLDS)
-        self.assertEqual(report.small(10, 1, 5, 2), report.FAILS)
-        self.assertEqual(report.small(4, 1, 5, 2), report.OPEN)
+        self.assertEqual(report.within(22, 1, 20, 25), report.HOLDS)
+        self.assertEqual(report.within(22, 10, 20, 25), report.OPEN)  # too uncertain to tell
+        self.assertEqual(report.within(40, 2, 20, 25), report.FAILS)
+        self.assertEqual(report.within(19.5, 2, 20, 25), report.OPEN)
+        self.assertEqual(report.small(1, 2, 5), report.HOLDS)
+        self.assertEqual(report.small(10, 2, 5), report.FAILS)
+        self.assertEqual(report.small(4, 2, 5), report.OPEN)
+
+    def test_interval_of_a_summary_key(self):
+        # A combined summary's _ci95; a single run's: the normal quantile times its error.
+        self.assertEqual(report.q({"x": 1.0, "x_se": 0.5, "x_ci95": 2.0}, "x"), (1.0, 2.0, 0.5))
+        v, h, se = report.q({"x": 1.0, "x_se": 0.5}, "x")
+        self.assertAlmostEqual(h, 1.96 * 0.5, places=3)
+        self.assertEqual(report.q({"x": [1.0, 2.0], "x_se": [0.1, 0.2], "x_ci95": [0.3, 0.4]}, "x", 1),
+                         (2.0, 0.4, 0.2))
 
     def test_slope(self):
         slope, se = report.weighted_slope([0, 1, 2], [1, 3, 5], [1, 1, 1])
@@ -64,29 +73,61 @@ class Rules(unittest.TestCase):
         self.assertEqual(report.weighted_slope([0, 1, 2], [1, 3, 500], [1, 1, None])[0], 2)
         self.assertEqual(report.weighted_slope([0, 1], [1, 3], [1, None]), (None, None))
 
+    def test_fills_needed(self):
+        # se 10 from 3 fills (s = 17.3): an effect of 20 needs t(n-1) 17.3/sqrt(n) < 20.
+        n = report.fills_needed(20.0, 43.0, 10.0, 3)
+        need = next(k for k in range(2, 100) if report.stats.t_quantile(k - 1) * 10 * math.sqrt(3) / math.sqrt(k) < 20)
+        self.assertEqual(n, str(need))
+        self.assertEqual(report.fills_needed(0.0, 1.0, 10.0, 3), ">100")
+
+
+def verdicts(rows):
+    return {r.claim: r for r in rows}
+
 
 class Claims(unittest.TestCase):
     def test_a_study_that_shows_every_claim(self):
-        cases = [case(5, 0.1, delta_p=[5.0] * 3, band_width=0.03), case(5, 0.8, delta_p=[20.0] * 3),
-                 case(1, 0.1, band_width=0.03), case(1, 0.8)]
-        for claim, numbers, v in report.claims(cases, TARGETS):
-            self.assertEqual(v, report.HOLDS, f"{claim}: {numbers}")
+        rods = dict(p_excess_mid=10.0, p_excess_mid_se=1.0, slice_drop_A=[10.0, 10.0], slice_drop_A_se=[1.0, 1.0],
+                    slice_drop_B=[10.0, 10.0], slice_drop_B_se=[1.0, 1.0], sigma_zz_A_change=1.0,
+                    sigma_zz_A_change_se=1.0, sigma_zz_A_start=100.0, surface_drop_A=-0.005, surface_drop_A_se=0.001,
+                    p_ratio_excess=0.3, p_ratio_excess_se=0.01, k_A_minus_B=0.2, k_A_minus_B_se=0.01)
+        spheres = dict(rods, p_excess_mid=0.0, p_ratio_excess=0.0, delta_phi=0.0, surface_drop_A=0.0,
+                       surface_drop_A_se=0.0002)
+        cases = [case(5, 0.1, **dict(rods, delta_p=[5.0] * 3, band_width=0.03, delta_phi=0.02)),
+                 case(5, 0.8, **dict(rods, delta_p=[20.0] * 3, p_excess_mid=20.0, delta_phi=-0.01)),
+                 case(1, 0.1, **dict(spheres, band_width=0.03)), case(1, 0.8, **spheres)]
+        rows = report.claims(cases, TARGETS)
+        for r in rows:
+            if r.claim == "AR 5: φ_A > φ_B":  # the band dilates at high μ (Fig. 10b): per μ
+                self.assertEqual({m: v for m, (_, v) in r.cells.items()}, {0.1: report.HOLDS, 0.8: report.FAILS})
+                self.assertEqual(r.summary(), "holds at μ = 0.1; does not hold at μ = 0.8")
+            else:
+                self.assertEqual(r.verdict, report.HOLDS, f"{r.claim}: {r.cells or r.text}")
 
     def test_failures_and_missing_cases(self):
-        rows = {c: v for c, _, v in report.claims([case(5, 0.4, delta_p=[-10.0, 10.0, 10.0], theta_x_A_deg=40.0)],
-                                                  TARGETS)}
-        self.assertEqual(rows["AR 5: P_A > P_B at every slice j of the middle layer"], report.FAILS)
-        self.assertEqual(rows["AR 5: ⟨θ_x⟩ at A in 20–25°"], report.FAILS)
-        self.assertEqual(rows["AR 5: ΔP grows with μ"], report.UNTESTED)
-        self.assertTrue(any(c.startswith("AR 1") and v == report.UNTESTED for c, v in rows.items()))
+        rows = verdicts(report.claims([case(5, 0.4, delta_p=[-10.0, 10.0, 10.0], theta_x_A_deg=40.0)], TARGETS))
+        self.assertEqual(rows["AR 5: P_A > P_B at every slice j of the middle layer"].verdict, report.FAILS)
+        self.assertEqual(rows["AR 5: ⟨θ_x⟩ at A in 20–25°"].verdict, report.FAILS)
+        self.assertEqual(rows["AR 5: the band's excess grows with μ"].verdict, report.UNTESTED)
+        self.assertTrue(any(c.startswith("AR 1") and r.verdict == report.UNTESTED for c, r in rows.items()))
+        # Quantities the summary lacks are not tested, not "not resolved".
+        self.assertEqual(rows["AR 5: the free surface is depressed above the band"].verdict, report.UNTESTED)
+
+    def test_a_bent_trend_is_judged_by_its_steps(self):
+        cases = [case(5, m, band_width_field=w, band_width_field_se=0.0001, band_width_field_ci95=0.0003)
+                 for m, w in ((0.01, 0.016), (0.2, 0.013), (0.4, 0.015), (0.8, 0.020))]
+        row = verdicts(report.claims(cases, TARGETS))["AR 5: the band is wider at low μ (W: fit of the mean profile)"]
+        self.assertIn("not a line", row.text)
+        self.assertEqual(row.verdict, report.FAILS)  # the last steps widen it
 
     def test_markdown_rows_keep_their_cells(self):
         """A claim that contains "|" (|P_A/P_B − 1|) stays one cell."""
-        for claim, numbers, v in report.claims([case(1, 0.1), case(1, 0.8)], TARGETS):
-            line = report.md_row([claim, numbers, v])
+        head, rows = report.claim_table(report.claims([case(1, 0.1), case(1, 0.8)], TARGETS))
+        for r in rows:
+            line = report.md_row(r)
             cells = [c for c in re.split(r"(?<!\\)\|", line)[1:-1]]
-            self.assertEqual(len(cells), 3, line)
-            self.assertEqual(cells[0].strip().replace("\\|", "|"), claim)
+            self.assertEqual(len(cells), len(head), line)
+            self.assertEqual(cells[0].strip().replace("\\|", "|"), r[0])
 
     def test_wide_figures_are_found_from_the_png_header(self):
         import tempfile
@@ -103,11 +144,11 @@ class Claims(unittest.TestCase):
 
     def test_window_before_steady_state_is_not_resolved(self):
         rows = report.claims([case(5, 0.4, window_before_steady=1, theta_x_A_deg=40.0)], TARGETS)
-        per_case = [r for r in rows if r[2] != report.UNTESTED and "grows" not in r[0] and "band" not in r[0]]
+        per_case = [r for r in rows if r.cells and r.verdict != report.UNTESTED]
         self.assertTrue(per_case)
-        for claim, numbers, v in per_case:
-            self.assertEqual(v, report.OPEN, claim)
-            self.assertIn("before steady state", numbers)
+        for r in per_case:
+            self.assertEqual(r.verdict, report.OPEN, r.claim)
+            self.assertIn("before steady state", r.cells[0.4][0])
 
 
 class Seeds(unittest.TestCase):
@@ -120,7 +161,13 @@ class Seeds(unittest.TestCase):
         self.assertAlmostEqual(c["p_A"], 105)
         self.assertAlmostEqual(c["p_A_se_between"], 5)  # sample std 7.07 / sqrt 2
         self.assertAlmostEqual(c["p_A_se_within"], 2.5)  # sqrt(9 + 16) / 2
-        self.assertAlmostEqual(c["p_A_se"], math.sqrt(25 + 6.25))
+        self.assertAlmostEqual(c["p_A_se"], 5)  # the spread holds the runs' noise: not added again
+        self.assertAlmostEqual(c["p_A_ci95"], 12.706 * 5, places=2)  # t_1
+        self.assertAlmostEqual(c["p_A_pi95"], 12.706 * math.sqrt(50) * math.sqrt(1.5), places=2)
+        self.assertEqual(c["p_A_per_fill"], [100.0, 110.0])
+        # Fills that agree by chance: the spread is not allowed below their own errors.
+        close = summary.combine_summaries([a, dict(b, p_A=100.5)])
+        self.assertAlmostEqual(close["p_A_se"], math.sqrt((9 + 16) / 2) / math.sqrt(2))
         self.assertEqual(c["delta_p"][2], 3.0)  # one finite seed
         self.assertIsNone(c["steady_from"])  # one seed not steady
         with self.assertRaises(ValueError):
@@ -129,6 +176,22 @@ class Seeds(unittest.TestCase):
         w = summary.combine_summaries([a, dict(a, window=[9, 15])])
         self.assertEqual(w["window"], [8, 15])
         self.assertEqual(w["window_list"], [[8, 14], [9, 15]])
+
+    def test_ratios_are_taken_per_fill(self):
+        # Two fills whose P_A and P_B move together: the ratio of each fill is
+        # 0.2, the ratio of the combined means too, but only the per-fill
+        # ratios see that they agree (spread 0, floor from their own errors).
+        a = {"aspect_ratio": 1, "mu": 0.2, "window": [1, 2], "p_A": 120.0, "p_A_se": 1.0, "p_B": 100.0,
+             "p_B_se": 1.0, "sigma_xx_A": 80.0, "sigma_xx_A_se": 1.0, "sigma_yy_A": 120.0, "sigma_yy_A_se": 1.0,
+             "sigma_zz_A": 100.0, "sigma_zz_A_se": 1.0}
+        b = dict(a, p_A=60.0, p_B=50.0, p_A_se=1.0, p_B_se=1.0)
+        c = summary.combine_summaries([a, b])
+        self.assertAlmostEqual(c["p_ratio_excess"], 0.2)
+        self.assertEqual(c["p_ratio_excess_se_between"], 0.0)
+        own = [math.hypot(1 / 100, 120 / 100 ** 2), math.hypot(1 / 50, 60 / 50 ** 2)]
+        self.assertAlmostEqual(c["p_ratio_excess_se"], math.sqrt((own[0] ** 2 + own[1] ** 2) / 2) / math.sqrt(2))
+        self.assertAlmostEqual(c["p_excess_mid"], 15.0)
+        self.assertAlmostEqual(c["k_A"], 1.0)
 
     def test_one_seed_is_copied(self):
         a = {"aspect_ratio": 1, "mu": 0.1, "window": [1, 2], "p_A": 7.0, "p_A_se": 0.5}
@@ -166,13 +229,19 @@ class Compare(unittest.TestCase):
         table = compare.markdown(compare.compare(a, b), ["reduced", "full"], [[1, 2], [1, 2]])
         self.assertIn("| P at A [Pa] | 110.0 ± 3.0 | 100.0 ± 4.0 | 10.0 ± 5.0 | +2.0 | differ |", table)
         self.assertIn("| ΔP_2 = P_A − P_B [Pa] | 5.0 ± 1.0 | 5.0 ± 1.0 | 0.0 ± 1.4 | +0.0 | agree |", table)
-        self.assertIn("| band width W [mm] | 20.0 ± 1.0 |", table)
+        self.assertIn("| band width W (snapshot fits) [mm] | 20.0 ± 1.0 |", table)
 
     def test_different_cases_and_missing_errors_are_refused(self):
         with self.assertRaisesRegex(ValueError, "different cases: mu"):
             compare.compare(case(5, 0.4), case(5, 0.8))
         with self.assertRaisesRegex(ValueError, "p_B: .*not finite"):
-            compare.compare(case(5, 0.4), case(5, 0.4, p_B_se=None))
+            compare.compare(case(5, 0.4), case(5, 0.4, p_B=None))
+        # A value without an error (W of the mean profile, one fill) is shown, not judged.
+        rows = compare.compare(case(5, 0.4), case(5, 0.4, p_B_se=None))
+        self.assertEqual([r[7:] for r in rows if r[0] == "p_B"], [(None, None)])
+        table = compare.markdown(rows, ["a", "b"], [[1, 2], [1, 2]])
+        self.assertIn("| P at B [Pa] | 100.0 ± 1.0 | 100 ± ? | 0 ± ? | – | no error |", table)
+        self.assertIn("without an error not judged", table)
         with self.assertRaisesRegex(ValueError, "different numbers of slices"):
             compare.compare(case(5, 0.4), case(5, 0.4, delta_p=[1.0], delta_p_se=[1.0]))
 
