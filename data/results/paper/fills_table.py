@@ -4,7 +4,7 @@ study (collect.sh's layout): per fill its summary_seed<s>.json, per case
 its summary.json (the fills combined, lsc-summary), ± one standard error.
 ΔP_j = P_A - P_B in slice j of the middle layer (1 = lowest), in Pa; "at
 t = 0" is the same in the filled bed; P_A/P_B - 1 is the AR 1 claim's
-measure (lsc-report's, by lsc.fit.ratio_excess).
+measure (each fill's own, per snapshot pair; a case's combines its fills').
 
 Usage: data/results/paper/fills_table.py RESULTS_DIR [AR] > table.md
 """
@@ -32,7 +32,10 @@ def row(mu, fill, d):
     dp, dps = d["delta_p"], d["delta_p_se"]
     st, sts = d["delta_p_start"], d["delta_p_start_se"]
     w = d["window"]
-    ratio = fit.ratio_excess(d["p_A"], d["p_A_se"], d["p_B"], d["p_B_se"]) or (None, None)
+    # The fill's own ratio (per snapshot pair) or, in a case's summary, the
+    # combination of its fills' ratios; older summaries: from P_A and P_B.
+    ratio = ((d["p_ratio_excess"], d.get("p_ratio_excess_se")) if d.get("p_ratio_excess") is not None
+             else fit.ratio_excess(d["p_A"], d["p_A_se"], d["p_B"], d["p_B_se"]) or (None, None))
     return "| " + " | ".join([
         mu, fill, f"{w[0]:g}–{w[1]:g}",
         pm(d["p_A"], d["p_A_se"]), pm(d["p_B"], d["p_B_se"]), pm(*ratio, 2, sign=True),
