@@ -3,6 +3,7 @@
 
   inflight.py save RUNS DEST --bin BIN     (before a machine stops)
   inflight.py restore DEST RUNS            (on the next machine, then make)
+  inflight.py flags FILL                   (the flags Makefile.runs continues FILL with)
 
 save: for every fill RUNS/<case>/seed<s>/ whose shear has checkpoints
 (sheared.h5.partial/) but no sheared.h5, ends a copy of the run at its last
@@ -113,14 +114,19 @@ def save(runs, dest, bin_dir):
             with open(scene, "w") as fh:
                 fh.write(cfg)
             out = os.path.join(tmp, "sheared.h5")
+            # --finish wants a window inside the time reached; the run's own
+            # window goes back in when the fill is continued (inflight.json).
+            window = tomllib.loads(cfg)["coarsegrain"]["window"]
             subprocess.run([os.path.join(bin_dir, "lsc-shear"), "-i", os.path.join(fill, "filled.h5"), "-o", out,
-                            "--config", scene, "--resume", "--finish", "-q"], check=True, stdout=subprocess.DEVNULL)
+                            "--config", scene, "--resume", "--finish", "-q",
+                            "--set", f"coarsegrain.window=[0,{window[1]!r}]"], check=True, stdout=subprocess.DEVNULL)
             target = os.path.join(dest, rel)
             os.makedirs(target, exist_ok=True)
             thin(out, os.path.join(target, "inflight.h5"))
             with h5py.File(out, "r") as f:
                 reached = float(f["snapshots/time"][-1])
-        info = {"fill": rel, "time_reached": reached, "end_time": end_time_of(partial), "tools_commit": commit,
+        info = {"fill": rel, "time_reached": reached, "end_time": end_time_of(partial), "window": window,
+                "tools_commit": commit,
                 "saved": datetime.datetime.now().isoformat(timespec="seconds"), "host": socket.gethostname(),
                 "segments": len(segs)}
         with open(os.path.join(target, "inflight.json"), "w") as fh:
@@ -149,6 +155,16 @@ def restore(dest, runs):
     return 0
 
 
+def flags(fill):
+    """The lsc-shear flags that continue a restored fill to its own end time
+    and window (Makefile.runs)."""
+    with open(os.path.join(fill, "inflight.json")) as fh:
+        d = json.load(fh)
+    w = d["window"]
+    print(f"--end-time {d['end_time']!r} --set coarsegrain.window=[{w[0]!r},{w[1]!r}]")
+    return 0
+
+
 def main(argv):
     ap = argparse.ArgumentParser(prog="inflight.py", description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -159,10 +175,14 @@ def main(argv):
     r = sub.add_parser("restore")
     r.add_argument("dest")
     r.add_argument("runs")
+    f = sub.add_parser("flags")
+    f.add_argument("fill", help="a restored fill's folder (holds inflight.json)")
     a = ap.parse_args(argv[1:])
     try:
         if a.cmd == "save":
             return save(a.runs, a.dest, a.bin)
+        if a.cmd == "flags":
+            return flags(a.fill)
         return restore(a.dest, a.runs)
     except (OSError, subprocess.CalledProcessError, KeyError) as e:
         print(f"inflight.py: error: {e}", file=sys.stderr)

@@ -4,13 +4,14 @@
 # kB), a fresh runs folder gets it back with `restore`, and Makefile.runs
 # continues it (--extend) instead of starting over. The continued run ends
 # in the same state, bit for bit, as an uninterrupted one, and its
-# snapshots from the checkpoint on equal that run's; the running shear's
+# snapshots from the checkpoint on equal that run's, and its end time and
+# window (one that starts after the checkpoint) are the run's; the running shear's
 # checkpoints are left as they were; restore reports a finished fill.
 # Usage: test_inflight.sh SOURCE_DIR BUILD_DIR
 set -euo pipefail
 src=$1 build=$2
 tmp=$(mktemp -d /tmp/lsc_inflight.XXXXXX)
-trap 'rm -rf "$tmp"' EXIT
+trap '[ -n "${KEEP:-}" ] || rm -rf "$tmp"' EXIT
 cd "$src"
 fail() { echo "FAIL: $*"; exit 1; }
 py=/usr/bin/python3
@@ -18,7 +19,7 @@ fill=AR5_mu0.4/seed1
 mk() {  # mk RUNS TARGET...
   local runs=$1; shift
   make -f Makefile.runs --no-print-directory BUILD="$build" SCENE=pipelines/tiny.toml RUNS="$runs" ARS=5 MUS=0.4 \
-    SEEDS=1 THREADS=1 SET="--set shear.end_time=0.45" "$@"
+    SEEDS=1 THREADS=1 SET="--set shear.end_time=0.45 --set coarsegrain.window=[0.2,0.45]" "$@"
 }
 
 # The reference: uninterrupted.
@@ -49,7 +50,8 @@ $py -c 'import json, sys; d = json.load(open(sys.argv[1])); sys.exit(0 if d["end
 # The new machine: nothing but what was carried.
 $py scripts/inflight.py restore "$tmp/carry" "$tmp/b" > "$tmp/restore.log" || fail "restore"
 mk "$tmp/b" "$tmp/b/$fill/sheared.h5" > "$tmp/b.log" 2>&1 || { cat "$tmp/b.log"; fail "continued run"; }
-grep -q -- "--extend $tmp/b/$fill/inflight.h5 --end-time 0.45" "$tmp/b.log" || fail "make did not continue the carried run"
+grep -q -- "--extend $tmp/b/$fill/inflight.h5 --end-time 0.45 --set coarsegrain.window=\[0.2,0.45\]" "$tmp/b.log" ||
+  fail "make did not continue the carried run with its end time and window"
 $py - "$tmp/ref/$fill/sheared.h5" "$tmp/b/$fill/sheared.h5" <<'PY' || fail "the continued run differs from the uninterrupted one"
 import sys
 import h5py
@@ -65,6 +67,8 @@ for k, t in enumerate(tb):
     bad += [f"{n} at t = {t}" for n in ("x", "v", "w", "q") if not np.array_equal(a["snapshots/" + n][i],
                                                                                   b["snapshots/" + n][k])]
 assert np.array_equal(a["series/time"][:], b["series/time"][:])
+cfg = lambda f: f["config"][()].decode() if isinstance(f["config"][()], bytes) else f["config"][()]
+bad += [line for line in cfg(a).splitlines() if line.startswith(("window", "end_time")) and line not in cfg(b)]
 sys.exit(1 if bad else 0)
 PY
 $py scripts/inflight.py restore "$tmp/carry" "$tmp/b" | grep "finished in" > /dev/null || fail "restore did not report the finished fill"
