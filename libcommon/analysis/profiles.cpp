@@ -298,8 +298,12 @@ void set_geometry(const std::string& fields_path, const SceneConfig& cfg, Profil
     p.col_A = make_column(p.y_edges, cfg.position_a, cfg.column_width);
     p.col_Bm = make_column(p.y_edges, -cfg.position_b, cfg.column_width);
     p.col_Bp = make_column(p.y_edges, cfg.position_b, cfg.column_width);
+    const Scalar wc = 0.5 * (cfg.wide_b_inner + cfg.wide_b_outer), ww = cfg.wide_b_outer - cfg.wide_b_inner;
+    p.col_Wm = make_column(p.y_edges, -wc, ww);
+    p.col_Wp = make_column(p.y_edges, wc, ww);
   } catch (const Error& e) {
-    throw Error(fields_path + ": positions A, B (profiles.position_a/_b, column_width): " + e.what());
+    throw Error(fields_path +
+                ": positions A, B, wide B (profiles.position_a/_b, column_width, wide_b): " + e.what());
   }
 }
 
@@ -368,6 +372,14 @@ void paired_statistics(Profiles& p) {
     p.slice_drop_B[j] = window_of(minus(p.B.slice_pressure[j], p.B.slice_pressure[j + 1]),
                                   minus(p.Bm.slice_pressure[j], p.Bm.slice_pressure[j + 1]),
                                   minus(p.Bp.slice_pressure[j], p.Bp.slice_pressure[j + 1]), w);
+  }
+  if (!p.W.pressure.empty()) {  // (absent from profiles files written before it)
+    p.p_W = window_of(p.W.pressure, p.Wm.pressure, p.Wp.pressure, w);
+    p.p_excess_mid_wide = window_of(minus(p.A.pressure, p.W.pressure), p.Wm.pressure, p.Wp.pressure, w);
+    p.p_ratio_excess_wide = ratio_window(p.A.pressure, p.W.pressure, p.Wm.pressure, p.Wp.pressure, w);
+    for (int j = 0; j < 3; ++j)
+      p.delta_P_wide[j] = window_of(minus(p.A.slice_pressure[j], p.W.slice_pressure[j]),
+                                    p.Wm.slice_pressure[j], p.Wp.slice_pressure[j], w);
   }
   std::vector<Scalar> zz = p.A.stress_component(2);
   for (Scalar& v : zz) v -= p.A.stress[0][2];
@@ -447,6 +459,11 @@ void scan_snapshots(const ProfilesData& d, Profiles& p, WindowRows& rows) {
     p.Bm.push(bm);
     p.Bp.push(bp);
     p.B.push(union_of(bm, bp));
+    const PositionSample wm = sample_position(f.view(), nz, p.col_Wm, p.bed, st),
+                         wp = sample_position(f.view(), nz, p.col_Wp, p.bed, st);
+    p.Wm.push(wm);
+    p.Wp.push(wp);
+    p.W.push(union_of(wm, wp));
     const std::vector<Scalar> prof_p = layer_profile(f.P, ny, nz, p.bed.middle);
     const std::vector<Scalar> prof_phi = layer_profile(f.phi, ny, nz, p.bed.middle);
     const std::vector<Scalar> h = surface_profile(p.z_centres, ny, f.phi);

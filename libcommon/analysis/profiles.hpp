@@ -241,6 +241,7 @@ struct Profiles {
   BedGeometry bed;
   MeanSpread bed_height_window;
   Column col_A, col_Bm, col_Bp;
+  Column col_Wm, col_Wp;  // the wide B, -outer .. -inner and inner .. outer
 
   // the averaging window
   std::vector<int64_t> window;  // snapshot indices
@@ -248,6 +249,7 @@ struct Profiles {
   // time series
   std::vector<Scalar> time, bed_height, band_width;
   PositionSeries A, B, Bm, Bp;
+  PositionSeries W, Wm, Wp;  // the wide B: both sides, each side
 
   // window averages (Estimate: mean, se, se_time, se_space, tau_int, n)
   PositionWindow wA, wB;
@@ -265,6 +267,10 @@ struct Profiles {
   // The free surface at A minus B's at the end (window means per y,
   // independent errors) [m].
   Estimate surface_drop_A;
+  // Against the wide B: its pressure, the middle layer's P_A - P_W and
+  // P_A / P_W - 1, and per slice A - W.
+  Estimate p_W, p_excess_mid_wide, p_ratio_excess_wide;
+  std::array<Estimate, 3> delta_P_wide;
   SteadyState steady;
 
   // middle-layer profiles vs y; P0 = pressure at B at t = 0

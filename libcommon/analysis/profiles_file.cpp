@@ -142,6 +142,8 @@ void write_geometry(const h5::Group& f, const Profiles& p) {
   pos.set_attr("y_hi_A", p.col_A.hi, "m");
   pos.set_attr("y_lo_B", p.col_Bp.lo, "m");  // and its mirror -y_hi_B .. -y_lo_B
   pos.set_attr("y_hi_B", p.col_Bp.hi, "m");
+  pos.set_attr("y_lo_B_wide", p.col_Wp.lo, "m");  // and its mirror
+  pos.set_attr("y_hi_B_wide", p.col_Wp.hi, "m");
   const h5::Group wg = f.create_group("window");
   wg.set_attr("begin", p.cfg.window_begin, "s");
   wg.set_attr("end", p.cfg.window_end, "s");
@@ -282,6 +284,9 @@ void write_profiles(const h5::Group& f, const Profiles& p) {
   write_position_series(ts, "B", p.B);
   write_position_series(ts, "B_minus", p.Bm);
   write_position_series(ts, "B_plus", p.Bp);
+  write_position_series(ts, "B_wide", p.W);
+  write_position_series(ts, "B_wide_minus", p.Wm);
+  write_position_series(ts, "B_wide_plus", p.Wp);
   write_window(f, p);
   write_y_profiles(f, p);
   write_band_field_voronoi(f, p);
@@ -382,6 +387,10 @@ std::string summary_json(const Profiles& p) {
   j.number("sigma_zz_A_start", p.A.stress.empty() ? kProfilesNaN : p.A.stress[0][2]);
   j.estimate("sigma_zz_A_change", p.sigma_zz_A_change);
   j.estimate("surface_drop_A", p.surface_drop_A);
+  j.estimate("p_B_wide", p.p_W);
+  j.estimates("delta_p_wide", list(p.delta_P_wide));
+  j.estimate("p_excess_mid_wide", p.p_excess_mid_wide);
+  j.estimate("p_ratio_excess_wide", p.p_ratio_excess_wide);
   return j.str();
 }
 
@@ -426,6 +435,11 @@ Profiles read_profiles_series(const h5::Group& f, const std::string& path) {
     p.B = read_position_series(ts, "B");
     p.Bm = read_position_series(ts, "B_minus");
     p.Bp = read_position_series(ts, "B_plus");
+    if (ts.exists("pressure_B_wide")) {  // written since 2026-12-23
+      p.W = read_position_series(ts, "B_wide");
+      p.Wm = read_position_series(ts, "B_wide_minus");
+      p.Wp = read_position_series(ts, "B_wide_plus");
+    }
     const h5::Group w = f.open_group("window");
     p.window = w.read_i64("snapshots");
     p.cfg.window_begin = w.attr_double("begin");

@@ -68,6 +68,7 @@ std::vector<Field> fields(SceneConfig& c) {
       {"profiles", "position_a", &c.position_a},
       {"profiles", "position_b", &c.position_b},
       {"profiles", "column_width", &c.column_width},
+      {"profiles", "wide_b", std::vector<Scalar*>{&c.wide_b_inner, &c.wide_b_outer}},
   };
 }
 
@@ -325,6 +326,9 @@ void SceneConfig::validate(bool step_bound) const {
   require(std::isfinite(position_a) && std::isfinite(position_b), "profiles.position_a/b", "must be finite",
           position_a);
   require_positive("profiles.column_width", column_width);
+  require(std::isfinite(wide_b_inner) && std::isfinite(wide_b_outer) && wide_b_inner >= 0 &&
+              wide_b_outer > wide_b_inner,
+          "profiles.wide_b", "must be [inner, outer] with 0 <= inner < outer [m]", wide_b_inner);
   require_nonnegative("shear.stop_steady_strain", stop_steady_strain);
   // A run stopped once steady averages over its last stop_steady_strain:
   // that window must hold a few snapshots to give an error bar.

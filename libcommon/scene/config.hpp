@@ -70,6 +70,9 @@ struct SceneConfig {
   // [profiles]
   Scalar position_a = 0, position_b = 0.08;  // A at y_a, B at -+y_b [m]
   Scalar column_width = 0.01;                // width of the A and B columns [m] (docs/statistics.md)
+  // The wide B: columns over wide_b_inner < |y| < wide_b_outer on both sides
+  // [m], all of the bulk outside the band (docs/statistics.md §2).
+  Scalar wide_b_inner = 0.06, wide_b_outer = 0.095;
 
   Vec3 cell_length() const { return size * wall_diameter; }
   // Checks every value and (step_bound) that the time step, or the default

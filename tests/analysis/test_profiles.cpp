@@ -697,6 +697,10 @@ TEST_F(ProfilesTool, PairedQuantitiesAndASummaryFromTheProfilesFile) {
   EXPECT_GT(value("slice_drop_B", 0), 0);  // hydrostatic: P falls with z
   EXPECT_NEAR(value("k_A_minus_B"), value("k_A") - value("k_B"), 1e-12);
   EXPECT_NEAR(value("strain_per_second"), cfg_.shear_speed / cfg_.wall_diameter, 1e-12);
+  // The wide B (0.06-0.095 m) lies in the same grid columns as B (0.06-0.1 m).
+  EXPECT_NEAR(value("p_B_wide"), value("p_B"), 1e-9);
+  EXPECT_NEAR(value("p_excess_mid_wide"), value("p_A") - value("p_B_wide"), 1e-9);
+  EXPECT_NEAR(value("delta_p_wide", 0), value("delta_p", 0), 1e-9);
   ASSERT_EQ(run("--from-profiles " + file("profiles.h5") + " --summary " + file("again.json")), 0) << err();
   EXPECT_EQ(read("again.json"), summary);
   // Misuse: no --summary, fields as well, a window, a file of another kind.

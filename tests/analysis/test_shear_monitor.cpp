@@ -20,10 +20,11 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::string bin = LSC_BIN_DIR;
-// Rods of AR 2 in a small cell; A at the split, B at -+15 mm, columns of 8 mm.
+// Rods of AR 2 in a small cell; A at the split, B at -+15 mm, columns of 8 mm,
+// the wide B at 20-28 mm.
 const std::string kScene =
     " --set cell.size=[6,7,8] --count 90 --aspect-ratio 2 --set profiles.position_b=0.015"
-    " --set profiles.column_width=0.008 ";
+    " --set profiles.column_width=0.008 --set profiles.wide_b=[0.02,0.028] ";
 
 using test::at;
 using test::last_stderr;

@@ -87,7 +87,8 @@ def verdicts(rows):
 
 class Claims(unittest.TestCase):
     def test_a_study_that_shows_every_claim(self):
-        rods = dict(p_excess_mid=10.0, p_excess_mid_se=1.0, slice_drop_A=[10.0, 10.0], slice_drop_A_se=[1.0, 1.0],
+        rods = dict(p_excess_mid=10.0, p_excess_mid_se=1.0, p_excess_mid_wide=10.0, p_excess_mid_wide_se=1.0,
+                    slice_drop_A=[10.0, 10.0], slice_drop_A_se=[1.0, 1.0],
                     slice_drop_B=[10.0, 10.0], slice_drop_B_se=[1.0, 1.0], sigma_zz_A_change=1.0,
                     sigma_zz_A_change_se=1.0, sigma_zz_A_start=100.0, surface_drop_A=-0.005, surface_drop_A_se=0.001,
                     p_ratio_excess=0.3, p_ratio_excess_se=0.01, k_A_minus_B=0.2, k_A_minus_B_se=0.01)
