@@ -33,7 +33,7 @@ int run(int argc, char** argv) {
   app.add_option("--input", input, "snapshot series, e.g. sheared.h5")->required();
   app.add_option("--output", output, "fields file to write, e.g. fields.h5")->required();
   app.add_option("--cell-size", cell_size,
-                 "cell size [m] (default: [coarsegrain] cell_size, or half the mean diameter / "
+                 "cell size [m] (default: [coarsegrain] cell_size, or a quarter of the mean diameter / "
                  "half the rods' sphere diameter)");
   app.add_option("--window", window, "averaging window BEGIN END [s] (default: [coarsegrain] window)")
       ->expected(2);

@@ -211,10 +211,13 @@ std::vector<Scalar> Grid::z_centres() const {
 
 Scalar default_cell_size(const SceneConfig& cfg) {
   if (cfg.cg_cell_size > 0) return cfg.cg_cell_size;
-  // Half the constituent-sphere diameter d / AR^(1/3) (d for AR = 1): the
-  // middle layer of the LSC bed (H/3 ~ 2 <d>) then spans several rows, and
-  // each of its three slices at least one row of its own.
-  return 0.5 * cfg.mean_diameter / std::cbrt(Scalar(std::max(1, cfg.aspect_ratio)));
+  // Each of the middle layer's three slices (H/9 thick: 4.7-5.1 mm in the
+  // spheres' beds, 6-8 mm in the rods') holds two rows or more: a quarter
+  // of the diameter for spheres (1.9 mm, the accuracy sweep's reference;
+  // half of it left one row per slice, whose pressure followed the wall
+  // layering), half the constituent-sphere diameter d / AR^(1/3) for rods.
+  if (cfg.aspect_ratio <= 1) return 0.25 * cfg.mean_diameter;
+  return 0.5 * cfg.mean_diameter / std::cbrt(Scalar(cfg.aspect_ratio));
 }
 
 Grid default_grid(const State& s, const SceneConfig& cfg, Scalar cell_size) {

@@ -45,7 +45,7 @@ struct Grid {
   std::vector<Scalar> z_centres() const;  // nz
 };
 
-// The default cell size: cfg.cg_cell_size, or when 0 half the mean
+// The default cell size: cfg.cg_cell_size, or when 0 a quarter of the mean
 // diameter (AR = 1) or half the constituent-sphere diameter <d> / AR^(1/3).
 Scalar default_cell_size(const SceneConfig& cfg);
 

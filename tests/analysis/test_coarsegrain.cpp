@@ -598,14 +598,14 @@ TEST(CoarseGrain, DefaultGridFollowsTheConfig) {
   add_sphere(s, Vec3(0.1, 0, 0.5e-3), 3e-3);  // reaches 2.5 mm below z = 0
   update_sphere_positions(s);
   const Scalar h = default_cell_size(cfg);
-  EXPECT_DOUBLE_EQ(h, 3.8e-3);  // half a mean diameter
+  EXPECT_DOUBLE_EQ(h, 1.9e-3);  // a quarter of a mean diameter (spheres)
   const Grid g = default_grid(s, cfg, h);
   EXPECT_EQ(g.ny % 2, 1);
   EXPECT_LE(g.hy, h);
   EXPECT_GT(g.hy, 0.9 * h);
   EXPECT_NEAR(g.y0, -0.5 * len.y(), 1e-15);
   EXPECT_NEAR(g.y0 + g.ny * g.hy, 0.5 * len.y(), 1e-15);
-  EXPECT_NEAR(g.z0, -h, 1e-15);  // one whole cell below 0
+  EXPECT_NEAR(g.z0, -2 * h, 1e-15);  // whole cells down to the sphere 2.5 mm below 0
   EXPECT_NEAR(g.z0 + g.nz * g.hz, len.z(), 1e-12);
   EXPECT_LE(g.hz, h * (1 + 1e-12));  // to rounding
   EXPECT_DOUBLE_EQ(g.x_length, len.x());
