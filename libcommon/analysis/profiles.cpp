@@ -433,6 +433,7 @@ SteadyState detect_steady(const Series& se, const Profiles& p, bool rods) {
   SteadyState s = steady_state_of(se);
   s.add("pressure_A", p.time, p.A.pressure);
   s.add("pressure_B", p.time, p.B.pressure);
+  add_differences(s, p.time, p.A.pressure, p.B.pressure, p.A.slice_pressure, p.B.slice_pressure);
   s.add("band_width", p.time, p.band_width);  // the band forms over ~280 d_p (paper)
   if (rods) {
     s.add("theta_x_A", p.time, p.A.theta_x);
@@ -570,6 +571,13 @@ void laguerre_packing(const ProfilesData& d, const ProfilesOptions& opt, Profile
 }
 
 }  // namespace
+
+void add_differences(SteadyState& s, const std::vector<Scalar>& t, const std::vector<Scalar>& a,
+                     const std::vector<Scalar>& b, const std::array<std::vector<Scalar>, 3>& slice_a,
+                     const std::array<std::vector<Scalar>, 3>& slice_b) {
+  s.add("pressure_excess", t, minus(a, b));
+  for (int j = 0; j < 3; ++j) s.add("delta_p_" + std::to_string(j + 1), t, minus(slice_a[j], slice_b[j]));
+}
 
 void window_estimates(Profiles& p) {
   window_statistics(p);

@@ -306,6 +306,13 @@ struct Profiles {
   MeanSpread voronoi_window_phi_A, voronoi_window_phi_B;  // over those in the window
 };
 
+// The differences A - B the steady state watches, in lsc-profiles and in the
+// shear's stop rule alike: the middle layer's ("pressure_excess") and each
+// slice's ("delta_p_1" .. "delta_p_3"), from the series of A and B.
+void add_differences(SteadyState& s, const std::vector<Scalar>& t, const std::vector<Scalar>& a,
+                     const std::vector<Scalar>& b, const std::array<std::vector<Scalar>, 3>& slice_a,
+                     const std::array<std::vector<Scalar>, 3>& slice_b);
+
 // The window estimates of profiles whose series, window, end profiles and
 // band fit are set: A, B and their differences, the paired quantities, the
 // surface drop. compute_profiles calls it, and so does lsc-profiles

@@ -65,6 +65,10 @@ void ShearMonitor::add(const State& statics, const Snapshot& s) {
   time.push_back(s.time);
   pressure_A.push_back(a.pressure);
   pressure_B.push_back(b.pressure);
+  for (int j = 0; j < 3; ++j) {
+    slice_A[j].push_back(a.slice_pressure[j]);
+    slice_B[j].push_back(b.slice_pressure[j]);
+  }
   theta_x_A.push_back(a.theta_x);
   theta_x_B.push_back(b.theta_x);
   band_width.push_back(
@@ -74,6 +78,7 @@ void ShearMonitor::add(const State& statics, const Snapshot& s) {
 void ShearMonitor::add_to(SteadyState& s) const {
   s.add("pressure_A", time, pressure_A);
   s.add("pressure_B", time, pressure_B);
+  add_differences(s, time, pressure_A, pressure_B, slice_A, slice_B);
   s.add("band_width", time, band_width);
   if (cfg_.aspect_ratio > 1) {
     s.add("theta_x_A", time, theta_x_A);

@@ -34,10 +34,14 @@ class ShearMonitor {
   void check(const State& s) const;
 
   // The series as lsc-profiles' detect_steady names them: pressure_A,
-  // pressure_B, band_width, and for rods theta_x_A, theta_x_B.
+  // pressure_B, the differences A - B over the middle layer and per slice
+  // (pressure_excess, delta_p_1..3: a drift of 20-30 Pa in a difference
+  // hides in the 15-55 Pa scatter of either side), band_width, and for
+  // rods theta_x_A, theta_x_B.
   void add_to(SteadyState& s) const;
 
   std::vector<Scalar> time, pressure_A, pressure_B, band_width, theta_x_A, theta_x_B;
+  std::array<std::vector<Scalar>, 3> slice_A, slice_B;  // per slice j, A and B
 
  private:
   struct Geometry {

@@ -61,6 +61,7 @@ std::vector<Field> fields(SceneConfig& c) {
       {"shear", "series_interval", &c.series_interval},
       {"shear", "checkpoint_interval", &c.checkpoint_interval},
       {"shear", "stop_steady_strain", &c.stop_steady_strain},
+      {"shear", "min_strain_before_window", &c.min_strain_before_window},
       {"coarsegrain", "cell_size", &c.cg_cell_size},
       {"coarsegrain", "method", &c.cg_method},
       {"coarsegrain", "kernel_radius", &c.cg_kernel_radius},
@@ -330,6 +331,13 @@ void SceneConfig::validate(bool step_bound) const {
               wide_b_outer > wide_b_inner,
           "profiles.wide_b", "must be [inner, outer] with 0 <= inner < outer [m]", wide_b_inner);
   require_nonnegative("shear.stop_steady_strain", stop_steady_strain);
+  require_nonnegative("shear.min_strain_before_window", min_strain_before_window);
+  require(stop_steady_strain > 0 || shear_speed <= 0 ||
+              window_begin * shear_speed / wall_diameter >= min_strain_before_window - 1e-9,
+          "coarsegrain.window",
+          fmt::format("starts at {:.4g} d_p of wall travel, before shear.min_strain_before_window = {:g} d_p",
+                      window_begin * shear_speed / wall_diameter, min_strain_before_window),
+          window_begin);
   // A run stopped once steady averages over its last stop_steady_strain:
   // that window must hold a few snapshots to give an error bar.
   require(stop_steady_strain == 0 ||

@@ -58,6 +58,10 @@ struct SceneConfig {
   // Stop before end_time once the monitored series have been stationary for
   // this strain V0 (t - t_steady) / d_p [d_p]; 0 = run to end_time.
   Scalar stop_steady_strain = 0;
+  // The strain V0 t / d_p the shear must reach before its averaging window
+  // starts [d_p] (the paper: ~280 for a stable band): the stop rule waits
+  // for it, and a fixed window that starts earlier is refused. 0: none.
+  Scalar min_strain_before_window = 0;
   // [coarsegrain]
   Scalar cg_cell_size = 0;
   // How a sphere and a branch vector are shared among the cells: "exact"

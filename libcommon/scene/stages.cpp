@@ -178,11 +178,14 @@ SteadyState steady_so_far(const ShearOptions& o, const std::string& partial, int
   return s;
 }
 
-// Whether the run has been steady for stop_steady_strain by time t.
+// Whether the run has been steady for stop_steady_strain by time t, with a
+// window of that strain that starts at min_strain_before_window or later.
 bool steady_long_enough(const SceneConfig& c, const SteadyState& s, Scalar t) {
   if (c.stop_steady_strain <= 0) return false;
-  const Scalar strain = (t - s.steady_from) * c.shear_speed / c.wall_diameter;
-  return std::isfinite(s.steady_from) && strain >= c.stop_steady_strain;
+  const Scalar per_s = c.shear_speed / c.wall_diameter;  // d_p per second
+  const Scalar strain = (t - s.steady_from) * per_s;
+  return std::isfinite(s.steady_from) && strain >= c.stop_steady_strain &&
+         t * per_s - c.stop_steady_strain >= c.min_strain_before_window;
 }
 
 // The start of a shear: the filled state at t = 0, or a previous run's final

@@ -71,6 +71,14 @@ TEST(ShearMonitor, SeriesEqualThoseOfTheCoarseGrainingAndProfiles) {
   expect_same(m.band_width, p.read_f64("time_series/band_width"), "band_width");
   expect_same(m.theta_x_A, p.read_f64("time_series/theta_x_A"), "theta_x_A");
   expect_same(m.theta_x_B, p.read_f64("time_series/theta_x_B"), "theta_x_B");
+  for (const char* q : {"A", "B"}) {
+    const std::vector<Scalar> sl = p.read_flat_f64(std::string("time_series/slice_pressure_") + q);
+    for (int j = 0; j < 3; ++j) {
+      std::vector<Scalar> col;
+      for (std::size_t k = std::size_t(j); k < sl.size(); k += 3) col.push_back(sl[k]);
+      expect_same(q[0] == 'A' ? m.slice_A[j] : m.slice_B[j], col, std::string("slice pressure ") + q);
+    }
+  }
 }
 
 // With shear.stop_steady_strain, lsc-shear stops once the per-step series
@@ -86,8 +94,10 @@ TEST(ShearMonitor, StopRuleWaitsForThePositionSeries) {
       << last_stderr();
   const h5::File f = open_checked(out, "snapshots");
   const h5::Group fin = f.open_group("final");
-  EXPECT_EQ(fin.attr_string("steady_series"),
-            "kinetic_energy,contacts,wall_shear_force,pressure_A,pressure_B,band_width,theta_x_A,theta_x_B");
+  EXPECT_EQ(
+      fin.attr_string("steady_series"),
+      "kinetic_energy,contacts,wall_shear_force,pressure_A,pressure_B,pressure_excess,delta_p_1,delta_p_2,"
+      "delta_p_3,band_width,theta_x_A,theta_x_B");
   ASSERT_TRUE(fin.has_attr("steady_from")) << "not stopped by the rule within 4 s";
   const Scalar steady = fin.attr_double("steady_from");
   // The same rule on the recorded run: per-step series, then the monitor's.

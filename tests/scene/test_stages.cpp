@@ -346,6 +346,40 @@ TEST(Shear, StopsOnceSteadyForTheGivenStrain) {
   // Steady by the same rule on the recorded per-step series, and later still
   // where the A/B series settle later (test_shear_monitor).
   EXPECT_GE(steady, steady_state_of(SnapshotReader(f).series()).steady_from);
+  // With a strain required before the window, the same run goes on until
+  // its window of 0.5 d_p can start at 2 d_p.
+  const std::string late = at("stop_late.h5");
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + late +
+               " --end-time 3 --set shear.checkpoint_interval=0.1 --set shear.output_interval=0.025"
+               " --set shear.stop_steady_strain=0.5 --set shear.min_strain_before_window=2"
+               " --set profiles.position_b=0.015 --set profiles.column_width=0.008"),
+            0)
+      << last_stderr();
+  const h5::File g = open_checked(late, "snapshots");
+  const SceneConfig cl = parse_config(read_provenance(g).config_toml, late);
+  const Scalar d_p = cl.wall_diameter / cl.shear_speed;  // seconds per d_p of wall travel
+  EXPECT_LT(cl.end_time, 3.0);
+  EXPECT_GE(cl.end_time, 2.5 * d_p - 1e-9);
+  EXPECT_GE(cl.window_begin, 2 * d_p - 1e-9);
+  EXPECT_GT(cl.end_time, fin.time);
+}
+
+TEST(Shear, AFixedWindowBeforeTheRequiredStrainIsRefused) {
+  SceneConfig c;
+  c.min_strain_before_window = 280;  // 63 s at V0 = 0.038 m/s, d_p = 8.55 mm
+  c.window_begin = 62.9;
+  c.window_end = 130;
+  try {
+    c.validate();
+    FAIL() << "a window from 62.9 s accepted";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("min_strain_before_window"), std::string::npos) << e.what();
+  }
+  c.window_begin = 63.0;
+  EXPECT_NO_THROW(c.validate());
+  c.stop_steady_strain = 300;  // the stop rule places the window itself
+  c.window_begin = 10;
+  EXPECT_NO_THROW(c.validate());
 }
 
 TEST(Shear, ExtendContinuesAPreviousRun) {
