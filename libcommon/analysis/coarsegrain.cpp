@@ -253,16 +253,24 @@ CgMethod cg_method(const SceneConfig& cfg) {
                    "\": must be \"exact\", \"centre\" or \"lucy\"");
 }
 
+CgBranch cg_branch(const SceneConfig& cfg) {
+  if (cfg.cg_branch == "body") return CgBranch::kBody;
+  if (cfg.cg_branch == "sphere") return CgBranch::kSphere;
+  throw UsageError("coarsegrain.branch = \"" + cfg.cg_branch + "\": must be \"body\" or \"sphere\"");
+}
+
 Scalar cg_kernel_radius(const SceneConfig& cfg) {
   require(cfg.cg_kernel_radius == 0 || cfg.cg_method == "lucy", "coarsegrain.kernel_radius",
           "applies only to coarsegrain.method = \"lucy\"", cfg.cg_kernel_radius);
   return cfg.cg_kernel_radius > 0 ? cfg.cg_kernel_radius : cfg.mean_diameter;
 }
 
-CoarseGrainer::CoarseGrainer(const State& st, const Grid& grid, CgMethod method, Scalar kernel_radius)
+CoarseGrainer::CoarseGrainer(const State& st, const Grid& grid, CgMethod method, Scalar kernel_radius,
+                             CgBranch branch)
     : grid_(grid),
       method_(method),
       kernel_radius_(kernel_radius),
+      branch_(branch),
       domain_(st.domain),
       radius_(st.spheres.r),
       body_(st.spheres.body),
@@ -290,6 +298,7 @@ CoarseGrainer::CoarseGrainer(const State& st, const Grid& grid, CgMethod method,
 // not depend on the thread count).
 struct CoarseGrainer::Work {
   const std::vector<Vec3>& x;
+  const std::vector<Quat>& q;
   const std::vector<Contact>& contacts;
   Scalar ytop, ztop, ly, lz;
   bool py, pz;
@@ -307,6 +316,7 @@ Fields CoarseGrainer::compute(const std::vector<Vec3>& x, const std::vector<Vec3
   if (x.size() != wall_.size() || v.size() != x.size() || w.size() != x.size() || q.size() != x.size())
     throw Error("coarse-graining: body arrays do not match the static state");
   Work k{x,
+         q,
          contacts,
          g.y0 + g.ny * g.hy,
          g.z0 + g.nz * g.hz,
@@ -429,7 +439,9 @@ void CoarseGrainer::kinetic_stress(Work& k, const Fields& f) const {
   }
 }
 
-// Contact stress: pieces x_b -> p with force f_b on body b, split over cells by length.
+// Contact stress: pieces x_b -> p with force f_b on body b, split over cells
+// by length; x_b the body's centre of mass or (CgBranch::kSphere) the
+// contact sphere's centre.
 void CoarseGrainer::contact_stress(Work& k) const {
   const Grid& g = grid_;
   const std::size_t nc = g.size(), nk = k.contacts.size();
@@ -468,10 +480,13 @@ void CoarseGrainer::contact_stress(Work& k) const {
           }
         }
     };
+    auto start = [&](int32_t b, int32_t s) {
+      return branch_ == CgBranch::kBody ? k.x[b] : Vec3(k.x[b] + k.q[b] * offset_[s]);
+    };
     for (std::size_t n = block_begin(nk, blk); n < block_begin(nk, blk + 1); ++n) {
       const Contact& c = k.contacts[n];
-      if (!wall_[c.bi]) piece(k.x[c.bi], c.point, c.force);
-      if (!wall_[c.bj]) piece(k.x[c.bj] + c.shift, c.point, -c.force);
+      if (!wall_[c.bi]) piece(start(c.bi, c.si), c.point, c.force);
+      if (!wall_[c.bj]) piece(start(c.bj, c.sj) + c.shift, c.point, -c.force);
     }
   }
 }

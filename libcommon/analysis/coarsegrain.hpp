@@ -77,6 +77,10 @@ struct Fields {
 // radius kernel_radius sampled at the cell centres).
 enum class CgMethod { kExact, kCentre, kLucy };
 CgMethod cg_method(const SceneConfig& cfg);
+// Where a contact's branch vector starts (coarsegrain.branch): the body's
+// centre of mass (kBody) or the constituent sphere's centre (kSphere).
+enum class CgBranch { kBody, kSphere };
+CgBranch cg_branch(const SceneConfig& cfg);
 // coarsegrain.kernel_radius, or when 0 the mean diameter <d>; a radius with
 // another method is refused (UsageError). The cell-centre sum of the kernel
 // conserves a sphere's volume to 0.06 % on cells of c/4, to about 2 % on c/2.
@@ -91,7 +95,7 @@ Scalar cg_kernel_radius(const SceneConfig& cfg);
 class CoarseGrainer {
  public:
   CoarseGrainer(const State& statics, const Grid& grid, CgMethod method = CgMethod::kExact,
-                Scalar kernel_radius = 0);
+                Scalar kernel_radius = 0, CgBranch branch = CgBranch::kBody);
 
   const Grid& grid() const { return grid_; }
 
@@ -113,6 +117,7 @@ class CoarseGrainer {
   Grid grid_;
   CgMethod method_;
   Scalar kernel_radius_;
+  CgBranch branch_;
   Domain domain_;
   std::vector<Scalar> radius_, sphere_mass_;  // per sphere; mass share m_b V_s / V_b
   std::vector<int32_t> body_;

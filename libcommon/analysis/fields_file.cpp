@@ -38,6 +38,7 @@ void write_grid(const h5::Group& out, const Grid& g, const SceneConfig& cfg, Sca
   grid.set_attr("cell_volume", g.cell_volume(), "m^3");
   grid.set_attr("cell_size", cell_size, "m");
   grid.set_attr("method", cfg.cg_method);  // what shares a sphere and a branch among the cells
+  grid.set_attr("branch", cfg.cg_branch);  // where a contact's branch vector starts
   grid.set_attr("kernel_radius", cfg.cg_method == "lucy" ? cg_kernel_radius(cfg) : 0.0, "m");
 }
 
@@ -146,7 +147,7 @@ FieldsSummary write_fields(const h5::Group& out, const SnapshotReader& reader, c
   const Grid& g = setup.grid;
   const std::vector<int64_t>& in_window = setup.in_window;
   State st = setup.statics;
-  const CoarseGrainer cg(st, g, cg_method(cfg), cg_kernel_radius(cfg));
+  const CoarseGrainer cg(st, g, cg_method(cfg), cg_kernel_radius(cfg), cg_branch(cfg));
   const std::size_t n = reader.size();
   write_grid(out, g, cfg, setup.cell_size);
   const h5::Group snap = out.create_group("snapshots");

@@ -26,7 +26,8 @@ std::unique_ptr<ShearMonitor::Geometry> ShearMonitor::geometry(const State& stat
   g->st.bodies.q = s.q;
   update_sphere_positions(g->st);
   g->grid = default_grid(g->st, cfg_, default_cell_size(cfg_));
-  g->cg = std::make_unique<CoarseGrainer>(g->st, g->grid, cg_method(cfg_), cg_kernel_radius(cfg_));
+  g->cg = std::make_unique<CoarseGrainer>(g->st, g->grid, cg_method(cfg_), cg_kernel_radius(cfg_),
+                                          cg_branch(cfg_));
   const Scalar H = bed_height(g->st, cfg_);
   const std::string why = "the stop rule (shear.stop_steady_strain) watches positions A and B: ";
   if (!(std::isfinite(H) && H > 0)) throw Error(why + "the bed has no height");

@@ -65,6 +65,7 @@ std::vector<Field> fields(SceneConfig& c) {
       {"coarsegrain", "cell_size", &c.cg_cell_size},
       {"coarsegrain", "method", &c.cg_method},
       {"coarsegrain", "kernel_radius", &c.cg_kernel_radius},
+      {"coarsegrain", "branch", &c.cg_branch},
       {"coarsegrain", "window", std::vector<Scalar*>{&c.window_begin, &c.window_end}},
       {"profiles", "position_a", &c.position_a},
       {"profiles", "position_b", &c.position_b},
@@ -322,6 +323,8 @@ void SceneConfig::validate(bool step_bound) const {
   if (cg_method != "exact" && cg_method != "centre" && cg_method != "lucy")
     throw UsageError("coarsegrain.method = \"" + cg_method + "\": must be \"exact\", \"centre\" or \"lucy\"");
   require_nonnegative("coarsegrain.kernel_radius", cg_kernel_radius);
+  if (cg_branch != "body" && cg_branch != "sphere")
+    throw UsageError("coarsegrain.branch = \"" + cg_branch + "\": must be \"body\" or \"sphere\"");
   require(std::isfinite(window_begin) && std::isfinite(window_end) && window_begin < window_end,
           "coarsegrain.window", "must be [begin, end] with begin < end", window_begin);
   require(std::isfinite(position_a) && std::isfinite(position_b), "profiles.position_a/b", "must be finite",

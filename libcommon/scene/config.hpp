@@ -70,6 +70,12 @@ struct SceneConfig {
   // sampled at the cell centres; 0: the mean diameter).
   std::string cg_method = "exact";
   Scalar cg_kernel_radius = 0;
+  // The branch vector of a contact's stress: "body" (from the particle's
+  // centre of mass: the Cauchy stress of rigid bodies, their internal
+  // constraint forces included) or "sphere" (from the constituent sphere's
+  // centre, as a sphere-based coarse-graining of multi-sphere particles
+  // does: the internal forces left out). Same for spheres.
+  std::string cg_branch = "body";
   Scalar window_begin = 400, window_end = 500;
   // [profiles]
   Scalar position_a = 0, position_b = 0.08;  // A at y_a, B at -+y_b [m]

@@ -389,14 +389,29 @@ TEST(CoarseGrain, BranchSplitConservesWithRodsWallsAndPeriodicImages) {
   g.nz = 9;
   g.hz = 16e-3 / g.nz;
   const Fields f = CoarseGrainer(s, g).compute(s, contacts);
-  Eigen::Matrix3d got = Eigen::Matrix3d::Zero();
-  for (std::size_t c = 0; c < g.size(); ++c)
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) got(a, b) += f.stress_contact[9 * c + 3 * a + b] * g.cell_volume();
+  auto integral = [&](const Fields& fi) {
+    Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+    for (std::size_t c = 0; c < g.size(); ++c)
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) m(a, b) += fi.stress_contact[9 * c + 3 * a + b] * g.cell_volume();
+    return m;
+  };
+  const Eigen::Matrix3d got = integral(f);
   EXPECT_LT((got - expect).cwiseAbs().maxCoeff(), 1e-12 * expect.cwiseAbs().maxCoeff())
       << "got\n"
       << got << "\nexpected\n"
       << expect;
+  // Branch vectors from the contact spheres' centres: f (x) (x_si - p), the
+  // rods' internal lever arms f (x) (x_b - x_s) left out.
+  Eigen::Matrix3d spheres = Eigen::Matrix3d::Zero();
+  for (const Contact& c : contacts) {
+    if (!s.bodies.kinematic[c.bi]) spheres += c.force * (s.spheres.x[c.si] - c.point).transpose();
+    if (!s.bodies.kinematic[c.bj]) spheres += -c.force * (s.spheres.x[c.sj] + c.shift - c.point).transpose();
+  }
+  const Eigen::Matrix3d by_sphere =
+      integral(CoarseGrainer(s, g, CgMethod::kExact, 0, CgBranch::kSphere).compute(s, contacts));
+  EXPECT_LT((by_sphere - spheres).cwiseAbs().maxCoeff(), 1e-12 * spheres.cwiseAbs().maxCoeff());
+  EXPECT_GT((by_sphere - got).cwiseAbs().maxCoeff(), 0.05 * got.cwiseAbs().maxCoeff());  // rods: they differ
   // The packing fraction with y images holds all the particle volume.
   Scalar vol = 0;
   for (std::size_t k = 0; k < s.num_spheres(); ++k)
