@@ -176,8 +176,8 @@ void set_value(SceneConfig& c, const std::string& dotted, const std::string& val
   const bool bare = !value.empty() && value.front() != '"' && value.front() != '\'';
   text.replace(at + 1, eol - at - 1, key + (string_setting && bare ? "\"" + value + "\"" : value));
   SceneConfig changed = parse_unchecked(text, "--set " + dotted);
-  changed.validate(false);  // the time-step bound once all overrides are in (SceneFlags::resolve)
-  c = std::move(changed);   // a refused value leaves c as it was
+  changed.validate(false, false);  // bound and relations once all overrides are in (SceneFlags::resolve)
+  c = std::move(changed);          // a refused value leaves c as it was
 }
 
 namespace {
@@ -278,7 +278,7 @@ std::string SceneStepBound::describe() const {
       bound.damping_limited ? "the damping rate, 1/(A_n omega^2)" : "the contact frequency, 1/omega");
 }
 
-void SceneConfig::validate(bool step_bound) const {
+void SceneConfig::validate(bool step_bound, bool relations) const {
   require_positive("cell.wall_diameter", wall_diameter);
   if (wall_lattice != "square" && wall_lattice != "triangular")
     throw UsageError("cell.wall_lattice = \"" + wall_lattice + "\": must be \"square\" or \"triangular\"");
@@ -335,19 +335,26 @@ void SceneConfig::validate(bool step_bound) const {
           "profiles.wide_b", "must be [inner, outer] with 0 <= inner < outer [m]", wide_b_inner);
   require_nonnegative("shear.stop_steady_strain", stop_steady_strain);
   require_nonnegative("shear.min_strain_before_window", min_strain_before_window);
-  require(stop_steady_strain > 0 || shear_speed <= 0 ||
-              window_begin * shear_speed / wall_diameter >= min_strain_before_window - 1e-9,
+  if (relations) check_relations(*this);
+  if (step_bound) check_step_bound(*this);
+}
+
+// The checks that tie settings together (validate); --set applies all its
+// overrides before them, so that their order does not matter.
+void check_relations(const SceneConfig& c) {
+  const Scalar per_s = c.shear_speed / c.wall_diameter;  // d_p of wall travel per second
+  require(c.stop_steady_strain > 0 || c.shear_speed <= 0 ||
+              c.window_begin * per_s >= c.min_strain_before_window - 1e-9,
           "coarsegrain.window",
           fmt::format("starts at {:.4g} d_p of wall travel, before shear.min_strain_before_window = {:g} d_p",
-                      window_begin * shear_speed / wall_diameter, min_strain_before_window),
-          window_begin);
+                      c.window_begin * per_s, c.min_strain_before_window),
+          c.window_begin);
   // A run stopped once steady averages over its last stop_steady_strain:
   // that window must hold a few snapshots to give an error bar.
-  require(stop_steady_strain == 0 ||
-              (shear_speed > 0 && stop_steady_strain * wall_diameter / shear_speed >= 4 * output_interval),
+  require(c.stop_steady_strain == 0 ||
+              (c.shear_speed > 0 && c.stop_steady_strain / per_s >= 4 * c.output_interval),
           "shear.stop_steady_strain", "must span at least 4 output intervals of wall travel (V0 dt / d_p)",
-          stop_steady_strain);
-  if (step_bound) check_step_bound(*this);
+          c.stop_steady_strain);
 }
 
 void check_step_bound(const SceneConfig& c) {

@@ -85,9 +85,10 @@ struct SceneConfig {
   Scalar wide_b_inner = 0.06, wide_b_outer = 0.095;
 
   Vec3 cell_length() const { return size * wall_diameter; }
-  // Checks every value and (step_bound) that the time step, or the default
+  // Checks every value, (relations) the settings that depend on each other
+  // (check_relations) and (step_bound) that the time step, or the default
   // rule's, lies within scene_step_bound; throws UsageError naming the key.
-  void validate(bool step_bound = true) const;
+  void validate(bool step_bound = true, bool relations = true) const;
   std::string to_toml() const;
 };
 
@@ -105,6 +106,10 @@ struct SceneStepBound {
 SceneStepBound scene_step_bound(const SceneConfig& c);
 // Throws UsageError when run.dt, or the default rule's step, exceeds it.
 void check_step_bound(const SceneConfig& c);
+// Throws UsageError when settings disagree with each other: a fixed window
+// before shear.min_strain_before_window, a stop rule's window of fewer than
+// 4 output intervals.
+void check_relations(const SceneConfig& c);
 // The smallest constituent-sphere radius of the scene's particles.
 Scalar min_sphere_radius(const SceneConfig& c);
 
@@ -115,7 +120,8 @@ SceneConfig parse_config(const std::string& toml_text, const std::string& origin
 SceneConfig load_config(const std::string& path);
 // Sets one value by its dotted key ("material.friction") from TOML value
 // text ("0.4", "[25, 25, 20]"), then validates the values (not yet the
-// time-step bound, which depends on several of them: call validate()).
+// relations between settings and the time-step bound, which depend on
+// several of them: call validate()).
 void set_value(SceneConfig& c, const std::string& dotted_key, const std::string& value);
 // The settings ("section.key") whose values differ between a and b, each
 // as "section.key = <a> -> <b>", in the order of the scene table.

@@ -380,6 +380,16 @@ TEST(Shear, AFixedWindowBeforeTheRequiredStrainIsRefused) {
   c.stop_steady_strain = 300;  // the stop rule places the window itself
   c.window_begin = 10;
   EXPECT_NO_THROW(c.validate());
+  // Overrides that depend on each other take effect in any order: the
+  // relations are checked once all are in.
+  SceneConfig d;
+  d.min_strain_before_window = 280;
+  d.window_begin = 63;
+  set_value(d, "coarsegrain.window", "[7.5, 15]");  // before the minimum: not yet refused
+  set_value(d, "shear.min_strain_before_window", "0");
+  EXPECT_NO_THROW(d.validate());
+  set_value(d, "shear.min_strain_before_window", "280");
+  EXPECT_THROW(d.validate(), UsageError);
 }
 
 TEST(Shear, ExtendContinuesAPreviousRun) {
