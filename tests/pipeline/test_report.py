@@ -79,6 +79,7 @@ class Rules(unittest.TestCase):
         need = next(k for k in range(2, 100) if report.stats.t_quantile(k - 1) * 10 * math.sqrt(3) / math.sqrt(k) < 20)
         self.assertEqual(n, str(need))
         self.assertEqual(report.fills_needed(0.0, 1.0, 10.0, 3), ">100")
+        self.assertIsNone(report.fills_needed(20.0, 1.0, 10.0, 1))  # one fill: no spread between fills
 
 
 def verdicts(rows):
