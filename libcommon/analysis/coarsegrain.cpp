@@ -7,6 +7,7 @@
 
 #include "libcommon/base/cli.hpp"
 #include "libcommon/base/overlap.hpp"
+#include "libcommon/engine/rigid_body.hpp"
 #include "libcommon/scene/shear_cell.hpp"
 
 namespace lsc {
@@ -217,7 +218,7 @@ Scalar default_cell_size(const SceneConfig& cfg) {
   // half of it left one row per slice, whose pressure followed the wall
   // layering), half the constituent-sphere diameter d / AR^(1/3) for rods.
   if (cfg.aspect_ratio <= 1) return 0.25 * cfg.mean_diameter;
-  return 0.5 * cfg.mean_diameter / std::cbrt(Scalar(cfg.aspect_ratio));
+  return 0.5 * rod_sphere_diameter(cfg.mean_diameter, cfg.aspect_ratio);
 }
 
 Grid default_grid(const State& s, const SceneConfig& cfg, Scalar cell_size) {

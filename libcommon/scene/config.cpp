@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "libcommon/base/cli.hpp"
+#include "libcommon/engine/rigid_body.hpp"
 
 namespace lsc {
 
@@ -253,7 +254,7 @@ std::string SceneConfig::to_toml() const {
 }
 
 Scalar min_sphere_radius(const SceneConfig& c) {
-  return 0.5 * c.mean_diameter * (1 - c.spread) / std::cbrt(Scalar(c.aspect_ratio));  // rod_shape's spheres
+  return 0.5 * rod_sphere_diameter(c.mean_diameter * (1 - c.spread), c.aspect_ratio);
 }
 
 SceneStepBound scene_step_bound(const SceneConfig& c) {
