@@ -200,8 +200,15 @@ print(f"default dt: lsc's own rule (20 steps per contact of the smallest sphere 
       f"step of their inputs, {dt:g} s")
 def ratio(a, b):
     return med[a] / med[b] if a in med and b in med else float("nan")
+def per_sim_s(key):  # wall seconds per simulated second at the code's own default step
+    return data[key][2] / med[key] / data[key][3] if key in med else float("nan")
+def faster(a, b):  # how many times less wall time per simulated second a takes than b
+    return per_sim_s(b) / per_sim_s(a)
 print(f"ratios: spheres_1core_vs_liggghts={ratio('lsc AR1 1', 'liggghts AR1 1'):.2f} "
       f"spheres_1core_vs_lammps={ratio('lsc AR1 1', 'lammps AR1 1'):.2f} "
       f"rods_1core_vs_lammps={ratio('lsc AR5 1', 'lammps AR5 1'):.2f} "
-      f"threads_2_vs_1={ratio('lsc AR1 2', 'lsc AR1 1'):.2f}")
+      f"threads_2_vs_1={ratio('lsc AR1 2', 'lsc AR1 1'):.2f} "
+      f"rods_per_sim_s_vs_lammps={faster('lsc AR5 1', 'lammps AR5 1'):.2f} "
+      f"spheres_per_sim_s_vs_liggghts={faster('lsc AR1 1', 'liggghts AR1 1'):.2f} "
+      f"ar5_2threads_s_per_sim_s={per_sim_s('lsc AR5 2'):.1f}")
 PY
