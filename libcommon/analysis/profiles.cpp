@@ -367,6 +367,9 @@ void paired_statistics(Profiles& p) {
   p.k_A = window_of(kA, w);
   p.k_B = window_of(kB, kBm, kBp, w);
   p.k_A_minus_B = window_of(minus(kA, kB), kBm, kBp, w);
+  p.p_excess_mid_start = window_of(minus(p.A.pressure, p.B.pressure), p.Bm.pressure, p.Bp.pressure, {0});
+  p.k_A_minus_B_start = window_of(minus(kA, kB), kBm, kBp, {0});
+  p.delta_phi_start = window_of(minus(p.A.phi, p.B.phi), p.Bm.phi, p.Bp.phi, {0});
   for (int j = 0; j < 2; ++j) {
     p.slice_drop_A[j] = window_of(minus(p.A.slice_pressure[j], p.A.slice_pressure[j + 1]), w);
     p.slice_drop_B[j] = window_of(minus(p.B.slice_pressure[j], p.B.slice_pressure[j + 1]),

@@ -263,6 +263,9 @@ struct Profiles {
   // K_B; the drops P_j - P_{j+1} between adjacent slices at A and B;
   // sigma_zz at A in the window minus its value in the filled bed.
   Estimate p_excess_mid, p_ratio_excess, k_A, k_B, k_A_minus_B, sigma_zz_A_change;
+  // The same differences in the filled bed (snapshot 0, with B's mirror
+  // term): what the fill had, against what the shear made.
+  Estimate p_excess_mid_start, k_A_minus_B_start, delta_phi_start;
   std::array<Estimate, 2> slice_drop_A, slice_drop_B;
   // The free surface at A minus B's at the end (window means per y,
   // independent errors) [m].

@@ -384,6 +384,9 @@ std::string summary_json(const Profiles& p) {
   j.estimate("k_A", p.k_A);
   j.estimate("k_B", p.k_B);
   j.estimate("k_A_minus_B", p.k_A_minus_B);
+  j.estimate("p_excess_mid_start", p.p_excess_mid_start);
+  j.estimate("k_A_minus_B_start", p.k_A_minus_B_start);
+  j.estimate("delta_phi_start", p.delta_phi_start);
   j.number("sigma_zz_A_start", p.A.stress.empty() ? kProfilesNaN : p.A.stress[0][2]);
   j.estimate("sigma_zz_A_change", p.sigma_zz_A_change);
   j.estimate("surface_drop_A", p.surface_drop_A);

@@ -696,6 +696,9 @@ TEST_F(ProfilesTool, PairedQuantitiesAndASummaryFromTheProfilesFile) {
   EXPECT_NEAR(value("slice_drop_B", 1), value("p_B_slices", 1) - value("p_B_slices", 2), 1e-9);
   EXPECT_GT(value("slice_drop_B", 0), 0);  // hydrostatic: P falls with z
   EXPECT_NEAR(value("k_A_minus_B"), value("k_A") - value("k_B"), 1e-12);
+  // The filled bed (snapshot 0) has no Gaussian excess at A: 50 k Pa, k = 0.
+  EXPECT_NEAR(value("p_excess_mid_start"), 0, 1e-9);
+  EXPECT_GT(value("p_excess_mid"), value("p_excess_mid_start"));
   EXPECT_NEAR(value("strain_per_second"), cfg_.shear_speed / cfg_.wall_diameter, 1e-12);
   // The wide B (0.06-0.095 m) lies in the same grid columns as B (0.06-0.1 m).
   EXPECT_NEAR(value("p_B_wide"), value("p_B"), 1e-9);
