@@ -122,6 +122,14 @@ class Claims(unittest.TestCase):
         self.assertIn("not a line", row.text)
         self.assertEqual(row.verdict, report.FAILS)  # the last steps widen it
 
+    def test_windows_short_of_the_papers_strain_are_flagged(self):
+        rate = 0.038 / 8.55e-3  # d_p per second
+        spec = case(1, 0.1, window=[63.0, 130.5], strain_per_second=rate)  # 280-580 d_p (63 s is 279.99...)
+        short = case(1, 0.4, window=[7.5, 30.0], strain_per_second=rate)
+        _, rows = report.number_rows([("spec", spec), ("short", short)], TARGETS)
+        self.assertNotIn("short of", rows[0][2])
+        self.assertIn("short of the paper's strain", rows[1][2])
+
     def test_markdown_rows_keep_their_cells(self):
         """A claim that contains "|" (|P_A/P_B − 1|) stays one cell."""
         head, rows = report.claim_table(report.claims([case(1, 0.1), case(1, 0.8)], TARGETS))
