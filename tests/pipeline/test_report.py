@@ -124,8 +124,9 @@ class Claims(unittest.TestCase):
 
     def test_windows_short_of_the_papers_strain_are_flagged(self):
         rate = 0.038 / 8.55e-3  # d_p per second
-        spec = case(1, 0.1, window=[63.0, 130.5], strain_per_second=rate)  # 280-580 d_p (63 s is 279.99...)
-        short = case(1, 0.4, window=[7.5, 30.0], strain_per_second=rate)
+        start = dict(delta_p_start=[0.0] * 3, delta_p_start_se=[1.0] * 3)
+        spec = case(1, 0.1, window=[63.0, 130.5], strain_per_second=rate, **start)  # 280-580 d_p (63 s: 279.99...)
+        short = case(1, 0.4, window=[7.5, 30.0], strain_per_second=rate, **start)
         _, rows = report.number_rows([("spec", spec), ("short", short)], TARGETS)
         self.assertNotIn("short of", rows[0][2])
         self.assertIn("short of the paper's strain", rows[1][2])
