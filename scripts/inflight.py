@@ -116,16 +116,21 @@ def save(runs, dest, bin_dir):
             out = os.path.join(tmp, "sheared.h5")
             # --finish wants a window inside the time reached; the run's own
             # window goes back in when the fill is continued (inflight.json).
-            window = tomllib.loads(cfg)["coarsegrain"]["window"]
-            subprocess.run([os.path.join(bin_dir, "lsc-shear"), "-i", os.path.join(fill, "filled.h5"), "-o", out,
-                            "--config", scene, "--resume", "--finish", "-q",
-                            "--set", f"coarsegrain.window=[0,{window[1]!r}]"], check=True, stdout=subprocess.DEVNULL)
+            settings = tomllib.loads(cfg)
+            window = settings["coarsegrain"]["window"]
+            min_strain = settings["shear"].get("min_strain_before_window", 0.0)  # (newer tools only)
+            cmd = [os.path.join(bin_dir, "lsc-shear"), "-i", os.path.join(fill, "filled.h5"), "-o", out, "--config",
+                   scene, "--resume", "--finish", "-q", "--set", f"coarsegrain.window=[0,{window[1]!r}]"]
+            if min_strain:  # a window from 0 must be allowed here
+                cmd += ["--set", "shear.min_strain_before_window=0"]
+            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
             target = os.path.join(dest, rel)
             os.makedirs(target, exist_ok=True)
             thin(out, os.path.join(target, "inflight.h5"))
             with h5py.File(out, "r") as f:
                 reached = float(f["snapshots/time"][-1])
         info = {"fill": rel, "time_reached": reached, "end_time": end_time_of(partial), "window": window,
+                "min_strain_before_window": min_strain,
                 "tools_commit": commit,
                 "saved": datetime.datetime.now().isoformat(timespec="seconds"), "host": socket.gethostname(),
                 "segments": len(segs)}
@@ -161,7 +166,9 @@ def flags(fill):
     with open(os.path.join(fill, "inflight.json")) as fh:
         d = json.load(fh)
     w = d["window"]
-    print(f"--end-time {d['end_time']!r} --set coarsegrain.window=[{w[0]!r},{w[1]!r}]")
+    extra = (f" --set shear.min_strain_before_window={d['min_strain_before_window']!r}"
+             if d.get("min_strain_before_window") else "")
+    print(f"--end-time {d['end_time']!r} --set coarsegrain.window=[{w[0]!r},{w[1]!r}]{extra}")
     return 0
 
 

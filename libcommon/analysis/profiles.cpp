@@ -401,7 +401,9 @@ Estimate surface_drop(const Profiles& p) {
   Estimate e;
   e.n = a.n;
   e.mean = a.mean - 0.5 * (bm.mean + bp.mean);
-  e.se_time = std::sqrt(a.se * a.se + 0.25 * (bm.se * bm.se + bp.se * bp.se));
+  // The time terms of the three (their per-y mirror terms would count B's
+  // two sides twice); B's side difference once, as the space term.
+  e.se_time = std::sqrt(a.se_time * a.se_time + 0.25 * (bm.se_time * bm.se_time + bp.se_time * bp.se_time));
   return with_space(e, 0.5 * std::abs(bm.mean - bp.mean));
 }
 

@@ -144,7 +144,9 @@ SceneConfig parse_unchecked(const std::string& text, const std::string& origin) 
 
 SceneConfig parse_config(const std::string& text, const std::string& origin) {
   const SceneConfig c = parse_unchecked(text, origin);
-  c.validate(false);  // the step bound: where a stage integrates (SceneFlags::resolve, scene_time_step)
+  // The step bound where a stage integrates, and the relations between
+  // settings once the overrides are in (SceneFlags::resolve, validate).
+  c.validate(false, false);
   return c;
 }
 

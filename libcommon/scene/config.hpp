@@ -114,8 +114,10 @@ void check_relations(const SceneConfig& c);
 Scalar min_sphere_radius(const SceneConfig& c);
 
 // Parses TOML text (missing keys keep their defaults; unknown keys are
-// errors) and checks the values, but not the time-step bound, which only
-// the stages that integrate check. `origin` names the source in messages.
+// errors) and checks the values, but not the relations between settings
+// (checked once the overrides are in: SceneFlags::resolve, validate) nor
+// the time-step bound, which only the stages that integrate check.
+// `origin` names the source in messages.
 SceneConfig parse_config(const std::string& toml_text, const std::string& origin);
 SceneConfig load_config(const std::string& path);
 // Sets one value by its dotted key ("material.friction") from TOML value

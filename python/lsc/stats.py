@@ -69,7 +69,9 @@ def line_fit(x, y, se):
     Where the line is rejected (p < 1 - LEVEL) the slope's error is scaled
     by sqrt(chi2/dof) and `linear` is False: the dependence is not a line
     and its sign must be judged from the points. ci: the slope's 95 %
-    half-width (Student-t with the fit's dof; normal for two points)."""
+    half-width: the normal quantile where the error comes from the points'
+    own errors (the line accepted), Student-t with the fit's dof where it
+    was scaled by the residuals."""
     line = fit.weighted_line(x, y, se)
     if line is None:
         return None
@@ -83,7 +85,7 @@ def line_fit(x, y, se):
     if not linear:
         se_slope *= math.sqrt(chi2 / dof)
     return {"intercept": a0, "slope": slope, "se_slope": se_slope, "chi2": chi2, "dof": dof, "p": p,
-            "linear": linear, "ci": t_quantile(dof if dof > 0 else math.inf) * se_slope}
+            "linear": linear, "ci": t_quantile(math.inf if linear else dof) * se_slope}
 
 
 def leave_one_out(means, ses):

@@ -71,5 +71,13 @@ cfg = lambda f: f["config"][()].decode() if isinstance(f["config"][()], bytes) e
 bad += [line for line in cfg(a).splitlines() if line.startswith(("window", "end_time")) and line not in cfg(b)]
 sys.exit(1 if bad else 0)
 PY
+[ -f "$tmp/b/$fill/inflight_used.h5" ] && [ ! -e "$tmp/b/$fill/inflight.h5" ] || fail "the used carry-over was not set aside"
 $py scripts/inflight.py restore "$tmp/carry" "$tmp/b" | grep "finished in" > /dev/null || fail "restore did not report the finished fill"
+# A carried fill whose inflight.json cannot be read stops make, instead of
+# ending the run at its checkpoint.
+$py scripts/inflight.py restore "$tmp/carry" "$tmp/c" > /dev/null
+echo "{" > "$tmp/c/$fill/inflight.json"
+if mk "$tmp/c" "$tmp/c/$fill/sheared.h5" > "$tmp/c.log" 2>&1; then fail "make ran with an unreadable inflight.json"; fi
+grep -q "cannot read the carried run" "$tmp/c.log" || { cat "$tmp/c.log"; fail "no message for an unreadable inflight.json"; }
+[ ! -e "$tmp/c/$fill/sheared.h5" ] || fail "a shear ran from an unreadable inflight.json"
 echo "inflight: ok"

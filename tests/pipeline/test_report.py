@@ -64,15 +64,6 @@ class Rules(unittest.TestCase):
         self.assertEqual(report.q({"x": [1.0, 2.0], "x_se": [0.1, 0.2], "x_ci95": [0.3, 0.4]}, "x", 1),
                          (2.0, 0.4, 0.2))
 
-    def test_slope(self):
-        slope, se = report.weighted_slope([0, 1, 2], [1, 3, 5], [1, 1, 1])
-        self.assertAlmostEqual(slope, 2)
-        self.assertAlmostEqual(se, math.sqrt(1 / 2))
-        self.assertEqual(report.weighted_slope([1, 1], [1, 2], [1, 1]), (None, None))
-        # A point without an error is left out, not given an arbitrary weight.
-        self.assertEqual(report.weighted_slope([0, 1, 2], [1, 3, 500], [1, 1, None])[0], 2)
-        self.assertEqual(report.weighted_slope([0, 1], [1, 3], [1, None]), (None, None))
-
     def test_fills_needed(self):
         # se 10 from 3 fills (s = 17.3): an effect of 20 needs t(n-1) 17.3/sqrt(n) < 20.
         n = report.fills_needed(20.0, 43.0, 10.0, 3)
@@ -131,6 +122,24 @@ class Claims(unittest.TestCase):
         self.assertNotIn("short of", rows[0][2])
         self.assertIn("short of the paper's strain", rows[1][2])
 
+    def test_open_verdicts_and_the_fills_that_would_resolve_them(self):
+        # theta_x at A inside 20-25 deg near 20: the lower bound decides it.
+        near_lo = case(5, 0.4, theta_x_A_deg=21.0, theta_x_A_deg_se=1.0, theta_x_A_deg_ci95=4.3, seeds=3)
+        row = verdicts(report.claims([near_lo], TARGETS))["AR 5: ⟨θ_x⟩ at A in 20–25°"]
+        self.assertEqual(row.needs, [(0.4, report.fills_needed(21.0, 4.3, 1.0, 3, 20.0))])
+        # A window before the steady state: open, but no fill count (more fills cannot mend it).
+        rows = report.claims([dict(near_lo, window_before_steady=1)], TARGETS)
+        self.assertTrue(all(not r.needs for r in rows))
+        # sigma_zz at A against its filled value without an error: open, no crash.
+        sz = verdicts(report.claims([case(5, 0.4, sigma_zz_A_change=1.0, sigma_zz_A_start=100.0)], TARGETS))
+        self.assertEqual(sz["AR 5: σ_zz at A returns to its pre-shear value (within 0.1)"].verdict, report.OPEN)
+
+    def test_band_width_of_single_fills_falls_back_to_the_snapshot_fits(self):
+        one_fill = [case(1, m, band_width=w, band_width_se=0.0005, band_width_field=w, band_width_field_se=None)
+                    for m, w in ((0.1, 0.02), (0.8, 0.018))]
+        row = verdicts(report.claims(one_fill, TARGETS))["AR 1: the band is wider at low μ (W: snapshot fits)"]
+        self.assertEqual(row.verdict, report.HOLDS)
+
     def test_markdown_rows_keep_their_cells(self):
         """A claim that contains "|" (|P_A/P_B − 1|) stays one cell."""
         head, rows = report.claim_table(report.claims([case(1, 0.1), case(1, 0.8)], TARGETS))
@@ -188,21 +197,19 @@ class Seeds(unittest.TestCase):
         self.assertEqual(w["window"], [8, 15])
         self.assertEqual(w["window_list"], [[8, 14], [9, 15]])
 
-    def test_ratios_are_taken_per_fill(self):
-        # Two fills whose P_A and P_B move together: the ratio of each fill is
-        # 0.2, the ratio of the combined means too, but only the per-fill
-        # ratios see that they agree (spread 0, floor from their own errors).
+    def test_ratios_are_combined_from_each_fills_own(self):
+        # Two fills whose P_A and P_B move together: each fill's own ratio is
+        # 0.2 (lsc-profiles takes it per snapshot pair); the combination is of
+        # those, so the fills agree (spread 0, floor from their own errors).
         a = {"aspect_ratio": 1, "mu": 0.2, "window": [1, 2], "p_A": 120.0, "p_A_se": 1.0, "p_B": 100.0,
-             "p_B_se": 1.0, "sigma_xx_A": 80.0, "sigma_xx_A_se": 1.0, "sigma_yy_A": 120.0, "sigma_yy_A_se": 1.0,
-             "sigma_zz_A": 100.0, "sigma_zz_A_se": 1.0}
-        b = dict(a, p_A=60.0, p_B=50.0, p_A_se=1.0, p_B_se=1.0)
+             "p_B_se": 1.0, "p_ratio_excess": 0.2, "p_ratio_excess_se": 0.01}
+        b = dict(a, p_A=60.0, p_B=50.0, p_ratio_excess_se=0.02)
         c = summary.combine_summaries([a, b])
         self.assertAlmostEqual(c["p_ratio_excess"], 0.2)
         self.assertEqual(c["p_ratio_excess_se_between"], 0.0)
-        own = [math.hypot(1 / 100, 120 / 100 ** 2), math.hypot(1 / 50, 60 / 50 ** 2)]
-        self.assertAlmostEqual(c["p_ratio_excess_se"], math.sqrt((own[0] ** 2 + own[1] ** 2) / 2) / math.sqrt(2))
-        self.assertAlmostEqual(c["p_excess_mid"], 15.0)
-        self.assertAlmostEqual(c["k_A"], 1.0)
+        self.assertAlmostEqual(c["p_ratio_excess_se"], math.sqrt((0.01 ** 2 + 0.02 ** 2) / 2) / math.sqrt(2))
+        self.assertIsNone(c["p_ratio_excess_dof"])  # the floor binds: the normal quantile
+        self.assertEqual(c["p_A_dof"], 1)
 
     def test_one_seed_is_copied(self):
         a = {"aspect_ratio": 1, "mu": 0.1, "window": [1, 2], "p_A": 7.0, "p_A_se": 0.5}
@@ -246,7 +253,10 @@ class Compare(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "different cases: mu"):
             compare.compare(case(5, 0.4), case(5, 0.8))
         with self.assertRaisesRegex(ValueError, "p_B: .*not finite"):
-            compare.compare(case(5, 0.4), case(5, 0.4, p_B=None))
+            compare.compare(case(5, 0.4), case(5, 0.4, p_B=float("nan")))
+        # A quantity one summary lacks (older, or null) is left out.
+        keys = {r[0] for r in compare.compare(case(5, 0.4, p_excess_mid_wide=None), case(5, 0.4, p_excess_mid_wide=3.0))}
+        self.assertNotIn("p_excess_mid_wide", keys)
         # A value without an error (W of the mean profile, one fill) is shown, not judged.
         rows = compare.compare(case(5, 0.4), case(5, 0.4, p_B_se=None))
         self.assertEqual([r[7:] for r in rows if r[0] == "p_B"], [(None, None)])

@@ -107,6 +107,10 @@ class Rules(unittest.TestCase):
         self.assertFalse(bent["linear"])
         plain = math.sqrt(1 / sum((x - 1.5) ** 2 / 0.01 for x in range(4)))
         self.assertAlmostEqual(bent["se_slope"], plain * math.sqrt(bent["chi2"] / 2))
+        # The accepted line's error is the points' own: the normal quantile,
+        # whatever the number of points; the rejected one's: t(n - 2).
+        self.assertAlmostEqual(on_line["ci"] / on_line["se_slope"], 1.960, places=3)
+        self.assertAlmostEqual(bent["ci"] / bent["se_slope"], 4.303, places=3)
         self.assertIsNone(stats.line_fit([1, 1], [1, 2], [1, 1]))
 
 

@@ -16,23 +16,14 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "python"))
 from lsc import stats  # noqa: E402
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "tools"))
 
 
 def fills_of(case_dir):
-    """The fills' summaries of a case, with the per-fill derived quantities
-    that lsc-summary forms (its `derived`)."""
-    import importlib.machinery
-    import importlib.util
-    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "tools", "lsc-summary")
-    loader = importlib.machinery.SourceFileLoader("lsc_summary", path)
-    spec = importlib.util.spec_from_loader(loader.name, loader)
-    mod = importlib.util.module_from_spec(spec)
-    loader.exec_module(mod)
+    """The fills' summaries of a case (summary_seed<s>.json)."""
     runs = []
     for p in sorted(glob.glob(os.path.join(case_dir, "summary_seed*.json"))):
         with open(p) as fh:
-            runs.append(mod.derived(json.load(fh)))
+            runs.append(json.load(fh))
     return runs
 
 
