@@ -93,6 +93,20 @@ columns.points := cg/column5 base cg/column20
 cg/column5.cg := --set profiles.column_width=0.005
 cg/column20.cg := --set profiles.column_width=0.02
 
+# Rods' step on the paper scene (dense rows beside the split, where no rod
+# locks), with the accepted overlap at a quarter radius so that the step
+# bound admits 10 steps per contact (2.33e-5 s against 1.65e-5 s at half a
+# radius): 10, 15, 20 and 40 steps per contact, two fills, 15 s of shear
+# (window 7.5-15 s). Its own target, make -f Makefile.runs accuracy-rods
+# (~1.8 core-hours), because its scene is not ACC_SCENE.
+RODSTEP_SCENE ?= pipelines/paper.toml
+RODSTEP_SET := --set run.max_overlap=0.25 --set shear.min_strain_before_window=0 --set shear.stop_steady_strain=0 \
+  --set shear.end_time=15 --set coarsegrain.window=[7.5,15] --set shear.checkpoint_interval=5
+rodstep.reference := rodstep/spc40
+rodstep.points := $(foreach n,10 15 20 40,rodstep/spc$(n))
+$(foreach n,10 15 20 40,$(eval rodstep/spc$(n).ars := 5)$(eval rodstep/spc$(n).seeds := 1 2)\
+  $(eval rodstep/spc$(n).set := $(RODSTEP_SET))$(eval rodstep/spc$(n).shear := --set run.steps_per_contact=$(n)))
+
 ACC_SWEEPS := stiffness size dt cg columns integrator dt_rods
 # Each point once, in the order of the sweeps.
 acc_uniq = $(if $(1),$(firstword $(1)) $(call acc_uniq,$(filter-out $(firstword $(1)),$(1))))
