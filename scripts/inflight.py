@@ -81,14 +81,6 @@ def thin(src, dst):
     os.replace(dst + ".tmp", dst)
 
 
-def end_time_of(partial):
-    """The end time the run was making for: the checkpoints' config."""
-    first = sorted(glob.glob(os.path.join(partial, "seg_*.h5")))[0]
-    with h5py.File(first, "r") as f:
-        cfg = _text(f["config"][()])
-    return float(tomllib.loads(cfg)["shear"]["end_time"])
-
-
 def save(runs, dest, bin_dir):
     commit = "unknown"
     if os.path.exists(os.path.join(bin_dir, "COMMIT")):
@@ -129,10 +121,8 @@ def save(runs, dest, bin_dir):
             thin(out, os.path.join(target, "inflight.h5"))
             with h5py.File(out, "r") as f:
                 reached = float(f["snapshots/time"][-1])
-        info = {"fill": rel, "time_reached": reached, "end_time": end_time_of(partial), "window": window,
-                "min_strain_before_window": min_strain,
-                "tools_commit": commit,
-                "saved": datetime.datetime.now().isoformat(timespec="seconds"), "host": socket.gethostname(),
+        info = {"fill": rel, "time_reached": reached, "end_time": settings["shear"]["end_time"],
+                "window": window, "min_strain_before_window": min_strain, "tools_commit": commit, "saved": datetime.datetime.now().isoformat(timespec="seconds"), "host": socket.gethostname(),
                 "segments": len(segs)}
         with open(os.path.join(target, "inflight.json"), "w") as fh:
             json.dump(info, fh, indent=1)
