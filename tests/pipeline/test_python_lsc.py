@@ -5,6 +5,7 @@ errors for a missing file, a non-HDF5 file and a file of another kind."""
 import json
 import math
 import os
+import stat
 import sys
 import tempfile
 import unittest
@@ -192,6 +193,27 @@ class Atomic(unittest.TestCase):
             with open(path) as f:
                 self.assertEqual(json.load(f), {"a": 1})
             self.assertEqual(os.listdir(d), ["figure.png"])
+
+    def test_outputs_that_are_not_files_and_links(self):
+        from lsc import atomic
+        with tempfile.TemporaryDirectory() as d:
+            # A symbolic link is written through: the link stays, its file changes.
+            real, link = os.path.join(d, "real.json"), os.path.join(d, "link.json")
+            atomic.write_text(real, "old")
+            os.symlink("real.json", link)
+            atomic.write_text(link, "new")
+            self.assertTrue(os.path.islink(link))
+            with open(real) as f:
+                self.assertEqual(f.read(), "new")
+            # A FIFO, a folder and a device are refused and left as they were.
+            fifo = os.path.join(d, "fifo")
+            os.mkfifo(fifo)
+            for path, kind in ((fifo, "a FIFO"), (d, "a folder"), (os.devnull, "a character device")):
+                with self.assertRaisesRegex(ValueError, f"is {kind}, not a regular file"):
+                    atomic.write_text(path, "x")
+            self.assertTrue(stat.S_ISFIFO(os.stat(fifo).st_mode))
+            self.assertTrue(stat.S_ISCHR(os.stat(os.devnull).st_mode))
+            self.assertEqual(sorted(os.listdir(d)), ["fifo", "link.json", "real.json"])
 
 
 if __name__ == "__main__":
