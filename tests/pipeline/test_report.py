@@ -3,6 +3,7 @@
 summaries made here with known numbers."""
 import importlib.machinery
 import importlib.util
+import json
 import math
 import os
 import re
@@ -232,6 +233,37 @@ class Seeds(unittest.TestCase):
             with open(seed) as fh:
                 self.assertEqual(fh.read(), text)  # untouched
 
+    def test_the_same_fill_twice_and_broken_values_are_refused(self):
+        a = {"aspect_ratio": 1, "mu": 0.1, "window": [1, 2], "seed": 1, "p_A": 7.0, "p_A_se": 0.5,
+             "theta_x_A_deg": None, "theta_x_A_deg_se": None, "delta_p": [1.0, None], "delta_p_se": [0.1, None]}
+        b = dict(a, seed=2, p_A=8.0)
+        summary.check_fills([a, b], ["a", "b"])  # a quantity null in every fill: one spheres do not have
+        bad = [([a, dict(a)], "a and b are the same fill .seed 1."),
+               ([dict(a, seed=None), dict(a, seed=None)], "same fill .the same summary."),
+               ([a, {k: v for k, v in b.items() if k != "p_A_se"}], "b: p_A_se is missing"),
+               ([a, {k: v for k, v in b.items() if k != "p_A"}], "b: p_A is missing"),
+               ([a, dict(b, p_A=float("nan"))], "b: p_A is nan, not a finite number"),
+               ([a, dict(b, p_A=float("inf"))], "b: p_A is inf"),
+               ([a, dict(b, p_A="7")], "b: p_A is '7'"),
+               ([a, dict(b, delta_p=[1.0, float("nan")])], "b: delta_p is nan"),
+               ([a, dict(b, p_A_se=None)], "b: p_A_se is null where a has a value"),
+               ([a, dict(b, theta_x_A_deg=20.0, theta_x_A_deg_se=1.0)], "a: theta_x_A_deg is null where b")]
+        for runs, message in bad:
+            with self.assertRaisesRegex(ValueError, message):
+                summary.check_fills(runs, ["a", "b"])
+
+    def test_main_refuses_a_fill_given_twice(self):
+        import contextlib, io, json, tempfile
+        with tempfile.TemporaryDirectory() as d:
+            seed, out = os.path.join(d, "summary_seed1.json"), os.path.join(d, "summary.json")
+            with open(seed, "w") as fh:
+                json.dump({"aspect_ratio": 1, "mu": 0.1, "window": [1, 2], "seed": 1, "p_A": 7.0, "p_A_se": 1.0}, fh)
+            err = io.StringIO()
+            with contextlib.redirect_stderr(err):
+                self.assertEqual(summary.main(["lsc-summary", seed, seed, "-o", out]), 1)
+            self.assertIn("same fill (seed 1)", err.getvalue())
+            self.assertFalse(os.path.exists(out))
+
 
 class Compare(unittest.TestCase):
     def test_difference_error_and_z_of_independent_runs(self):
@@ -265,6 +297,18 @@ class Compare(unittest.TestCase):
         self.assertIn("without an error not judged", table)
         with self.assertRaisesRegex(ValueError, "different numbers of slices"):
             compare.compare(case(5, 0.4), case(5, 0.4, delta_p=[1.0], delta_p_se=[1.0]))
+
+    def test_spheres_skip_the_rods_quantities(self):
+        # Committed sphere summaries (no theta_x): one fill and a case, each against itself.
+        root = os.path.join(TOOLS, "..", "data", "results")
+        for path in ("spec/study/AR1_mu0.1/summary_seed1.json", "long/AR1_mu0.8/summary.json"):
+            with open(os.path.join(root, path)) as fh:
+                s = json.load(fh)
+            rows = compare.compare(s, s)
+            keys = {r[0] for r in rows}
+            self.assertNotIn("theta_x_A_deg", keys, path)
+            self.assertIn("p_A", keys, path)
+            self.assertTrue(all(r[8] in (None, 0.0) for r in rows), path)
 
     def test_bad_input_leaves_the_output_untouched(self):
         import contextlib, io, json, tempfile
