@@ -30,8 +30,8 @@ int run(int argc, char** argv) {
   std::string input, output;
   double cell_size = 0;
   std::vector<double> window;
-  app.add_option("--input", input, "snapshot series, e.g. sheared.h5")->required();
-  app.add_option("--output", output, "fields file to write, e.g. fields.h5")->required();
+  app.add_option("-i,--input", input, "snapshot series, e.g. sheared.h5")->required();
+  app.add_option("-o,--output", output, "fields file to write, e.g. fields.h5")->required();
   app.add_option("--cell-size", cell_size,
                  "cell size [m] (default: [coarsegrain] cell_size, or a quarter of the mean diameter / "
                  "half the rods' sphere diameter)");
@@ -47,7 +47,7 @@ int run(int argc, char** argv) {
             window[1]);
   }
 
-  const OutputClaim claim(output, {input});
+  const OutputClaim claim(output, {input, flags.config_path});
   const double t_start = omp_get_wtime();
   h5::File in = open_checked(input, "snapshots");
   const Provenance prov = read_provenance(in);

@@ -43,7 +43,7 @@ int run(int argc, char** argv) {
   app.set_version_flag("--version", LSC_VERSION);
   std::string input, data, spheres, particles;
   long snapshot = -1;
-  app.add_option("--input", input, "state or snapshots file")->required();
+  app.add_option("-i,--input", input, "state or snapshots file")->required();
   app.add_option("--snapshot", snapshot, "only snapshot K (default: all in the dumps, the last in --data)");
   app.add_option("--data", data, "LAMMPS data file to write");
   bool granular = false;

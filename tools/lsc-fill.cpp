@@ -7,6 +7,7 @@
 #include "libcommon/io/schema.hpp"
 #include "libcommon/scene/shear_cell.hpp"
 #include "libcommon/scene/stages.hpp"
+#include "libcommon/scene/thermo.hpp"
 #include "scene_flags.hpp"
 
 namespace {
@@ -26,7 +27,7 @@ int run(int argc, char** argv) {
   flags.add_to(app, SceneFlags::kMu | SceneFlags::kDt | SceneFlags::kThreads);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
 
-  const OutputClaim claim(output, {input});
+  const OutputClaim claim(output, {input, flags.config_path});
   install_stop_signals();
   const h5::File in = open_checked(input, "particles");
   const SceneConfig stored = parse_config(read_provenance(in).config_toml, input + ":/config");
@@ -47,6 +48,7 @@ int run(int argc, char** argv) {
   fill.set_attr("settle_time", r.settle_time, "s");
   fill.set_attr("kinetic_ratio", r.kinetic_ratio);
   out.commit();
+  publish_log(output);
   std::fprintf(stderr, "lsc-fill: settled after %.3g s, H = %.4g m\n", r.settle_time, height);
   return 0;
 }

@@ -19,7 +19,7 @@ int run(int argc, char** argv) {
   SceneFlags flags;
   flags.add_to(app, SceneFlags::kMu | SceneFlags::kShape | SceneFlags::kSeed);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
-  const OutputClaim claim(output, {});
+  const OutputClaim claim(output, {flags.config_path});
   const SceneConfig c = flags.resolve();
   const std::vector<Scalar> d = generate_diameters(c);
   h5::AtomicFile out(output);

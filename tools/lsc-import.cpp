@@ -28,7 +28,7 @@ int run(int argc, char** argv) {
   SceneFlags flags;
   flags.add_to(app, SceneFlags::kMu | SceneFlags::kDt);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
-  const OutputClaim claim(output, {data});
+  const OutputClaim claim(output, {data, flags.config_path});
   SceneConfig c = flags.resolve();
   std::ifstream in(data);
   if (!in) throw Error(data + ": cannot open");

@@ -36,7 +36,7 @@ int resummarize(const std::string& input, const std::string& summary, const std:
   if (!window.empty()) throw UsageError("--from-profiles keeps the stored window: leave out --window");
   if (!flags.config_path.empty() || !flags.sets.empty())
     throw UsageError("--from-profiles takes no scene settings: the profiles file's are used");
-  const OutputClaim claim(summary, {input});
+  const OutputClaim claim(summary, {input, flags.config_path});
   h5::File f = open_checked(input, "profiles");
   Profiles p = read_profiles_series(f, input);
   window_estimates(p);
@@ -84,8 +84,8 @@ int run(int argc, char** argv) {
             window[1]);
   }
   require(voronoi_snapshots >= 0, "--voronoi-snapshots", "must be >= 0", voronoi_snapshots);
-  const OutputClaim claim(output, {fields_path, snaps_path}),
-      claim_summary(summary, {fields_path, snaps_path, output});
+  const OutputClaim claim(output, {fields_path, snaps_path, flags.config_path}),
+      claim_summary(summary, {fields_path, snaps_path, output, flags.config_path});
   const double t_start = omp_get_wtime();
 
   // ---- inputs ----

@@ -19,10 +19,14 @@ int run(int argc, char** argv) {
       "(bodies and contacts) every output interval, a light per-step series, checkpoints"};
   app.set_version_flag("--version", LSC_VERSION);
   std::string input = "filled.h5", output = "sheared.h5", extend;
-  bool resume = false, finish = false, quiet = false;
+  bool resume = false, fresh = false, finish = false, quiet = false;
   app.add_option("-i,--input", input, "filled state from lsc-fill");
   app.add_option("-o,--output", output, "output snapshot file");
   app.add_flag("--resume", resume, "continue from the last checkpoint in <output>.partial/");
+  app.add_flag("--fresh", fresh,
+               "remove the checkpoints of an earlier run in <output>.partial/ and start again (without "
+               "--resume or --fresh, checkpoints there are refused)")
+      ->excludes("--resume");
   app.add_flag("--finish", finish,
                "with --resume: end at the last checkpoint in <output>.partial/ and write <output> from the "
                "checkpoints (a run a guard stopped; the end time recorded is the time reached)")
@@ -33,7 +37,7 @@ int run(int argc, char** argv) {
   flags.add_to(app, SceneFlags::kMu | SceneFlags::kEndTime | SceneFlags::kDt | SceneFlags::kThreads);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
 
-  const OutputClaim claim(output, {input, extend});
+  const OutputClaim claim(output, {input, extend, flags.config_path});
   install_stop_signals();
   const std::string source = extend.empty() ? input : extend;
   const h5::File in = open_checked(source, extend.empty() ? "state" : "snapshots");
@@ -54,6 +58,7 @@ int run(int argc, char** argv) {
   o.output = output;
   o.resume = resume;
   o.finish = finish;
+  o.fresh = fresh;
   o.extend = extend;
   o.command_line = command_line(argc, argv);
   o.progress = !quiet;

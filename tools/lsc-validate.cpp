@@ -20,12 +20,12 @@ int run(int argc, char** argv) {
   CollisionSetup c;
   auto* col = app.add_subcommand(
       "collision", "Two identical free spheres colliding with relative speed V (head-on by default)");
-  col->add_option("--radius", c.radius, "sphere radius R [m]")->required();
-  col->add_option("--youngs", c.material.youngs, "Young's modulus E [Pa]")->required();
-  col->add_option("--poisson", c.material.poisson, "Poisson ratio nu, in (-1, 0.5)")->required();
-  col->add_option("--density", c.material.density, "density rho [kg/m^3]")->required();
-  col->add_option("--damping", c.material.damping, "normal dissipative constant A_n [s]")->required();
-  col->add_option("--speed", c.speed, "relative impact speed V [m/s]")->required();
+  col->add_option("--radius", c.radius, "sphere radius R [m]");
+  col->add_option("--youngs", c.material.youngs, "Young's modulus E [Pa]");
+  col->add_option("--poisson", c.material.poisson, "Poisson ratio nu, in (-1, 0.5)");
+  col->add_option("--density", c.material.density, "density rho [kg/m^3]");
+  col->add_option("--damping", c.material.damping, "normal dissipative constant A_n [s]");
+  col->add_option("--speed", c.speed, "relative impact speed V [m/s]");
   double mu = -1;
   col->add_option("--friction", mu,
                   "Coulomb friction mu [1] (enables the Mindlin tangential law; -1: none, frictionless)");

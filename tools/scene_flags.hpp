@@ -20,8 +20,9 @@ struct SceneFlags {
   std::string config_path;
   std::vector<std::string> sets;
   std::optional<double> mu, end_time, dt;
-  std::optional<int64_t> aspect_ratio, count, threads;  // range-checked by the scene table
-  std::optional<int64_t> seed;
+  // Integers as given, range-checked by the scene table as --set is (CLI11
+  // would saturate 2^63 and above to the largest int64 without a word).
+  std::optional<std::string> aspect_ratio, count, threads, seed;
 
   // The single-value flags a stage takes (or-ed); --config and --set always.
   enum : unsigned { kMu = 1, kShape = 2, kSeed = 4, kEndTime = 8, kDt = 16, kThreads = 32 };
@@ -78,10 +79,24 @@ struct SceneFlags {
     if (mu) set_value(c, "material.friction", num(*mu));
     if (end_time) set_value(c, "shear.end_time", num(*end_time));
     if (dt) set_value(c, "run.dt", num(*dt));
-    if (aspect_ratio) set_value(c, "particles.aspect_ratio", std::to_string(*aspect_ratio));
-    if (count) set_value(c, "particles.count", std::to_string(*count));
-    if (seed) set_value(c, "particles.seed", std::to_string(*seed));
-    if (threads) set_value(c, "run.threads", std::to_string(*threads));
+    const auto integer = [&c](const char* flag, const char* key, const std::optional<std::string>& v) {
+      if (!v) return;
+      const std::size_t sign = !v->empty() && ((*v)[0] == '-' || (*v)[0] == '+');
+      if (v->size() == sign || v->find_first_not_of("0123456789", sign) != std::string::npos)
+        throw UsageError(std::string(flag) + " " + *v + ": expected an integer");
+      try {
+        set_value(c, key, *v);
+      } catch (const UsageError& e) {  // named by the flag given, not by the --set it stands for
+        std::string m = e.what();
+        const std::string set = "--set " + std::string(key) + "=" + *v + ": ";
+        if (m.rfind(set, 0) == 0) m.erase(0, set.size());
+        throw UsageError(std::string(flag) + " " + *v + ": " + m);
+      }
+    };
+    integer("--aspect-ratio", "particles.aspect_ratio", aspect_ratio);
+    integer("--count", "particles.count", count);
+    integer("--seed", "particles.seed", seed);
+    integer("--threads", "run.threads", threads);
     c.validate(integrates);
     if (c.threads > 0) omp_set_num_threads(c.threads);
     return c;

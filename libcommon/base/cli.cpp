@@ -23,9 +23,10 @@ int guarded_main(const char* program, int (*body)(int, char**), int argc, char**
     std::fprintf(stderr, "%s: error: %s\n", program, e.what());
     return kExitUsage;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: error: %s\n", program, e.what());
-    if (const int sig = stop_requested()) return 128 + sig;  // stopped by a signal, cleanly
-    return kExitFailure;
+    // A stop that was asked for (a signal) is not an error: "stopped".
+    const int sig = stop_requested();
+    std::fprintf(stderr, "%s: %s: %s\n", program, sig ? "stopped" : "error", e.what());
+    return sig ? 128 + sig : kExitFailure;  // stopped by a signal, cleanly
   }
 }
 

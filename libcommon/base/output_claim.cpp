@@ -31,7 +31,40 @@ extern "C" void on_stop_signal(int sig) {
   ::signal(sig, SIG_DFL);
 }
 
+const char* kind_of(const fs::file_status& st) {
+  switch (st.type()) {
+    case fs::file_type::directory:
+      return "a folder";
+    case fs::file_type::character:
+      return "a character device";
+    case fs::file_type::block:
+      return "a block device";
+    case fs::file_type::fifo:
+      return "a FIFO";
+    case fs::file_type::socket:
+      return "a socket";
+    default:
+      return "not a regular file";
+  }
+}
+
 }  // namespace
+
+std::string output_target(const std::string& path) {
+  fs::path p(path);
+  std::error_code ec;
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(p, ec)); ++hops) {
+    if (hops == 40) throw UsageError(path + ": too many levels of symbolic links");
+    const fs::path to = fs::read_symlink(p, ec);
+    if (ec) throw UsageError(path + ": cannot read the symbolic link (" + ec.message() + ")");
+    p = to.is_absolute() ? to : p.parent_path() / to;
+  }
+  const fs::file_status st = fs::status(p, ec);
+  if (fs::exists(st) && !fs::is_regular_file(st))
+    throw UsageError(path + (p == fs::path(path) ? "" : " (-> " + p.string() + ")") + ": the output is " +
+                     kind_of(st) + ", not a regular file; give the path of a file to write");
+  return p.string();
+}
 
 void remove_stale_temporaries(const std::string& path) {
   const fs::path p(path);
@@ -47,10 +80,11 @@ void remove_stale_temporaries(const std::string& path) {
   }
 }
 
-OutputClaim::OutputClaim(const std::string& output, const std::vector<std::string>& inputs) {
+OutputClaim::OutputClaim(const std::string& output_path, const std::vector<std::string>& inputs) {
+  const std::string output = output_target(output_path);
   for (const std::string& in : inputs)
     if (!in.empty() && same_file(in, output))
-      throw UsageError(output + ": the output is also an input (" + in + "); write it elsewhere");
+      throw UsageError(output_path + ": the output is also an input (" + in + "); write it elsewhere");
   const fs::path dir =
       fs::path(output).parent_path().empty() ? fs::path(".") : fs::path(output).parent_path();
   if (!fs::is_directory(dir)) throw UsageError(output + ": the folder " + dir.string() + " does not exist");

@@ -16,14 +16,22 @@ std::string hms(double s) {
 }
 }  // namespace
 
-Progress::Progress(std::string label, Scalar t_end, bool tty_only)
+std::string short_name(const std::string& path) {
+  std::size_t cut = path.size();
+  for (int parts = 0; parts < 3 && cut != std::string::npos && cut > 0; ++parts)
+    cut = path.rfind('/', cut - 1);
+  return cut == std::string::npos ? path : path.substr(cut + 1);
+}
+
+Progress::Progress(std::string label, Scalar t_end, bool sparse)
     : label_(std::move(label)),
       t_end_(t_end),
       interval_(10.0),
       tty_(isatty(STDERR_FILENO)),
-      silent_(tty_only && !tty_) {
+      sparse_(sparse && !tty_) {
   start_ = last_ = std::chrono::steady_clock::now();
   if (tty_) interval_ = 0.5;
+  if (sparse_) interval_ = 300;
 }
 
 double Progress::elapsed() const {
@@ -31,10 +39,12 @@ double Progress::elapsed() const {
 }
 
 void Progress::update(Scalar t, int64_t steps, bool force) {
-  if (t_start_ < 0) t_start_ = t;
+  if (t_start_ < 0) t_start_ = t_last_ = t;
   const auto now = std::chrono::steady_clock::now();
-  if (silent_ || (!force && std::chrono::duration<double>(now - last_).count() < interval_)) return;
+  const bool tenth = sparse_ && t - t_last_ >= 0.1 * (t_end_ - t_start_);
+  if (!force && !tenth && std::chrono::duration<double>(now - last_).count() < interval_) return;
   last_ = now;
+  t_last_ = t;
   const double wall = elapsed();
   const double rate = wall > 0 ? steps / wall : 0;
   const double eta = t > t_start_ ? wall * (t_end_ - t) / (t - t_start_) : -1;

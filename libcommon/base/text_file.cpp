@@ -6,11 +6,13 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "libcommon/base/output_claim.hpp"
 #include "libcommon/base/types.hpp"
 
 namespace lsc {
 
-void write_text_atomic(const std::string& path, const std::string& text) {
+void write_text_atomic(const std::string& output, const std::string& text) {
+  const std::string path = output_target(output);
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) throw Error(path + ": cannot create " + tmp);

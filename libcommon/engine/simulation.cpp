@@ -433,7 +433,8 @@ void Simulation::run_kernel(int64_t steps) {
     timers.integrate += omp_get_wtime() - t0;
     int64_t done = 0;
     std::exception_ptr error;
-    while (!error && done < steps) {
+    interrupted_ = false;
+    while (!error && done < steps && !interrupted_) {
       if (rebuild) rebuild_neighbors();
       rebuild = false;
       run_segment<Friction, Damping, Rigid>(done, steps, rebuild, error);
@@ -492,15 +493,16 @@ void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::e
         break;
       }
       moved[t] = first_half<Friction, Rigid>(k0, k1);
+      if (master && interrupt_) interrupted_ = interrupt_() != 0;
 #pragma omp barrier
       if (master && guard_every > 0) wall_work_ -= dt_ * wall_power();
       if (master) timers.integrate += omp_get_wtime() - t1;
       bool any = false;
       for (int k = 0; k < nt; ++k) any = any || moved[k] != 0;
-      if (any) {
+      if (any || interrupted_) {
         if (master) {
           done = n + 1;
-          rebuild = true;
+          rebuild = any;
         }
         break;
       }

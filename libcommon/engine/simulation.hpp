@@ -75,7 +75,13 @@ class Simulation {
   Simulation(State& state, Scalar dt, Scalar skin);
 
   // Advances `steps` time steps; state.spheres.x is current on return.
+  // With an interrupt set, a run returns early (interrupted() true) at the
+  // first step end after interrupt() returned non-zero (the thread that
+  // keeps the step count asks it once a step), the state half a step on:
+  // for a clean stop (a signal), not to be continued.
   void run(int64_t steps);
+  void set_interrupt(int (*interrupt)()) { interrupt_ = interrupt; }
+  bool interrupted() const { return interrupted_; }
 
   State& state() { return s_; }
   const State& state() const { return s_; }
@@ -151,6 +157,8 @@ class Simulation {
 
   State& s_;
   Scalar dt_;
+  int (*interrupt_)() = nullptr;
+  bool interrupted_ = false;  // set by the first thread before a barrier, read by all after it
   Effects fx_;
   PairMaterial pm_;
   bool rigid_;

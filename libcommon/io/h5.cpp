@@ -10,6 +10,8 @@
 #include <system_error>
 #include <utility>
 
+#include "libcommon/base/output_claim.hpp"
+
 namespace lsc::h5 {
 
 namespace {
@@ -753,7 +755,7 @@ void File::close() { h_.reset(); }
 // ---- AtomicFile ----
 
 AtomicFile::AtomicFile(const std::string& path)
-    : path_(path), tmp_(path + ".tmp." + std::to_string(::getpid())) {
+    : path_(output_target(path)), tmp_(path_ + ".tmp." + std::to_string(::getpid())) {
   file_ = File::create(tmp_);
 }
 

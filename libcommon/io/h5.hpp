@@ -170,6 +170,7 @@ class File : public Group {
 // Writes <path> atomically: the data goes to <path>.tmp.<pid>, which commit()
 // flushes, closes, fsyncs and renames onto <path>. Without commit (an error,
 // an exception) the destructor deletes the temporary; <path> is never touched.
+// A <path> that is a symbolic link is written through (output_target).
 // Both close every handle into the file, Group copies and writers included
 // (they become unusable): flush writers (SnapshotWriter::flush) before commit.
 class AtomicFile {

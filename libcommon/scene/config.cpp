@@ -174,10 +174,21 @@ void set_value(SceneConfig& c, const std::string& dotted, const std::string& val
   if (at == std::string::npos) throw UsageError("--set " + dotted + ": not a known setting");
   const auto eol = text.find('\n', at + 1);
   // A string setting given as a bare word (--set coarsegrain.method=lucy) is quoted.
-  const char current = text[at + 1 + key.size()];
-  const bool string_setting = current == '"' || current == '\'';
+  const std::string current = text.substr(at + 1 + key.size(), eol - at - 1 - key.size());
+  const bool string_setting = current.front() == '"' || current.front() == '\'';
   const bool bare = !value.empty() && value.front() != '"' && value.front() != '\'';
   text.replace(at + 1, eol - at - 1, key + (string_setting && bare ? "\"" + value + "\"" : value));
+  try {
+    (void)toml::parse(text);
+  } catch (const toml::parse_error& e) {  // the new value is the only text that can be wrong
+    const std::string kind = string_setting           ? "a string"
+                             : current.front() == '[' ? "an array of numbers, e.g. [1, 2]"
+                             : current.front() == 't' || current.front() == 'f'   ? "true or false"
+                             : current.find_first_of(".eEn") != std::string::npos ? "a number"
+                                                                                  : "an integer";
+    throw UsageError(fmt::format("--set {}={}: {}; {} takes {} (now {})", dotted, value, e.description(),
+                                 dotted, kind, current));
+  }
   SceneConfig changed = parse_unchecked(text, "--set " + dotted);
   changed.validate(false, false);  // bound and relations once all overrides are in (SceneFlags::resolve)
   c = std::move(changed);          // a refused value leaves c as it was
@@ -352,6 +363,10 @@ void check_relations(const SceneConfig& c) {
           fmt::format("starts at {:.4g} d_p of wall travel, before shear.min_strain_before_window = {:g} d_p",
                       c.window_begin * per_s, c.min_strain_before_window),
           c.window_begin);
+  // The fill runs in chunks of check_interval: a longer one would run past
+  // max_time before its first check.
+  require(c.fill_check_interval <= c.fill_max_time, "fill.check_interval",
+          fmt::format("must not exceed fill.max_time = {:g} s", c.fill_max_time), c.fill_check_interval);
   // A run stopped once steady averages over its last stop_steady_strain:
   // that window must hold a few snapshots to give an error bar.
   require(c.stop_steady_strain == 0 ||

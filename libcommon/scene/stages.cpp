@@ -33,7 +33,32 @@ Scalar scene_skin(const SceneConfig& c, const State& s) {
 }
 
 namespace {
-int64_t steps_for(Scalar interval, Scalar dt) { return std::max<int64_t>(1, std::llround(interval / dt)); }
+
+// The most steps one run (a fill or a shear to its end) may take: far above
+// any study's (the paper's 500 s at 1e-5 s are 5e7), far below where the
+// step counter or a day of wall time would run out. A step or an interval
+// beyond it is a mistake (run.dt = 1e-300, an interval of 1e16 s).
+constexpr double kMaxRunSteps = 1e10;
+
+// Whole steps in `interval` (at least one); `setting` names it in the
+// refusal of an interval beyond kMaxRunSteps steps.
+int64_t steps_for(Scalar interval, Scalar dt, const char* setting) {
+  const double n = interval / dt;
+  if (!(n <= kMaxRunSteps))
+    throw UsageError(
+        fmt::format("{} = {:.4g} s is {:.3g} steps of {:.4g} s (at most {:.0e} a run); shorten "
+                    "it, or raise the step (run.dt, run.steps_per_contact)",
+                    setting, interval, n, dt, kMaxRunSteps));
+  return std::max<int64_t>(1, std::llround(n));
+}
+
+// `unit` steps times the whole number nearest to interval / unit_interval
+// (at least one), refused as steps_for beyond kMaxRunSteps.
+int64_t whole_multiple(int64_t unit, Scalar interval, Scalar unit_interval, Scalar dt, const char* setting) {
+  const double k = std::max(1.0, std::round(interval / unit_interval));
+  if (!(k * double(unit) <= kMaxRunSteps)) steps_for(interval, dt, setting);  // throws, naming it
+  return unit * static_cast<int64_t>(k);
+}
 
 // Wall time of a shear by part [s], printed at its end: what output and
 // checkpoints cost besides the engine (docs/performance.md).
@@ -71,20 +96,24 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
   Scalar mass = 0;
   for (Scalar d : diameters) mass += c.material.density * kPi / 6 * d * d * d;
   const Scalar scale = mass * c.gravity * c.mean_diameter;  // N <m> g <d>
-  const int64_t chunk = steps_for(c.fill_check_interval, dt);
-  Progress bar("lsc-fill " + output, c.fill_max_time, progress && !output.empty());
+  steps_for(c.fill_max_time, dt, "fill.max_time");          // the longest the fill may run
+  const int64_t chunk = steps_for(c.fill_check_interval, dt, "fill.check_interval");
+  Progress bar("lsc-fill " + short_name(output), c.fill_max_time, progress && !output.empty());
   std::unique_ptr<ThermoLog> log;
   if (!output.empty()) {
-    log = std::make_unique<ThermoLog>(output + ".log", false, progress, output);
+    log = std::make_unique<ThermoLog>(output, false, progress);
     log->line(run_header("lsc-fill", output, c, s, dt, c.fill_max_time) + " at most, until settled; " +
               std::to_string(placed) + " of " + std::to_string(diameters.size()) + " particles placed");
+    log->line(step_accuracy_line(c, dt));
     log->line(thermo_header());
   }
-  int64_t steps = 0, thermo_step = steps_for(c.thermo_interval, dt);
+  const int64_t thermo_steps = steps_for(c.thermo_interval, dt, "run.thermo_interval");
+  int64_t steps = 0, thermo_step = thermo_steps;
   FillResult r;
   for (;;) {
     Simulation sim(s, dt, scene_skin(c, s));
     sim.set_guards(scene_guards(c));
+    sim.set_interrupt(&stop_requested);  // a stop signal ends even a long interval at once
     sim.set_predicted_velocities(c.damping_velocity == "predicted");
     const Scalar pour_end = s.time + pour_time;
     for (;;) {
@@ -94,7 +123,7 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
       r.kinetic_ratio = sim.kinetic_energy() / scale;
       if (log && steps >= thermo_step) {
         log->line(thermo_line(thermo_row(sim, c, 0), steps / bar.elapsed()));
-        thermo_step += steps_for(c.thermo_interval, dt);
+        thermo_step += thermo_steps;
       }
       if (progress) bar.update(s.time, steps);
       if (s.time >= c.fill_max_time)
@@ -117,6 +146,10 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
     placed += more;
   }
   if (progress) bar.finish(s.time, steps);
+  if (log)
+    log->line(
+        fmt::format("# settled at t = {:.4g} s: H = {:.4g} m, E_kin / (N m g <d>) = {:.3g} (tolerance {:g})",
+                    s.time, bed_height(s, c), r.kinetic_ratio, c.fill_kinetic_tolerance));
   r.settle_time = s.time;
   r.state = std::move(s);
   return r;
@@ -222,11 +255,13 @@ ShearPlan plan_shear(const State& start, const SceneConfig& c, const ShearOption
   const Scalar dt0 = scene_time_step(c, start);
   p.dt = c.output_interval / std::ceil(c.output_interval / dt0 - 1e-9);
   p.skin = scene_skin(c, start);
-  p.n_out = steps_for(c.output_interval, p.dt);
-  p.n_ser = steps_for(c.series_interval, p.dt);
+  steps_for(c.end_time - start.time, p.dt, "shear.end_time");  // the run's length
+  p.n_out = steps_for(c.output_interval, p.dt, "shear.output_interval");
+  p.n_ser = steps_for(c.series_interval, p.dt, "shear.series_interval");
   // Thermo lines on series rows: the same numbers in both.
-  p.n_thermo = p.n_ser * std::max<int64_t>(1, std::llround(c.thermo_interval / c.series_interval));
-  p.n_ck = p.n_out * std::max<int64_t>(1, std::llround(c.checkpoint_interval / c.output_interval));
+  p.n_thermo = whole_multiple(p.n_ser, c.thermo_interval, c.series_interval, p.dt, "run.thermo_interval");
+  p.n_ck =
+      whole_multiple(p.n_out, c.checkpoint_interval, c.output_interval, p.dt, "shear.checkpoint_interval");
   p.first_step = start.step;
   p.last_step = std::llround(c.end_time / p.dt);
   if (p.last_step <= p.first_step)
@@ -242,6 +277,13 @@ int resume_segments(const std::string& partial, const SceneConfig& c, const Shea
   if (o.finish && !fs::exists(segment_path(partial, 0)))  // before anything is touched
     throw Error("shear: --finish: no checkpoint in " + partial + " to end at");
   int seg = 0;
+  if (!o.resume && !o.fresh && fs::exists(segment_path(partial, 0))) {
+    while (fs::exists(segment_path(partial, seg))) ++seg;
+    throw UsageError(
+        fmt::format("shear: {} holds {} checkpoint(s) of an earlier run: --resume continues it, "
+                    "--fresh removes them and starts again",
+                    partial, seg));
+  }
   if (o.resume && fs::exists(partial)) {
     while (fs::exists(segment_path(partial, seg))) ++seg;
     remove_stale_temporaries(segment_path(partial, seg));  // left by a killed run
@@ -279,6 +321,7 @@ void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, cons
     const double t0 = omp_get_wtime();
     Simulation sim(state, p.dt, p.skin);
     sim.set_guards(scene_guards(c));
+    sim.set_interrupt(&stop_requested);  // a stop signal ends even a long interval at once
     sim.set_predicted_velocities(c.damping_velocity == "predicted");
     times.engine += omp_get_wtime() - t0;
     SnapshotWriter w(file.file(), state);
@@ -405,12 +448,13 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   ShearPlan plan = plan_shear(state, c, o);
   int seg = resume_segments(partial, c, o, state);
   plan.timed_from = state.step;
-  Progress bar("lsc-shear " + o.output, c.end_time, o.progress);
+  Progress bar("lsc-shear " + short_name(o.output), c.end_time, o.progress);
   // The log of the latest run; a resume appends to it, from its checkpoint
   // (rows after it, of the interrupted run, are in the log before this line).
-  ThermoLog log(o.output + ".log", seg > 0, o.progress, o.output);
+  ThermoLog log(o.output, seg > 0, o.progress);
   if (seg > 0) log.line(fmt::format("# resumed at t = {:.7g} s from the checkpoint", state.time));
   log.line(run_header("lsc-shear", o.output, c, state, plan.dt, c.end_time));
+  log.line(step_accuracy_line(c, plan.dt));
   log.line(thermo_header());
   const bool stops = c.stop_steady_strain > 0;
   SteadyState steady;
@@ -430,6 +474,7 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   });
   fs::remove_all(partial);
   log.line(wall_time_line(times, omp_get_wtime() - t_entry));
+  publish_log(o.output);
 }
 
 }  // namespace lsc

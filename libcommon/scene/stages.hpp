@@ -32,6 +32,7 @@ struct ShearOptions {
   std::string output;   // sheared.h5
   bool resume = false;  // continue from the last complete checkpoint
   bool finish = false;  // with resume: end at the last checkpoint instead of running on
+  bool fresh = false;   // remove the checkpoints of an earlier run (without it they are refused)
   std::string extend;   // a previous sheared.h5 to continue (optional)
   std::string command_line;
   bool progress = true;

@@ -6,7 +6,10 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 
+#include "libcommon/base/progress.hpp"
+#include "libcommon/engine/validation.hpp"
 #include "libcommon/scene/shear_cell.hpp"
 #include "libcommon/scene/steady.hpp"
 
@@ -50,6 +53,27 @@ std::string run_header(const std::string& program, const std::string& output, co
       omp_get_max_threads(), s.time, t_end);
 }
 
+std::string step_accuracy_line(const SceneConfig& c, Scalar dt) {
+  CollisionSetup pair;
+  pair.radius = min_sphere_radius(c);
+  pair.material = c.material;
+  pair.speed = c.step_rule.reference_speed;
+  pair.predicted_velocities = c.damping_velocity == "predicted";
+  try {
+    pair.dt = dt;
+    const CollisionResult at = simulate_collision(pair);
+    pair.dt = dt / 16;
+    const CollisionResult fine = simulate_collision(pair);
+    return fmt::format(
+        "# step accuracy: an impact of the smallest spheres at {:g} m/s takes {} steps; restitution {:.4f} "
+        "({:+.2f} % against dt/16), contact time {:.4g} s ({:+.2f} %)",
+        pair.speed, at.steps, at.restitution, 100 * (at.restitution / fine.restitution - 1), at.contact_time,
+        100 * (at.contact_time / fine.contact_time - 1));
+  } catch (const std::exception& e) {
+    return std::string("# step accuracy: not measured (") + e.what() + ")";
+  }
+}
+
 std::string thermo_header() {
   return fmt::format("{:>10} {:>9} {:>11} {:>10} {:>10} {:>10} {:>11} {:>11} {:>9}", "time[s]", "strain",
                      "E_kin[J]", "contacts/N", "ovl/d", "ovl/d_max", "F_shear[N]", "F_normal[N]", "steps/s");
@@ -62,10 +86,23 @@ std::string thermo_line(const ThermoRow& r, double steps_per_s) {
       r.wall_normal, steps_per_s);
 }
 
-ThermoLog::ThermoLog(const std::string& path, bool append, bool echo, std::string label)
-    : path_(path), label_(std::move(label)), echo_(echo) {
-  f_ = std::fopen(path.c_str(), append ? "a" : "w");
-  if (!f_) throw Error(path + ": cannot write the log (" + std::strerror(errno) + ")");
+std::string log_path(const std::string& output) {
+  return output + (std::filesystem::exists(output) ? ".log.partial" : ".log");
+}
+
+void publish_log(const std::string& output) {
+  std::error_code ec;
+  if (std::filesystem::exists(output + ".log.partial", ec))
+    std::filesystem::rename(output + ".log.partial", output + ".log", ec);
+  if (ec) throw Error(output + ".log: cannot replace it with the new run's log (" + ec.message() + ")");
+}
+
+ThermoLog::ThermoLog(const std::string& output, bool append, bool echo)
+    : path_(log_path(output)), label_(short_name(output)), echo_(echo) {
+  std::error_code ec;
+  if (!append && path_ == output + ".log") std::filesystem::remove(output + ".log.partial", ec);  // stale
+  f_ = std::fopen(path_.c_str(), append ? "a" : "w");
+  if (!f_) throw Error(path_ + ": cannot write the log (" + std::strerror(errno) + ")");
 }
 
 ThermoLog::~ThermoLog() {

@@ -29,16 +29,33 @@ ThermoRow thermo_row(const Simulation& sim, const SceneConfig& c, Scalar v0);
 std::string run_header(const std::string& program, const std::string& output, const SceneConfig& c,
                        const State& s, Scalar dt, Scalar t_end);
 
+// The second line of a log: what the step `dt` costs in accuracy, measured
+// on a head-on impact of two of the scene's smallest spheres at
+// run.reference_speed (lsc-validate's collision, through the engine):
+// steps in contact, and the restitution and contact time against the same
+// impact at dt / 16.
+std::string step_accuracy_line(const SceneConfig& c, Scalar dt);
+
 // The column names (with units) and one formatted row.
 std::string thermo_header();
 std::string thermo_line(const ThermoRow& r, double steps_per_s);
 
-// Appends lines to a log file (created, or appended to on a resume) and
-// echoes them to stderr unless quiet, after "<label>| " so that the lines of
-// parallel runs (make -j) can be told apart; each line is flushed.
+// The log of a run that writes `output`: <output>.log, or, while a
+// finished <output> exists (a rerun over it), <output>.log.partial until
+// the new output replaces the old one (publish_log), so that the log beside
+// a file is always the log of the run that made it.
+std::string log_path(const std::string& output);
+// After <output> was committed: its run's <output>.log.partial, if any,
+// becomes <output>.log.
+void publish_log(const std::string& output);
+
+// Appends lines to the log of `output` (log_path; created, or appended to on
+// a resume) and echoes them to stderr unless quiet, after "<short output>| "
+// (short_name: case/seed/file) so that the lines of parallel runs (make -j)
+// can be told apart; each line is flushed.
 class ThermoLog {
  public:
-  ThermoLog(const std::string& path, bool append, bool echo, std::string label);
+  ThermoLog(const std::string& output, bool append, bool echo);
   ~ThermoLog();
   ThermoLog(const ThermoLog&) = delete;
   ThermoLog& operator=(const ThermoLog&) = delete;

@@ -153,7 +153,8 @@ void prepare_dir(const std::string& dir) {
 std::string open_particle_file(const std::string& input, h5::File& f) {
   f = h5::File::open(input, h5::Mode::ReadOnly);
   std::string kind = f.has_attr("kind") ? f.attr_string("kind") : "";
-  if (kind == "fields") throw Error(input + ": is a 'fields' file: export it with --fields");
+  if (kind == "fields")
+    throw Error(input + ": is a 'fields' file, not particles (lsc-vtk --fields exports fields)");
   if (kind != "snapshots" && kind != "particles") kind = "state";
   check_kind(f, kind);
   if (kind == "particles" && !f.exists("state"))
@@ -316,8 +317,10 @@ vtkSmartPointer<vtkRectilinearGrid> field_grid(const YzGrid& grid, const h5::Gro
 
 // The shear band of one fit set (group with y_c and width per z row): three
 // polylines, centre y_c and edges y_c -/+ W, on the grid's front face
-// x = x_length; rows without a finite fit break the lines. Cell data "edge":
-// -1, 0, +1; point data width (and r2, status where present).
+// x = x_length; rows without a finite fit, or (with a status) without a fit
+// the data determine (status != 0: its y_c and W can be anything, e.g.
+// -1e12 m), break the lines. Cell data "edge": -1, 0, +1; point data width
+// (and r2, status where present).
 vtkSmartPointer<vtkPolyData> band_lines(const YzGrid& grid, const h5::Group& band, long row) {
   const std::vector<double> z = [&] {
     std::vector<double> c;
@@ -346,7 +349,8 @@ vtkSmartPointer<vtkPolyData> band_lines(const YzGrid& grid, const h5::Group& ban
       ids.clear();
     };
     for (std::size_t i = 0; i < z.size(); ++i) {
-      if (!std::isfinite(yc.data[i]) || !std::isfinite(w.data[i])) {
+      const bool undetermined = status.data.size() == z.size() && status.data[i] != 0;
+      if (!std::isfinite(yc.data[i]) || !std::isfinite(w.data[i]) || undetermined) {
         flush();
         continue;
       }

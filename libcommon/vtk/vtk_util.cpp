@@ -11,13 +11,16 @@
 #include <filesystem>
 #include <system_error>
 
+#include "libcommon/base/output_claim.hpp"
 #include "libcommon/base/types.hpp"
 
 namespace fs = std::filesystem;
 
 namespace lsc::viz {
 
-std::string temp_name(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+std::string temp_name(const std::string& path) {
+  return output_target(path) + ".tmp." + std::to_string(::getpid());
+}
 
 ErrorCatcher::ErrorCatcher(vtkObject* obj) : obj_(obj) {
   auto cb = vtkSmartPointer<vtkCallbackCommand>::New();
@@ -49,7 +52,7 @@ void publish(const std::string& tmp, const std::string& path) {
   }
   ::close(fd);
   std::error_code ec;
-  fs::rename(tmp, path, ec);
+  fs::rename(tmp, output_target(path), ec);
   if (ec) {
     fs::remove(tmp, ec);
     throw Error(path + ": cannot rename the temporary file onto it (" + ec.message() + ")");

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # pipelines/paraview_state.py in Debian's ParaView (fetched and unpacked by
 # scripts/paraview.sh, not installed): a tiny run through lsc-vtk, the state
-# script under pvbatch and Xvfb, and a screenshot that shows the cell (many
+# script under pvbatch and Xvfb on a rod run, and a screenshot that shows the cell (many
 # colours, grey walls, not one flat background). If ParaView cannot be
 # fetched this test fails and says why.
 # Usage: test_paraview.sh SOURCE_DIR BUILD_DIR
@@ -12,7 +12,9 @@ trap 'rm -rf "$work"' EXIT
 cd "$src"
 b=$build/bin
 fail() { echo "FAIL: $*"; exit 1; }
-$b/lsc-generate --config pipelines/tiny.toml --count 30 -o "$work/particles.h5" >/dev/null
+# Rods: their band fit leaves rows undetermined (lsc-vtk drops them), which
+# once put the band at y = -1e12 m and the picture out of view.
+$b/lsc-generate --config pipelines/tiny.toml --count 30 --aspect-ratio 5 -o "$work/particles.h5" >/dev/null
 $b/lsc-fill -q -i "$work/particles.h5" -o "$work/filled.h5" 2>/dev/null
 $b/lsc-shear -q -i "$work/filled.h5" -o "$work/sheared.h5" --end-time 0.1 --set shear.output_interval=0.05
 $b/lsc-coarsegrain --input "$work/sheared.h5" --output "$work/fields.h5" --window 0 0.1 >/dev/null

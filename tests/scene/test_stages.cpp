@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "libcommon/base/cli.hpp"
+#include "libcommon/base/progress.hpp"
 #include "libcommon/engine/rigid_body.hpp"
 #include "libcommon/io/h5.hpp"
 #include "libcommon/io/schema.hpp"
@@ -168,11 +169,28 @@ TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
   std::ifstream in(out + ".log");
   std::vector<std::string> lines;
   for (std::string l; std::getline(in, l);) lines.push_back(l);
-  ASSERT_EQ(lines.size(), 7u);  // the run, the columns, t = 0, 0.1, 0.2, 0.3, the wall time
+  ASSERT_EQ(lines.size(), 8u);  // the run, its step's accuracy, the columns, t = 0 ... 0.3, the wall time
   EXPECT_EQ(lines[0].rfind("lsc-shear " + out + ": AR 1, 150 particles", 0), 0u) << lines[0];
   for (const char* what : {"mu = 0.3", "dt = ", "(bound ", "threads", "t = 0 -> 0.3 s"})
     EXPECT_NE(lines[0].find(what), std::string::npos) << what << " in " << lines[0];
-  EXPECT_NE(lines[1].find("E_kin[J]"), std::string::npos) << lines[1];
+  // The default step is the smallest spheres' elastic contact time at the
+  // reference speed over run.steps_per_contact (20): the damped impact
+  // lasts longer, and its steps are its contact time over the step.
+  int steps = 0;
+  double restitution = 0, tc = 0, dt = 0;
+  ASSERT_EQ(
+      std::sscanf(lines[1].c_str(),
+                  "# step accuracy: an impact of the smallest spheres at 1 m/s takes %d steps; restitution "
+                  "%lf (%*f %% against dt/16), contact time %lf s",
+                  &steps, &restitution, &tc),
+      3)
+      << lines[1];
+  ASSERT_EQ(std::sscanf(lines[0].c_str() + lines[0].find("dt = "), "dt = %lf", &dt), 1) << lines[0];
+  EXPECT_GE(steps, 20) << lines[1];
+  EXPECT_NEAR(steps, tc / dt, 1.0) << lines[1];
+  EXPECT_GT(restitution, 0.0);
+  EXPECT_LT(restitution, 1.0);
+  EXPECT_NE(lines[2].find("E_kin[J]"), std::string::npos) << lines[2];
   // Each row: the time, the strain V0 t / d_p and the kinetic energy of the
   // series row at that time.
   const h5::File f = open_checked(out, "snapshots");
@@ -181,7 +199,7 @@ TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
   int on_series = 0;
   for (int k = 0; k <= 3; ++k) {
     double t = 0, strain = 0, ekin = 0;
-    ASSERT_EQ(std::sscanf(lines[2 + k].c_str(), "%lf %lf %lf", &t, &strain, &ekin), 3) << lines[2 + k];
+    ASSERT_EQ(std::sscanf(lines[3 + k].c_str(), "%lf %lf %lf", &t, &strain, &ekin), 3) << lines[3 + k];
     EXPECT_NEAR(t, 0.1 * k, 5e-4);  // dt fits the output interval, not 0.1 s
     EXPECT_NEAR(strain, c.shear_speed * t / c.wall_diameter, 1e-3);
     const auto row = std::find_if(se.time.begin(), se.time.end(),
@@ -195,21 +213,24 @@ TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
   // engine's more than 0, and the total within the process's wall time.
   double total = 0, part[6] = {};
   ASSERT_EQ(std::sscanf(
-                lines[6].c_str(),
+                lines[7].c_str(),
                 "# wall time %lf s: engine %lf s (%*f %%), snapshots and series %lf s (%*f %%), checkpoints "
                 "%lf s (%*f %%), stop rule %lf s (%*f %%), merge %lf s (%*f %%), other %lf s",
                 &total, &part[0], &part[1], &part[2], &part[3], &part[4], &part[5]),
             7)
-      << lines[6];
+      << lines[7];
   EXPECT_GT(part[0], 0);
-  for (double p : part) EXPECT_GE(p, 0) << lines[6];
-  EXPECT_LE(total, run_seconds) << lines[6];
+  for (double p : part) EXPECT_GE(p, 0) << lines[7];
+  EXPECT_LE(total, run_seconds) << lines[7];
   EXPECT_NEAR(part[0] + part[1] + part[2] + part[3] + part[4] + part[5], total, 0.01 * total + 1e-3)
-      << lines[6];
-  // Not quiet: the same lines on the terminal (stderr), each after the output's name.
-  const std::string err = last_stderr();
-  EXPECT_NE(err.find(out + "| " + lines[0]), std::string::npos) << err;
-  EXPECT_NE(err.find(out + "| " + lines[5]), std::string::npos) << err;
+      << lines[7];
+  // Not quiet: the same lines on the terminal (stderr), each after the
+  // output's last three path parts.
+  const std::string err = last_stderr(), name = short_name(out);
+  EXPECT_EQ(name, fs::path(out).parent_path().parent_path().filename().string() + "/" +
+                      fs::path(out).parent_path().filename().string() + "/thermo.h5");
+  EXPECT_EQ(err.find(name + "| " + lines[0]), 0u) << err;
+  EXPECT_NE(err.find("\n" + name + "| " + lines[6]), std::string::npos) << err;
 }
 
 TEST(Shear, RecordsTheTimeReachedAndAWindowInsideTheRun) {

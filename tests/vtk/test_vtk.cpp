@@ -298,9 +298,11 @@ void write_fields_file(const std::string& path) {
   write_nd(avg, "pressure", {ny, nz}, cells(9, 1), "Pa");
   avg.write("snapshots", std::vector<int64_t>{0, 1});  // not a grid field: left out
   const h5::Group band = avg.create_group("band");
-  band.write("y_c", std::vector<double>{0.001, NAN, 0.003}, "m");  // row 1 not fitted
-  band.write("width", std::vector<double>{0.004, NAN, 0.006}, "m");
-  band.write("status", std::vector<int32_t>{0, 1, 0});
+  // Row 1: a fit the data could not pin down (status 3), with the kind of
+  // numbers such a fit gives (a rod run's y_c = -1.15e12 m hid the cell).
+  band.write("y_c", std::vector<double>{0.001, -1.15e12, 0.003}, "m");
+  band.write("width", std::vector<double>{0.004, 7e5, 0.006}, "m");
+  band.write("status", std::vector<int32_t>{0, 3, 0});
   const h5::Group snap = f.create_group("snapshots");
   snap.write("time", std::vector<double>{400, 401.5}, "s");
   std::vector<double> phi = cells(0, 1), v = cells(0, 3);
@@ -354,7 +356,7 @@ TEST_F(Vtk, FieldsExportAsRectilinearGridsWithBandLines) {
       EXPECT_EQ(st->GetComponent(c, 7), value(9, iy, iz, 7));
     }
 
-  // Band of the average: rows 0 and 2 (row 1 not fitted breaks each line).
+  // Band of the average: rows 0 and 2 (row 1, undetermined, breaks each line).
   auto band = read_vtp(file("out/band.vtp"));
   EXPECT_EQ(band->GetNumberOfPoints(), 6);
   EXPECT_EQ(band->GetNumberOfLines(), 0);  // single points do not make lines

@@ -21,9 +21,9 @@ int run(int argc, char** argv) {
   std::string input, output;
   long snapshot = -1;
   std::vector<int> size{1200, 900};
-  app.add_option("--input", input, "state (filled.h5) or snapshots (sheared.h5) file")->required();
+  app.add_option("-i,--input", input, "state (filled.h5) or snapshots (sheared.h5) file")->required();
   app.add_option("--snapshot", snapshot, "snapshot index K (default -1: the last)");
-  app.add_option("--output", output, "PNG file to write")->required();
+  app.add_option("-o,--output", output, "PNG file to write")->required();
   app.add_option("--size", size, "image width and height [pixels]")->expected(2);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
   require(snapshot >= -1, "--snapshot", "must be >= 0 (or -1 for the last)", static_cast<double>(snapshot));

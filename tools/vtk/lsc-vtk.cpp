@@ -17,11 +17,11 @@ int run(int argc, char** argv) {
   app.set_version_flag("--version", LSC_VERSION);
   std::string input, fields, out_dir;
   int every = 1;
-  app.add_option("--input", input,
+  app.add_option("-i,--input", input,
                  "state or snapshots file: particles_<k>.vtp, walls_<k>.vtp, "
                  "particles.pvd, walls.pvd");
   app.add_option("--fields", fields, "fields file: fields.vtr and band.vtp");
-  app.add_option("--output-dir", out_dir, "directory for the VTK files (created if missing)")->required();
+  app.add_option("-o,--output-dir", out_dir, "directory for the VTK files (created if missing)")->required();
   app.add_option("--every", every, "export every N-th snapshot (k = 0, N, 2N, ...)");
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
   if (input.empty() && fields.empty()) throw UsageError("give --input and/or --fields");
