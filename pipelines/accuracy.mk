@@ -11,7 +11,7 @@
 
 # The quick study's reduced cell (x length 5 d_p, E = 10 MPa), 14 s of shear
 # with the window 8-14 s.
-ACC_SCENE ?= pipelines/quick.toml
+ACC_SCENE ?= $(SHARE)pipelines/quick.toml
 ACC_MU    ?= 0.4
 
 # The quick study's configuration (20 steps per contact, E = 10 MPa, x
@@ -99,7 +99,7 @@ cg/column20.cg := --set profiles.column_width=0.02
 # radius): 10, 15, 20 and 40 steps per contact, two fills, 15 s of shear
 # (window 7.5-15 s). Its own target, make -f Makefile.runs accuracy-rods
 # (~1.8 core-hours), because its scene is not ACC_SCENE.
-RODSTEP_SCENE ?= pipelines/paper.toml
+RODSTEP_SCENE ?= $(SHARE)pipelines/paper.toml
 RODSTEP_SET := --set run.max_overlap=0.25 --set shear.min_strain_before_window=0 --set shear.stop_steady_strain=0 \
   --set shear.end_time=15 --set coarsegrain.window=[7.5,15] --set shear.checkpoint_interval=5
 rodstep.reference := rodstep/spc40
@@ -113,7 +113,7 @@ acc_uniq = $(if $(1),$(firstword $(1)) $(call acc_uniq,$(filter-out $(firstword 
 ACC_POINTS := $(call acc_uniq,$(foreach w,$(ACC_SWEEPS),$($(w).points)))
 
 # accuracy-quick: the same machinery on the tiny test scene, in a few minutes.
-ACCQ_SCENE := pipelines/tiny.toml
+ACCQ_SCENE := $(SHARE)pipelines/tiny.toml
 dtq.points := dtq/spc10 dtq/spc20 dtq/spc40
 stiffq.points := stiffq/E0.5MPa dtq/spc20
 $(foreach n,10 20 40,$(eval dtq/spc$(n).ars := 1)$(eval dtq/spc$(n).seeds := 1 2)\

@@ -27,10 +27,14 @@ else()
 endif()
 
 # cmake --install build --prefix PREFIX: the programs (C++ and Python) in
-# PREFIX/bin; the scenes, the Python reader module and the paper's targets
-# in PREFIX/share/lsc (the Python tools look for the module there).
+# PREFIX/bin; the scenes, the Python reader module, the paper's targets and
+# Makefile.runs with the scripts its recipes call in PREFIX/share/lsc (the
+# Python tools look for the module there; make -f PREFIX/share/lsc/Makefile.runs
+# runs a study with the programs of PREFIX/bin).
 install(TARGETS ${LSC_TOOLS} RUNTIME DESTINATION bin)
 install(PROGRAMS lsc-plot lsc-report lsc-summary lsc-compare lsc-accuracy DESTINATION bin)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/python/lsc DESTINATION share/lsc/python PATTERN __pycache__ EXCLUDE)
-install(DIRECTORY ${CMAKE_SOURCE_DIR}/pipelines/ DESTINATION share/lsc/pipelines)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/pipelines/ DESTINATION share/lsc/pipelines USE_SOURCE_PERMISSIONS)
+install(FILES ${CMAKE_SOURCE_DIR}/Makefile.runs DESTINATION share/lsc)
+install(PROGRAMS ${CMAKE_SOURCE_DIR}/scripts/inflight.py DESTINATION share/lsc/scripts)
 install(FILES ${CMAKE_SOURCE_DIR}/data/paper_targets.toml DESTINATION share/lsc/data)
