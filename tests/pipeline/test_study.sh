@@ -69,6 +69,9 @@ done
 grep -q "AR1_mu0.1" "$runs/report.md" && grep -q "AR1_mu0.4" "$runs/report.md" || fail "report.md lacks a case"
 grep -q "AR1_mu0.1" "$runs/report.html" && grep -q "AR1_mu0.4" "$runs/report.html" || fail "report.html lacks a case"
 grep -q "## Claims of the paper" "$runs/report.md" || fail "report.md has no claims table"
+# The friction section's trends against mu, from the cases' summaries (two mu here).
+[ -s "$runs/figures/trends_vs_mu.png" ] || fail "no trends_vs_mu figure across the two mu"
+grep -q '"trends_vs_mu": "Against μ' "$runs/figures/captions.json" || fail "trends_vs_mu has no caption"
 grep -q "AR 1: pressure uniform in y" "$runs/report.md" || fail "the AR 1 claim is missing"
 grep -q "AR 5: P_A > P_B.*no AR 5 case.*not tested" "$runs/report.md" || fail "an untestable claim is not marked"
 
