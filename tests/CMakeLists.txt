@@ -42,6 +42,8 @@ if(TARGET lscvtk)
   add_test(NAME paraview_state COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_paraview.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
   set_tests_properties(paraview_state PROPERTIES TIMEOUT 600)
 endif()
+# The README's "One case by hand" commands, pasted into a shell.
+add_test(NAME readme_by_hand COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_readme.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 # cmake --install into a fresh prefix, and the programs run from there.
 add_test(NAME install_tree COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_install.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 # The Python reader module (python/lsc) on h5py-written fixtures.
