@@ -35,7 +35,8 @@ inline std::size_t flag_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
-// The first argument that names no flag of `app`, and the flag nearest to it.
+// The first argument that names no flag of `app` (or its subcommands), and
+// the flag nearest to it where it is a near miss ("" otherwise).
 inline std::pair<std::string, std::string> unknown_flag(const CLI::App& app, int argc, char** argv) {
   std::vector<std::string> names;
   std::vector<const CLI::App*> apps{&app};  // the program and its subcommands
@@ -55,6 +56,8 @@ inline std::pair<std::string, std::string> unknown_flag(const CLI::App& app, int
     std::string best;
     for (const std::string& n : names)
       if (best.empty() || flag_distance(a, n) < flag_distance(a, best)) best = n;
+    // Only a near miss is suggested (a typo), not whatever flag is least far.
+    if (!best.empty() && flag_distance(a, best) > std::max<std::size_t>(2, a.size() / 3)) best.clear();
     return {a, best};
   }
   return {};

@@ -20,7 +20,7 @@ std::string short_name(const std::string& path) {
   std::size_t cut = path.size();
   for (int parts = 0; parts < 3 && cut != std::string::npos && cut > 0; ++parts)
     cut = path.rfind('/', cut - 1);
-  return cut == std::string::npos ? path : path.substr(cut + 1);
+  return cut == std::string::npos || path.empty() ? path : path.substr(cut + 1);
 }
 
 Progress::Progress(std::string label, Scalar t_end, bool sparse)

@@ -320,7 +320,12 @@ TEST(Shear, PhysicsOverridesTakeEffectAndAreRecorded) {
   // Flags of settings the shear cannot change are not offered at all.
   for (const std::string flag : {"--aspect-ratio 5", "--count 10", "--seed 9"}) {
     EXPECT_EQ(sh(common + " " + flag + " -o " + at("refused.h5")), kExitUsage) << flag;
-    EXPECT_NE(last_stderr().find("not expected"), std::string::npos) << flag << ": " << last_stderr();
+    EXPECT_NE(last_stderr().find(flag.substr(0, flag.find(' ')) + " is not a flag of lsc-shear"),
+              std::string::npos)
+        << flag << ": " << last_stderr();
+    if (flag[2] == 'a') {  // a far-off flag is not suggested (--version was); --set for --seed is
+      EXPECT_EQ(last_stderr().find("did you mean"), std::string::npos) << last_stderr();
+    }
   }
 }
 
