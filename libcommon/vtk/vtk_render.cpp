@@ -13,11 +13,13 @@
 #include <vtkScalarBarActor.h>
 #include <vtkSmartPointer.h>
 #include <vtkSphereSource.h>
+#include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 #include <vtkWindowToImageFilter.h>
 
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -68,6 +70,23 @@ std::array<double, 6> frame_bounds(const State& s) {
 
 }  // namespace
 
+ColourScheme colour_scheme(const State& s) {
+  bool rods = false;
+  double walls = 0, fastest = 0;
+  for (std::size_t k = 0; k < s.num_bodies(); ++k) {
+    const double v = s.bodies.v[k].norm();
+    if (s.bodies.kinematic[k]) {
+      walls = std::max(walls, v);
+    } else {
+      rods = rods || s.bodies.count[k] > 1;
+      fastest = std::max(fastest, v);
+    }
+  }
+  if (rods) return {"cos2_theta_x", "cos^2 theta_x", 0, 1};
+  const double hi = walls > 0 ? walls : fastest > 0 ? fastest : 1e-3;
+  return {"velocity", "speed |v| [m/s]", 0, hi};
+}
+
 std::string display_problem() {
   const char* d = std::getenv("DISPLAY");
   if (!d || !*d)
@@ -86,12 +105,43 @@ std::string display_problem() {
 
 namespace {
 
-// The colour bar of cos^2 theta_x at the right edge, fonts scaled with the
-// image height.
-vtkSmartPointer<vtkScalarBarActor> colour_bar(vtkLookupTable* lut, int height) {
+// Viridis (matplotlib's perceptually uniform map), sampled at 9 points
+// from 0 to 1 and interpolated linearly into 256 entries over [lo, hi].
+vtkSmartPointer<vtkLookupTable> viridis(double lo, double hi) {
+  static const double kAnchors[9][3] = {{0.267, 0.005, 0.329}, {0.279, 0.175, 0.483}, {0.230, 0.322, 0.546},
+                                        {0.173, 0.449, 0.558}, {0.128, 0.567, 0.551}, {0.153, 0.683, 0.502},
+                                        {0.369, 0.789, 0.383}, {0.678, 0.864, 0.190}, {0.993, 0.906, 0.144}};
+  auto lut = vtkSmartPointer<vtkLookupTable>::New();
+  lut->SetNumberOfTableValues(256);
+  lut->SetTableRange(lo, hi);
+  for (int i = 0; i < 256; ++i) {
+    const double u = 8.0 * i / 255;
+    const int k = std::min(7, static_cast<int>(u));
+    const double f = u - k;
+    lut->SetTableValue(i, kAnchors[k][0] + f * (kAnchors[k + 1][0] - kAnchors[k][0]),
+                       kAnchors[k][1] + f * (kAnchors[k + 1][1] - kAnchors[k][1]),
+                       kAnchors[k][2] + f * (kAnchors[k + 1][2] - kAnchors[k][2]), 1.0);
+  }
+  return lut;
+}
+
+// The time of the state at the top left, in the bar's font size.
+vtkSmartPointer<vtkTextActor> time_stamp(const State& s, int height) {
+  char text[64];
+  std::snprintf(text, sizeof text, "t = %.4g s", s.time);
+  auto a = vtkSmartPointer<vtkTextActor>::New();
+  a->SetInput(text);
+  a->SetPosition(0.02 * height, 0.93 * height);
+  a->GetTextProperty()->SetFontSize(std::max(10, height / 40));
+  a->GetTextProperty()->SetColor(0, 0, 0);
+  return a;
+}
+
+// The colour bar at the right edge, fonts scaled with the image height.
+vtkSmartPointer<vtkScalarBarActor> colour_bar(vtkLookupTable* lut, const std::string& title, int height) {
   auto bar = vtkSmartPointer<vtkScalarBarActor>::New();
   bar->SetLookupTable(lut);
-  bar->SetTitle("cos^2 theta_x");
+  bar->SetTitle(title.c_str());
   bar->SetNumberOfLabels(3);
   bar->SetPosition(0.88, 0.3);
   bar->SetWidth(0.1);
@@ -156,16 +206,15 @@ void render_state(const State& s, const std::string& png, const RenderOptions& o
   sphere->SetThetaResolution(16);
   sphere->SetPhiResolution(12);
 
-  auto lut = vtkSmartPointer<vtkLookupTable>::New();
-  lut->SetHueRange(0.667, 0.0);  // blue (across x) .. red (along x)
-  lut->SetTableRange(0, 1);
-  lut->Build();
+  const ColourScheme cs = colour_scheme(s);
+  auto lut = viridis(cs.lo, cs.hi);
+  if (cs.array == "velocity") lut->SetVectorModeToMagnitude();
   auto particles = glyphs(sphere_points(s, false), sphere);
   auto* pm = static_cast<vtkGlyph3DMapper*>(particles->GetMapper());
   pm->SetScalarModeToUsePointFieldData();
-  pm->SelectColorArray("cos2_theta_x");
+  pm->SelectColorArray(cs.array.c_str());
   pm->SetLookupTable(lut);
-  pm->SetScalarRange(0, 1);
+  pm->SetScalarRange(cs.lo, cs.hi);
   pm->UseLookupTableScalarRangeOn();
   auto walls = glyphs(sphere_points(s, true), sphere);
   walls->GetMapper()->ScalarVisibilityOff();
@@ -175,7 +224,8 @@ void render_state(const State& s, const std::string& png, const RenderOptions& o
   ren->SetBackground(1, 1, 1);
   ren->AddActor(particles);
   ren->AddActor(walls);
-  ren->AddActor2D(colour_bar(lut, o.height));
+  ren->AddActor2D(colour_bar(lut, cs.title, o.height));
+  ren->AddActor2D(time_stamp(s, o.height));
   side_view(ren, s, o);
 
   auto win = vtkSmartPointer<vtkRenderWindow>::New();

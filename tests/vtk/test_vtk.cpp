@@ -494,6 +494,25 @@ ImageStats image_stats(const std::string& png) {
   return st;
 }
 
+// Spheres have no orientation to show (the rods' cos^2 theta_x coloured them
+// all alike): they are coloured by their speed up to the walls'.
+TEST_F(Vtk, RenderColoursByWhatTheSceneHas) {
+  const Scene c = make_scene();
+  const viz::ColourScheme rods = viz::colour_scheme(c.s);
+  EXPECT_EQ(rods.array, "cos2_theta_x");
+  EXPECT_EQ(rods.lo, 0);
+  EXPECT_EQ(rods.hi, 1);
+  State spheres = c.s;  // the same bed without the rod's two outer spheres: all single spheres
+  spheres.bodies.count[c.rod] = 1;
+  const viz::ColourScheme sp = viz::colour_scheme(spheres);
+  EXPECT_EQ(sp.array, "velocity");
+  EXPECT_NE(sp.title.find("[m/s]"), std::string::npos) << sp.title;
+  EXPECT_DOUBLE_EQ(sp.hi, 0.019);  // the walls' speed
+  for (std::size_t k = 0; k < spheres.num_bodies(); ++k)
+    if (spheres.bodies.kinematic[k]) spheres.bodies.v[k] = Vec3::Zero();
+  EXPECT_DOUBLE_EQ(viz::colour_scheme(spheres).hi, Vec3(0.05, -0.01, 0.02).norm());  // at rest: the fastest
+}
+
 TEST_F(Vtk, RenderOffScreenIsNotBlank) {
   Xvfb x;
   if (!x.available()) GTEST_SKIP() << "no X display and Xvfb could not be started";
