@@ -40,6 +40,12 @@ inline std::string last_stderr() {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
+// The whole content of a file ("" if it cannot be read).
+inline std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 // particles.h5 and filled.h5 of a scene (lsc-generate's flags) at friction
 // mu in the work folder, made once per test process by the programs in
 // LSC_BIN_DIR (one scene per process: another one is a test error).

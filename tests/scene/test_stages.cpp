@@ -37,16 +37,12 @@ const std::string bin = LSC_BIN_DIR;
 const std::string kCell = " --set cell.size=[6,7,8] --count 150 ";
 
 using test::at;
+using test::file_bytes;
 using test::last_stderr;
 using test::sh;
 
 // particles.h5 and filled.h5 of the small cell, made once.
 void make_filled() { test::make_filled_once(kCell, "0.3"); }
-
-std::string file_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 }  // namespace
 
