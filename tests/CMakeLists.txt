@@ -34,6 +34,9 @@ add_dependencies(test_profiles lsc-profiles)
 # The tiny study through Makefile.runs (needs every tool built).
 add_test(NAME study_makefile COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_study.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(study_makefile PROPERTIES TIMEOUT 600 RESOURCE_LOCK makefile_build)
+# Make follows the settings (stamps per stage).
+add_test(NAME make_follows_settings COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_make_settings.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(make_follows_settings PROPERTIES TIMEOUT 600 RESOURCE_LOCK makefile_build)
 # A shear carried to a new machine (scripts/inflight.py) continues bit for bit.
 add_test(NAME inflight_shear COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_inflight.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(inflight_shear PROPERTIES TIMEOUT 600 RESOURCE_LOCK makefile_build)

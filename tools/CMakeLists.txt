@@ -36,5 +36,6 @@ install(PROGRAMS lsc-plot lsc-report lsc-summary lsc-compare lsc-accuracy DESTIN
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/python/lsc DESTINATION share/lsc/python PATTERN __pycache__ EXCLUDE)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/pipelines/ DESTINATION share/lsc/pipelines USE_SOURCE_PERMISSIONS)
 install(FILES ${CMAKE_SOURCE_DIR}/Makefile.runs DESTINATION share/lsc)
-install(PROGRAMS ${CMAKE_SOURCE_DIR}/scripts/inflight.py DESTINATION share/lsc/scripts)
+install(PROGRAMS ${CMAKE_SOURCE_DIR}/scripts/inflight.py ${CMAKE_SOURCE_DIR}/scripts/settings-stamp.sh
+        DESTINATION share/lsc/scripts)
 install(FILES ${CMAKE_SOURCE_DIR}/data/paper_targets.toml DESTINATION share/lsc/data)

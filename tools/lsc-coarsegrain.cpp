@@ -46,6 +46,11 @@ int run(int argc, char** argv) {
     require(std::isfinite(window[1]) && window[1] > window[0], "--window END", "must be finite and > BEGIN",
             window[1]);
   }
+  // The flags are overrides of their settings, as --set is.
+  if (app.count("--cell-size")) flags.sets.push_back(fmt::format("coarsegrain.cell_size={:.17g}", cell_size));
+  if (!window.empty())
+    flags.sets.push_back(fmt::format("coarsegrain.window=[{:.17g}, {:.17g}]", window[0], window[1]));
+  if (flags.print_stamp(Stage::coarsegrain, "", false)) return 0;
 
   const OutputClaim claim(output, {input, flags.config_path});
   const double t_start = omp_get_wtime();
@@ -53,15 +58,11 @@ int run(int argc, char** argv) {
   const Provenance prov = read_provenance(in);
   // Only the coarse-graining (and the profiles' settings, carried on) may
   // differ from the run's scene; the rest is what the run used.
-  SceneConfig cfg = flags.resolve(prov.config_toml, input + ": /config", false);
+  SceneConfig cfg = flags.resolve(Stage::coarsegrain, prov.config_toml, input + ": /config", false);
   refuse_changes(parse_config(prov.config_toml, input + ": /config"), cfg, {""}, input,
                  "only coarsegrain.*, profiles.* and run.threads apply to coarse-graining",
                  {"coarsegrain.", "profiles.", "run.threads"});
-  if (app.count("--cell-size")) cfg.cg_cell_size = cell_size;
-  if (!window.empty()) {
-    cfg.window_begin = window[0];
-    cfg.window_end = window[1];
-  }
+  resolve_window(cfg, in, input);
   const SnapshotReader reader(in);
   const FieldsSetup setup = setup_fields(reader, cfg, input);
 
@@ -72,11 +73,11 @@ int run(int argc, char** argv) {
   out.commit();
 
   std::printf(
-      "lsc-coarsegrain: %zu snapshots (%zu in [%g, %g] s), grid %d x %d cells of %.4g x %.4g mm, "
+      "lsc-coarsegrain: window [%g, %g] s: snapshots %s, grid %d x %d cells of %.4g x %.4g mm, "
       "H = %.4g m, middle-layer band width W = %.4g m (%d rows), %.2f s\n",
-      reader.size(), sum.count, cfg.window_begin, cfg.window_end, setup.grid.ny, setup.grid.nz,
-      setup.grid.hy * 1e3, setup.grid.hz * 1e3, sum.bed_height, sum.band.mean, sum.band.rows,
-      omp_get_wtime() - t_start);
+      cfg.window_begin, cfg.window_end, describe_window(reader.times(), setup.in_window).c_str(),
+      setup.grid.ny, setup.grid.nz, setup.grid.hy * 1e3, setup.grid.hz * 1e3, sum.bed_height, sum.band.mean,
+      sum.band.rows, omp_get_wtime() - t_start);
   return 0;
 }
 

@@ -26,12 +26,13 @@ int run(int argc, char** argv) {
   SceneFlags flags;
   flags.add_to(app, SceneFlags::kMu | SceneFlags::kDt | SceneFlags::kThreads);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
+  if (flags.print_stamp(Stage::fill)) return 0;
 
   const OutputClaim claim(output, {input, flags.config_path});
   install_stop_signals();
   const h5::File in = open_checked(input, "particles");
   const SceneConfig stored = parse_config(read_provenance(in).config_toml, input + ":/config");
-  const SceneConfig c = flags.resolve(stored.to_toml(), input + ":/config");
+  const SceneConfig c = flags.resolve(Stage::fill, stored.to_toml(), input + ":/config");
   refuse_changes(stored, c, kFixedByParticles, input, "generate new particles (lsc-generate) instead");
   const std::vector<Scalar> d = in.open_group("particles").read_f64("diameter");
   for (Scalar v : d)

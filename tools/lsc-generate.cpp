@@ -19,8 +19,9 @@ int run(int argc, char** argv) {
   SceneFlags flags;
   flags.add_to(app, SceneFlags::kMu | SceneFlags::kShape | SceneFlags::kSeed);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
+  if (flags.print_stamp(Stage::generate)) return 0;
   const OutputClaim claim(output, {flags.config_path});
-  const SceneConfig c = flags.resolve();
+  const SceneConfig c = flags.resolve(Stage::generate);
   const std::vector<Scalar> d = generate_diameters(c);
   h5::AtomicFile out(output);
   write_provenance(out.file(), "particles", {"lsc-generate", command_line(argc, argv), c.to_toml()});

@@ -29,7 +29,7 @@ int run(int argc, char** argv) {
   flags.add_to(app, SceneFlags::kMu | SceneFlags::kDt);
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
   const OutputClaim claim(output, {data, flags.config_path});
-  SceneConfig c = flags.resolve();
+  SceneConfig c = flags.resolve(Stage::generate);  // no input: every setting from the scene
   std::ifstream in(data);
   if (!in) throw Error(data + ": cannot open");
   const State s = read_lammps_data(in, data, make_cell(c));

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "libcommon/analysis/fields_file.hpp"
 #include "libcommon/analysis/profiles_file.hpp"
 #include "libcommon/base/cli.hpp"
 #include "libcommon/base/output_claim.hpp"
@@ -82,7 +83,11 @@ int run(int argc, char** argv) {
     require(std::isfinite(window[0]), "--window BEGIN", "must be finite", window[0]);
     require(std::isfinite(window[1]) && window[1] > window[0], "--window END", "must be finite and > BEGIN",
             window[1]);
+    flags.sets.push_back(
+        fmt::format("coarsegrain.window=[{:.17g}, {:.17g}]", window[0], window[1]));  // as --set
   }
+  if (flags.print_stamp(Stage::profiles, fmt::format("voronoi_snapshots = {}\n", voronoi_snapshots), false))
+    return 0;
   require(voronoi_snapshots >= 0, "--voronoi-snapshots", "must be >= 0", voronoi_snapshots);
   const OutputClaim claim(output, {fields_path, snaps_path, flags.config_path}),
       claim_summary(summary, {fields_path, snaps_path, output, flags.config_path});
@@ -94,14 +99,11 @@ int run(int argc, char** argv) {
   const Provenance prov = read_provenance(ff);
   // Only the profiles' settings (and the window) may differ from the scene
   // of the fields file; the rest is what the run and the coarse-graining used.
-  SceneConfig cfg = flags.resolve(prov.config_toml, fields_path + ": /config", false);
+  SceneConfig cfg = flags.resolve(Stage::profiles, prov.config_toml, fields_path + ": /config", false);
   refuse_changes(parse_config(prov.config_toml, fields_path + ": /config"), cfg, {""}, fields_path,
                  "only profiles.*, coarsegrain.window and run.threads apply to the profiles",
                  {"profiles.", "coarsegrain.window", "run.threads"});
-  if (!window.empty()) {
-    cfg.window_begin = window[0];
-    cfg.window_end = window[1];
-  }
+  resolve_window(cfg, sf, snaps_path);
   ProfilesOptions opt;
   opt.voronoi_snapshots = voronoi_snapshots;
 #ifndef LSC_NO_CGAL
@@ -119,12 +121,12 @@ int run(int argc, char** argv) {
   out.commit();
 
   std::printf(
-      "lsc-profiles: %zu snapshots (%zu in [%g, %g] s), H = %.4g m, "
+      "lsc-profiles: window [%g, %g] s: snapshots %s, H = %.4g m, "
       "P_A = %.4g +- %.2g Pa, P_B = %.4g +- %.2g Pa (window), W = %.4g m, steady from %.4g s, "
       "Voronoi: %s, %.2f s\n",
-      p.time.size(), p.window.size(), cfg.window_begin, cfg.window_end, p.bed.layers.H, p.wA.pressure.mean,
-      p.wA.pressure.se, p.wB.pressure.mean, p.wB.pressure.se, p.band_width_w.mean, p.steady.steady_from,
-      p.have_voronoi ? "yes" : "absent", omp_get_wtime() - t_start);
+      cfg.window_begin, cfg.window_end, describe_window(p.time, p.window).c_str(), p.bed.layers.H,
+      p.wA.pressure.mean, p.wA.pressure.se, p.wB.pressure.mean, p.wB.pressure.se, p.band_width_w.mean,
+      p.steady.steady_from, p.have_voronoi ? "yes" : "absent", omp_get_wtime() - t_start);
   return 0;
 }
 

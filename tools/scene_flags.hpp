@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -23,6 +24,7 @@ struct SceneFlags {
   // Integers as given, range-checked by the scene table as --set is (CLI11
   // would saturate 2^63 and above to the largest int64 without a word).
   std::optional<std::string> aspect_ratio, count, threads, seed;
+  bool print_settings = false;
 
   // The single-value flags a stage takes (or-ed); --config and --set always.
   enum : unsigned { kMu = 1, kShape = 2, kSeed = 4, kEndTime = 8, kDt = 16, kThreads = 32 };
@@ -36,6 +38,9 @@ struct SceneFlags {
                    "scene file (TOML, see pipelines/lsc.toml); default: the scene stored in the input, else "
                    "the built-in one");
     app.add_option("--set", sets, "override one setting: section.key=value (repeatable)");
+    app.add_flag("--print-settings", print_settings,
+                 "print the settings that decide this stage's output (from --config and the overrides) as "
+                 "TOML lines, and exit: Makefile.runs reruns a stage when they change");
     if (which & kMu)
       app.add_option("--mu", mu,
                      "friction coefficient [1] (material.friction" + def(d.material.friction) + ")");
@@ -55,14 +60,16 @@ struct SceneFlags {
                      "OpenMP threads (run.threads; 0: all cores" + def(d.threads) + ")");
   }
 
-  // The scene: --config, else `stored` (from the input file), else the
+  // The scene: `stored` (from the input file) with the settings stage `s`
+  // takes from --config (take_stage_settings), else --config, else the
   // built-in default; then the overrides in order. The time-step bound is
   // checked for the stages that integrate (not for the analysis stages).
-  SceneConfig resolve(const std::string& stored = "", const std::string& origin = "",
+  SceneConfig resolve(Stage s, const std::string& stored = "", const std::string& origin = "",
                       bool integrates = true) const {
-    SceneConfig c = !config_path.empty() ? load_config(config_path)
-                    : !stored.empty()    ? parse_config(stored, origin)
-                                         : default_config();
+    SceneConfig c = stored.empty() ? (config_path.empty() ? default_config() : load_config(config_path))
+                    : config_path.empty()
+                        ? parse_config(stored, origin)
+                        : take_stage_settings(s, parse_config(stored, origin), load_config(config_path));
     for (const std::string& kv : sets) {
       const auto eq = kv.find('=');
       if (eq == std::string::npos) throw UsageError("--set " + kv + ": expected section.key=value");
@@ -98,8 +105,18 @@ struct SceneFlags {
     integer("--seed", "particles.seed", seed);
     integer("--threads", "run.threads", threads);
     c.validate(integrates);
+    if (s == Stage::coarsegrain || s == Stage::profiles) check_window_in_run(c);
     if (c.threads > 0) omp_set_num_threads(c.threads);
     return c;
+  }
+
+  // With --print-settings: prints stage_stamp of the scene and the overrides
+  // (no input read), then `extra` (lines for the program's own flags that
+  // change its output), and returns true: the program then exits.
+  bool print_stamp(Stage s, const std::string& extra = "", bool integrates = true) const {
+    if (!print_settings) return false;
+    std::fputs((stage_stamp(s, resolve(s, "", "", integrates)) + extra).c_str(), stdout);
+    return true;
   }
 };
 

@@ -1,5 +1,7 @@
 #include "libcommon/analysis/coarsegrain.hpp"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +11,7 @@
 #include "libcommon/base/overlap.hpp"
 #include "libcommon/engine/rigid_body.hpp"
 #include "libcommon/scene/shear_cell.hpp"
+#include "libcommon/scene/steady.hpp"
 
 namespace lsc {
 
@@ -598,6 +601,45 @@ std::vector<int64_t> window_snapshots(const std::vector<Scalar>& times, const Sc
                 num(cfg.window_end) + "] s (the snapshots span " + num(times.front()) + " .. " +
                 num(times.back()) + " s); choose one with --window BEGIN END");
   return in_window;
+}
+
+RunWindow run_window(const std::vector<Scalar>& times, const Series& series, const SceneConfig& cfg,
+                     Scalar steady_from, const std::string& where) {
+  if (times.empty()) throw Error(where + ": no snapshots");
+  const Scalar t0 = times.front(), t1 = times.back();
+  if (!(cfg.shear_speed > 0))
+    throw Error(where + ": coarsegrain.window = \"run\" needs a sheared run (cell.shear_speed > 0)");
+  const Scalar d_p_time = cfg.wall_diameter / cfg.shear_speed;  // s per d_p of wall travel
+  RunWindow w{t0, t1, ""};
+  if (cfg.stop_steady_strain > 0) {
+    w.begin = t1 - cfg.stop_steady_strain * d_p_time;
+    w.rule = fmt::format("the stop rule's last {:g} d_p", cfg.stop_steady_strain);
+    if (std::isfinite(steady_from) && steady_from > w.begin) {
+      w.begin = steady_from;
+      w.rule += fmt::format(", from its steady state at {:.4g} s", steady_from);
+    }
+  } else {
+    const Scalar strain_from = t0 + cfg.min_strain_before_window * d_p_time;
+    const SteadyState s = steady_state_of(series);
+    if (!std::isfinite(s.steady_from))
+      throw Error(
+          fmt::format("{}: coarsegrain.window = \"run\": the run ({:.4g}-{:.4g} s) is not steady by its "
+                      "end (kinetic energy, contacts, wall force); shear longer or give a window",
+                      where, t0, t1));
+    w.begin = std::max(strain_from, s.steady_from);
+    w.rule = s.steady_from >= strain_from
+                 ? fmt::format("from the steady state at {:.4g} s", s.steady_from)
+                 : fmt::format("from {:g} d_p of wall travel (steady since {:.4g} s)",
+                               cfg.min_strain_before_window, s.steady_from);
+  }
+  const auto in =
+      std::count_if(times.begin(), times.end(), [&](Scalar t) { return t >= w.begin && t <= w.end; });
+  if (in < 2)
+    throw Error(
+        fmt::format("{}: coarsegrain.window = \"run\" ({}): [{:.4g}, {:.4g}] s holds {} of the run's "
+                    "snapshots ({:.4g}-{:.4g} s); shear longer or give a window",
+                    where, w.rule, w.begin, w.end, in, t0, t1));
+  return w;
 }
 
 }  // namespace lsc

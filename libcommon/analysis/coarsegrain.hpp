@@ -26,6 +26,7 @@
 #include "libcommon/analysis/band_fit.hpp"
 #include "libcommon/base/statistics.hpp"
 #include "libcommon/engine/state.hpp"
+#include "libcommon/io/schema.hpp"
 #include "libcommon/scene/config.hpp"
 
 namespace lsc {
@@ -157,5 +158,22 @@ std::vector<Scalar> row_mean_phi(const Grid& g, const std::vector<Scalar>& phi);
 // `where` (the file the times came from), when there is none.
 std::vector<int64_t> window_snapshots(const std::vector<Scalar>& times, const SceneConfig& cfg,
                                       const std::string& where);
+
+// The window a run gives (coarsegrain.window = "run"), from its snapshot
+// times and per-step series, up to its last snapshot. With a stop rule
+// (shear.stop_steady_strain): the rule's window, the last stop_steady_strain
+// of wall travel, from `steady_from` on if the rule stopped the run there
+// (its /final attribute; NaN: none), as lsc-shear records it. Without: from
+// the later of the first snapshot plus shear.min_strain_before_window of
+// wall travel and the steady state of the per-step series (steady_state_of;
+// the profiles test more series and flag a window before theirs). Throws
+// lsc::Error, starting with `where`, when those series are not steady or the
+// window would hold fewer than two snapshots.
+struct RunWindow {
+  Scalar begin, end;
+  std::string rule;  // how it was found, for the log
+};
+RunWindow run_window(const std::vector<Scalar>& times, const Series& series, const SceneConfig& cfg,
+                     Scalar steady_from, const std::string& where);
 
 }  // namespace lsc

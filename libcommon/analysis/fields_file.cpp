@@ -1,7 +1,10 @@
 #include "libcommon/analysis/fields_file.hpp"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "libcommon/base/cli.hpp"
 #include "libcommon/engine/rigid_body.hpp"
@@ -124,6 +127,25 @@ BandWidth write_average(const h5::Group& out, const Grid& g, const SceneConfig& 
 }
 
 }  // namespace
+
+void resolve_window(SceneConfig& cfg, const h5::File& snapshots, const std::string& where) {
+  if (!cfg.window_from_run) return;
+  const SnapshotReader reader(snapshots);
+  const bool stopped = snapshots.exists("final") && snapshots.open_group("final").has_attr("steady_from");
+  const Scalar steady_from = stopped ? snapshots.open_group("final").attr_double("steady_from") : kNaN;
+  const RunWindow w = run_window(reader.times(), reader.series(), cfg, steady_from, where);
+  cfg.window_from_run = false;
+  cfg.window_begin = w.begin;
+  cfg.window_end = w.end;
+  std::printf("%s: coarsegrain.window = \"run\": [%.6g, %.6g] s, %s\n", where.c_str(), w.begin, w.end,
+              w.rule.c_str());
+}
+
+std::string describe_window(const std::vector<Scalar>& times, const std::vector<int64_t>& in_window) {
+  if (in_window.empty()) return "none of " + std::to_string(times.size());
+  return fmt::format("#{}-#{} of {} (t = {:.6g}-{:.6g} s)", in_window.front(), in_window.back(), times.size(),
+                     times[in_window.front()], times[in_window.back()]);
+}
 
 FieldsSetup setup_fields(const SnapshotReader& reader, const SceneConfig& cfg, const std::string& input) {
   if (reader.size() == 0) throw Error(input + ": /snapshots: no snapshots");

@@ -22,6 +22,13 @@ struct FieldsSetup {
   Grid grid;                       // default_grid(statics, cfg, cell_size)
   std::vector<int64_t> in_window;  // window_snapshots
 };
+// With coarsegrain.window = "run": the window the run in `snapshots` gives
+// (run_window, with its /final steady_from), put into cfg as numbers, and
+// a line on stdout saying how it was found. Otherwise nothing.
+void resolve_window(SceneConfig& cfg, const h5::File& snapshots, const std::string& where);
+// The snapshots of the window, for the log: "#i-#j of n (t = a-b s)".
+std::string describe_window(const std::vector<Scalar>& times, const std::vector<int64_t>& in_window);
+
 // Throws lsc::Error, starting with `input` (the series' file), when the
 // series has no snapshot or none in the window.
 FieldsSetup setup_fields(const SnapshotReader& reader, const SceneConfig& cfg, const std::string& input);

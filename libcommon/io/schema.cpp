@@ -97,6 +97,17 @@ void write_provenance(const h5::File& f, const std::string& kind, const Provenan
   f.write_string("config", p.config_toml);
 }
 
+void write_continuation(const h5::File& f, const Continuation& c) {
+  if (c.continues.empty()) return;
+  f.set_attr("continues", c.continues);
+  f.set_attr("changes", c.changes);
+}
+
+Continuation read_continuation(const h5::File& f) {
+  if (!f.has_attr("continues")) return {};
+  return {f.attr_string("continues"), f.attr_string("changes")};
+}
+
 Provenance read_provenance(const h5::File& f) {
   Provenance p;
   p.program = f.attr_string("program");
@@ -120,6 +131,11 @@ void check_kind(const h5::File& f, const std::string& kind) {
 
 void check_kind(const std::string& path, const std::string& kind) {
   check_kind(h5::File::open(path, h5::Mode::ReadOnly), kind);
+}
+
+std::string kind_of(const std::string& path) {
+  const h5::File f = h5::File::open(path, h5::Mode::ReadOnly);
+  return f.has_attr("kind") ? f.attr_string("kind") : "";
 }
 
 h5::File open_checked(const std::string& path, const std::string& kind) {

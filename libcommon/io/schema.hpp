@@ -18,12 +18,26 @@ inline constexpr int64_t kSchemaVersion = 1;
 struct Provenance {
   std::string program, command_line, config_toml;
 };
+// A run that continues another file's (lsc-shear --extend, or a sheared
+// file as input): that file, and the settings that changed from its
+// ("section.key = old -> new", "; "-separated): root attributes continues
+// and changes. Nothing is written for an empty `continues`; read gives
+// empty strings for a file without them.
+struct Continuation {
+  std::string continues, changes;
+};
+void write_continuation(const h5::File& f, const Continuation& c);
+Continuation read_continuation(const h5::File& f);
 
 // Root attributes schema, schema_version, kind, program, program_version,
 // command_line, created (UTC, ISO 8601) and the /config string dataset.
 // kind: "particles" | "state" | "snapshots" | "fields" | "profiles".
 void write_provenance(const h5::File& f, const std::string& kind, const Provenance& p);
 Provenance read_provenance(const h5::File& f);
+
+// The root attribute kind of an lsc file ("" when it has none); throws
+// lsc::Error when the file cannot be opened as HDF5.
+std::string kind_of(const std::string& path);
 
 // One-line lsc::Error naming the file unless `f` is an lsc file of schema
 // version kSchemaVersion and of the given kind.

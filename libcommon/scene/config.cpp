@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -19,7 +20,12 @@ namespace lsc {
 namespace {
 
 // One TOML key bound to a field: the single table of what a scene can set.
-using Target = std::variant<Scalar*, int*, int64_t*, std::string*, std::vector<Scalar*>>;
+// The averaging window: [begin, end] or "run" (SceneConfig::window_from_run).
+struct WindowTarget {
+  Scalar *begin, *end;
+  bool* from_run;
+};
+using Target = std::variant<Scalar*, int*, int64_t*, std::string*, std::vector<Scalar*>, WindowTarget>;
 struct Field {
   const char* section;
   const char* key;
@@ -67,7 +73,7 @@ std::vector<Field> fields(SceneConfig& c) {
       {"coarsegrain", "method", &c.cg_method},
       {"coarsegrain", "kernel_radius", &c.cg_kernel_radius},
       {"coarsegrain", "branch", &c.cg_branch},
-      {"coarsegrain", "window", std::vector<Scalar*>{&c.window_begin, &c.window_end}},
+      {"coarsegrain", "window", WindowTarget{&c.window_begin, &c.window_end, &c.window_from_run}},
       {"profiles", "position_a", &c.position_a},
       {"profiles", "position_b", &c.position_b},
       {"profiles", "column_width", &c.column_width},
@@ -128,6 +134,12 @@ SceneConfig parse_unchecked(const std::string& text, const std::string& origin) 
             else if constexpr (std::is_same_v<T, std::string*>) {
               if (!v.is_string()) throw UsageError(where + " must be a string");
               *p = *v.value<std::string>();
+            } else if constexpr (std::is_same_v<T, WindowTarget>) {
+              const toml::array* a = v.as_array();
+              *p.from_run = v.is_string() && *v.value<std::string>() == "run";
+              if (!*p.from_run && !(a && a->size() == 2))
+                throw UsageError(where + " must be [begin, end] (two numbers, s) or \"run\"");
+              if (a) *p.begin = number((*a)[0], where), *p.end = number((*a)[1], where);
             } else {
               const toml::array* a = v.as_array();
               if (!a || a->size() != p.size())
@@ -175,13 +187,16 @@ void set_value(SceneConfig& c, const std::string& dotted, const std::string& val
   const auto eol = text.find('\n', at + 1);
   // A string setting given as a bare word (--set coarsegrain.method=lucy) is quoted.
   const std::string current = text.substr(at + 1 + key.size(), eol - at - 1 - key.size());
-  const bool string_setting = current.front() == '"' || current.front() == '\'';
+  const bool window = dotted == "coarsegrain.window";  // [begin, end] or "run"
+  const bool string_setting = !window && (current.front() == '"' || current.front() == '\'');
   const bool bare = !value.empty() && value.front() != '"' && value.front() != '\'';
-  text.replace(at + 1, eol - at - 1, key + (string_setting && bare ? "\"" + value + "\"" : value));
+  const bool quote = bare && (string_setting || (window && value == "run"));
+  text.replace(at + 1, eol - at - 1, key + (quote ? "\"" + value + "\"" : value));
   try {
     (void)toml::parse(text);
   } catch (const toml::parse_error& e) {  // the new value is the only text that can be wrong
     const std::string kind = string_setting           ? "a string"
+                             : window                 ? "[begin, end] or \"run\""
                              : current.front() == '[' ? "an array of numbers, e.g. [1, 2]"
                              : current.front() == 't' || current.front() == 'f'   ? "true or false"
                              : current.find_first_of(".eEn") != std::string::npos ? "a number"
@@ -195,6 +210,12 @@ void set_value(SceneConfig& c, const std::string& dotted, const std::string& val
 }
 
 namespace {
+bool starts_with_any(const std::string& key, const std::vector<std::string>& prefixes) {
+  for (const std::string& p : prefixes)
+    if (key.compare(0, p.size(), p) == 0) return true;
+  return false;
+}
+
 // "section.key" -> "value" lines of to_toml, in order.
 std::vector<std::pair<std::string, std::string>> settings(const SceneConfig& c) {
   std::vector<std::pair<std::string, std::string>> out;
@@ -224,15 +245,47 @@ std::vector<std::string> config_differences(const SceneConfig& a, const SceneCon
 void refuse_changes(const SceneConfig& stored, const SceneConfig& requested,
                     const std::vector<std::string>& fixed, const std::string& source,
                     const std::string& advice, const std::vector<std::string>& except) {
-  auto starts = [](const std::string& s, const std::vector<std::string>& prefixes) {
-    for (const std::string& p : prefixes)
-      if (s.compare(0, p.size(), p) == 0) return true;
-    return false;
-  };
   std::string list;
   for (const std::string& d : config_differences(stored, requested))
-    if (starts(d, fixed) && !starts(d, except)) list += (list.empty() ? "" : ", ") + d;
+    if (starts_with_any(d, fixed) && !starts_with_any(d, except)) list += (list.empty() ? "" : ", ") + d;
   if (!list.empty()) throw UsageError(list + ": fixed by " + source + "; " + advice);
+}
+
+std::vector<std::string> stage_settings(Stage s) {
+  switch (s) {
+    case Stage::generate:
+      return {""};
+    case Stage::fill:
+      return {"cell.", "material.", "run.", "fill."};
+    case Stage::shear:
+      return {"cell.shear_speed", "material.", "run.", "shear.", "coarsegrain.", "profiles."};
+    case Stage::coarsegrain:
+      return {"coarsegrain."};
+    case Stage::profiles:
+      return {"profiles."};
+  }
+  return {};
+}
+
+SceneConfig take_stage_settings(Stage s, const SceneConfig& stored, const SceneConfig& scene) {
+  SceneConfig c = stored;
+  const std::vector<std::string> takes = stage_settings(s);
+  for (const auto& [key, value] : settings(scene))
+    if (starts_with_any(key, takes)) set_value(c, key, value);
+  return c;
+}
+
+std::string stage_stamp(Stage s, const SceneConfig& c) {
+  std::vector<std::string> keys =
+      s == Stage::generate ? std::vector<std::string>{"particles."} : stage_settings(s);
+  if (s == Stage::shear && c.stop_steady_strain <= 0)
+    keys.erase(std::remove_if(keys.begin(), keys.end(),
+                              [](const std::string& k) { return k == "coarsegrain." || k == "profiles."; }),
+               keys.end());
+  std::string out;
+  for (const auto& [key, value] : settings(c))
+    if (starts_with_any(key, keys) && key != "run.threads") out += key + " = " + value + "\n";
+  return out;
 }
 
 std::string SceneConfig::to_toml() const {
@@ -257,7 +310,12 @@ std::string SceneConfig::to_toml() const {
             out << "]";
           } else if constexpr (std::is_same_v<T, std::string*>)
             out << toml::value<std::string>(*p);
-          else
+          else if constexpr (std::is_same_v<T, WindowTarget>) {
+            if (*p.from_run)
+              out << "\"run\"";
+            else
+              out << "[" << toml::value<double>(*p.begin) << ", " << toml::value<double>(*p.end) << "]";
+          } else
             out << *p;
         },
         f.target);
@@ -339,7 +397,8 @@ void SceneConfig::validate(bool step_bound, bool relations) const {
   require_nonnegative("coarsegrain.kernel_radius", cg_kernel_radius);
   if (cg_branch != "body" && cg_branch != "sphere")
     throw UsageError("coarsegrain.branch = \"" + cg_branch + "\": must be \"body\" or \"sphere\"");
-  require(std::isfinite(window_begin) && std::isfinite(window_end) && window_begin < window_end,
+  require(window_from_run ||
+              (std::isfinite(window_begin) && std::isfinite(window_end) && window_begin < window_end),
           "coarsegrain.window", "must be [begin, end] with begin < end", window_begin);
   require(std::isfinite(position_a) && std::isfinite(position_b), "profiles.position_a/b", "must be finite",
           position_a);
@@ -357,7 +416,7 @@ void SceneConfig::validate(bool step_bound, bool relations) const {
 // overrides before them, so that their order does not matter.
 void check_relations(const SceneConfig& c) {
   const Scalar per_s = c.shear_speed / c.wall_diameter;  // d_p of wall travel per second
-  require(c.stop_steady_strain > 0 || c.shear_speed <= 0 ||
+  require(c.window_from_run || c.stop_steady_strain > 0 || c.shear_speed <= 0 ||
               c.window_begin * per_s >= c.min_strain_before_window - 1e-9,
           "coarsegrain.window",
           fmt::format("starts at {:.4g} d_p of wall travel, before shear.min_strain_before_window = {:g} d_p",
@@ -373,6 +432,15 @@ void check_relations(const SceneConfig& c) {
               (c.shear_speed > 0 && c.stop_steady_strain / per_s >= 4 * c.output_interval),
           "shear.stop_steady_strain", "must span at least 4 output intervals of wall travel (V0 dt / d_p)",
           c.stop_steady_strain);
+}
+
+void check_window_in_run(const SceneConfig& c) {
+  require(c.window_from_run || c.stop_steady_strain > 0 || c.window_end <= c.end_time * (1 + 1e-12),
+          "coarsegrain.window",
+          fmt::format("[{:g}, {:g}] s lies outside the run (0-{:g} s, shear.end_time): give a window within "
+                      "it, or coarsegrain.window = \"run\" (from the steady state to the end)",
+                      c.window_begin, c.window_end, c.end_time),
+          c.window_begin);
 }
 
 void check_step_bound(const SceneConfig& c) {

@@ -76,7 +76,12 @@ struct SceneConfig {
   // centre, as a sphere-based coarse-graining of multi-sphere particles
   // does: the internal forces left out). Same for spheres.
   std::string cg_branch = "body";
+  // The averaging window [window_begin, window_end] [s], or (TOML
+  // window = "run", window_from_run) the window the run itself gives
+  // (analysis/coarsegrain.hpp: run_window), resolved by coarse-graining into
+  // the numbers its output records.
   Scalar window_begin = 400, window_end = 500;
+  bool window_from_run = false;
   // [profiles]
   Scalar position_a = 0, position_b = 0.08;  // A at y_a, B at -+y_b [m]
   Scalar column_width = 0.01;                // width of the A and B columns [m] (docs/statistics.md)
@@ -110,6 +115,12 @@ void check_step_bound(const SceneConfig& c);
 // before shear.min_strain_before_window, a stop rule's window of fewer than
 // 4 output intervals.
 void check_relations(const SceneConfig& c);
+// Throws UsageError when a fixed coarsegrain.window ends after
+// shear.end_time (the run's span in the message; a stop rule's window and
+// "run" are the run's own). Checked by the analysis stages
+// (SceneFlags::resolve), and so by Makefile.runs' stamps before any stage
+// runs; a shear by hand may stop before the scene's window.
+void check_window_in_run(const SceneConfig& c);
 // The smallest constituent-sphere radius of the scene's particles.
 Scalar min_sphere_radius(const SceneConfig& c);
 
@@ -134,6 +145,26 @@ std::vector<std::string> config_differences(const SceneConfig& a, const SceneCon
 inline const std::vector<std::string> kFixedByParticles{"particles."};
 inline const std::vector<std::string> kFixedByFill{"particles.",        "cell.wall_diameter",     "cell.size",
                                                    "cell.wall_lattice", "cell.split_row_density", "fill."};
+
+// The stages, and the settings each takes from the scene file: its own
+// sections. The others it takes from its input, as the earlier stages fixed
+// them, so that a change of the scene reruns only the stages whose settings
+// changed (Makefile.runs' stamps); a --set of one that differs from the
+// input's is still refused (refuse_changes).
+enum class Stage { generate, fill, shear, coarsegrain, profiles };
+// Setting prefixes ("section." or "section.key") stage `s` takes from the
+// scene: generate every one (it has no input), fill the cell, material, run
+// and fill sections, shear the wall speed, material, run, shear and the
+// analysis sections (its stop rule watches them), coarsegrain its section,
+// profiles its section.
+std::vector<std::string> stage_settings(Stage s);
+// `stored` (the input's settings) with those of `scene` that stage s takes.
+SceneConfig take_stage_settings(Stage s, const SceneConfig& stored, const SceneConfig& scene);
+// The settings that decide stage s's output, as "section.key = value"
+// lines: those it takes, without run.threads (results do not depend on it)
+// and, for a shear without a stop rule, without the analysis sections.
+// generate: only particles.*. Makefile.runs stamps each stage with it.
+std::string stage_stamp(Stage s, const SceneConfig& c);
 
 // Throws UsageError naming every setting of `requested` that differs from
 // `stored` (read from `source`), starts with one of `fixed` ("" = any) and

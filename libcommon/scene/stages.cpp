@@ -229,10 +229,12 @@ State shear_start(const State& initial, const SceneConfig& c, const ShearOptions
     const h5::File prev = open_checked(o.extend, "snapshots");
     if (!prev.exists("final")) throw Error(o.extend + ": no /final state to extend from");
     refuse_changes(parse_config(read_provenance(prev).config_toml, o.extend + ":/config"), c, {""}, o.extend,
-                   "an extension continues the same run to a later shear.end_time",
-                   {"shear.end_time", "shear.stop_steady_strain", "run.threads", "run.thermo_interval",
-                    "coarsegrain.", "profiles."});
+                   "an extension continues the same physics (other settings: a new stage, lsc-shear -i " +
+                       o.extend + " -o <new file>)",
+                   kExtensionMayChange);
     start = read_state(prev.open_group("final"));
+  } else if (!o.continues.empty()) {
+    // the clock and the contact history go on
   } else {
     start.time = 0;
     start.step = 0;
@@ -248,12 +250,31 @@ struct ShearPlan {
   int64_t n_out, n_ser, n_ck, n_thermo, first_step, last_step;
   int64_t timed_from = 0;  // the step this process started at (after a resume): steps/s count from it
   Provenance prov;
+  Continuation cont;  // of an extension or a new stage
 };
 
-ShearPlan plan_shear(const State& start, const SceneConfig& c, const ShearOptions& o) {
+// The settings that changed from the file a run continues, for its provenance.
+std::string changes_from(const std::string& file, const SceneConfig& c) {
+  const SceneConfig before = parse_config(read_provenance(open_checked(file, "snapshots")).config_toml, file);
+  std::string out;
+  for (const std::string& d : config_differences(before, c))
+    if (d.rfind("run.threads", 0) != 0) out += (out.empty() ? "" : "; ") + d;
+  return out;
+}
+
+ShearPlan plan_shear(State& start, const SceneConfig& c, const ShearOptions& o) {
   ShearPlan p;
   const Scalar dt0 = scene_time_step(c, start);
   p.dt = c.output_interval / std::ceil(c.output_interval / dt0 - 1e-9);
+  // The step count at this step: a continuation at another output interval
+  // (and so another step) starts on the new step grid.
+  const Scalar k = std::round(start.time / p.dt);
+  if (std::abs(k * p.dt - start.time) > 1e-6 * p.dt)
+    throw UsageError(
+        fmt::format("shear: the run continues at t = {:.9g} s, not a whole number of output "
+                    "intervals ({:g} s, shear.output_interval); choose one that divides it",
+                    start.time, c.output_interval));
+  start.step = static_cast<int64_t>(k);
   p.skin = scene_skin(c, start);
   steps_for(c.end_time - start.time, p.dt, "shear.end_time");  // the run's length
   p.n_out = steps_for(c.output_interval, p.dt, "shear.output_interval");
@@ -267,7 +288,9 @@ ShearPlan plan_shear(const State& start, const SceneConfig& c, const ShearOption
   if (p.last_step <= p.first_step)
     throw Error("shear: end time " + std::to_string(c.end_time) + " s is not after the start time " +
                 std::to_string(start.time) + " s");
+  const std::string from = !o.extend.empty() ? o.extend : o.continues;
   p.prov = {"lsc-shear", o.command_line, c.to_toml()};  // the settings used
+  if (!from.empty()) p.cont = {from, changes_from(from, c)};
   return p;
 }
 
@@ -317,6 +340,7 @@ void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, cons
   const Scalar t_start = state.time;
   h5::AtomicFile file(segment_path(partial, seg));
   write_provenance(file.file(), "snapshots", p.prov);
+  write_continuation(file.file(), p.cont);
   try {
     const double t0 = omp_get_wtime();
     Simulation sim(state, p.dt, p.skin);
@@ -325,8 +349,8 @@ void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, cons
     sim.set_predicted_velocities(c.damping_velocity == "predicted");
     times.engine += omp_get_wtime() - t0;
     SnapshotWriter w(file.file(), state);
-    if (state.step == p.first_step && o.extend.empty()) {
-      timed(times.engine, [&] { sim.run(0); });  // forces of the initial state
+    if (state.step == p.first_step && o.extend.empty()) {  // (a continuation's first snapshot is its start)
+      timed(times.engine, [&] { sim.run(0); });            // forces of the initial state
       timed(times.output, [&] {
         w.append(state, sim.contacts());
         append_series(w, sim);
@@ -365,9 +389,10 @@ void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, cons
 // Merges the previous run (when extending) and every segment into
 // <output>, with the final state.
 void merge_segments(const ShearOptions& o, const std::string& partial, int segments, const Provenance& prov,
-                    const State& state, const SteadyState* steady, bool stopped) {
+                    const Continuation& cont, const State& state, const SteadyState* steady, bool stopped) {
   h5::AtomicFile out(o.output);
   write_provenance(out.file(), "snapshots", prov);
+  write_continuation(out.file(), cont);
   {
     std::unique_ptr<SnapshotWriter> w;
     if (!o.extend.empty()) {
@@ -419,13 +444,14 @@ SceneConfig shear_settings_used(const SceneConfig& c, const SteadyState& steady,
   used.end_time = t;
   const bool steady_known = std::isfinite(steady.steady_from);
   if (c.stop_steady_strain > 0) {
+    used.window_from_run = false;  // the rule's window, recorded
     used.window_end = t;
     used.window_begin = t - c.stop_steady_strain * c.wall_diameter / c.shear_speed;
     if (steady_known) used.window_begin = std::max(used.window_begin, steady.steady_from);
-  } else {
+  } else if (!c.window_from_run) {
     used.window_end = std::min(c.window_end, t);
   }
-  if (!(used.window_begin < used.window_end))
+  if (!used.window_from_run && !(used.window_begin < used.window_end))
     throw UsageError(
         fmt::format("shear: --finish at t = {:.4g} s: coarsegrain.window [{:.4g}, {:.4g}] s starts "
                     "after it; give one before it (--set coarsegrain.window=[begin,end])",
@@ -436,8 +462,10 @@ SceneConfig shear_settings_used(const SceneConfig& c, const SteadyState& steady,
       : steady_known
           ? fmt::format("finished at the last checkpoint (steady since t = {:.4g} s)", steady.steady_from)
           : std::string("finished at the last checkpoint (not steady)");
-  std::fprintf(stderr, "lsc-shear: %s at t = %.4g s, window %.4g-%.4g s\n", how.c_str(), t, used.window_begin,
-               used.window_end);
+  const std::string window = used.window_from_run
+                                 ? std::string("from the run")
+                                 : fmt::format("{:.4g}-{:.4g} s", used.window_begin, used.window_end);
+  std::fprintf(stderr, "lsc-shear: %s at t = %.4g s, window %s\n", how.c_str(), t, window.c_str());
   return used;
 }
 
@@ -469,7 +497,7 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   const bool stopped = steady_long_enough(c, steady, state.time);
   const SceneConfig used = shear_settings_used(c, steady, state.time, stopped, o.finish);
   timed(times.merge, [&] {
-    merge_segments(o, partial, seg, {"lsc-shear", o.command_line, used.to_toml()}, state,
+    merge_segments(o, partial, seg, {"lsc-shear", o.command_line, used.to_toml()}, plan.cont, state,
                    stops ? &steady : nullptr, stopped);
   });
   fs::remove_all(partial);

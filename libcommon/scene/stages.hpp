@@ -33,7 +33,11 @@ struct ShearOptions {
   bool resume = false;  // continue from the last complete checkpoint
   bool finish = false;  // with resume: end at the last checkpoint instead of running on
   bool fresh = false;   // remove the checkpoints of an earlier run (without it they are refused)
-  std::string extend;   // a previous sheared.h5 to continue (optional)
+  std::string extend;   // a previous sheared.h5 to continue, merged into the output (optional)
+  // The initial state is a sheared file's final state (this file): its
+  // clock continues, the output holds this run only (a new stage, e.g. at
+  // another mu or V0). Settings fixed by the fill stay refused.
+  std::string continues;
   std::string command_line;
   bool progress = true;
   // With shear.stop_steady_strain: more series for the stop rule to watch
@@ -43,7 +47,20 @@ struct ShearOptions {
   std::function<void(const std::vector<std::string>& files, SteadyState& s)> watch;
 };
 
-// Shears `initial` (time reset to 0 unless extending) to c.end_time, with
+// Settings an extension (--extend) may change: none that changes the
+// physics already run (the step follows a new output interval).
+inline const std::vector<std::string> kExtensionMayChange{"shear.end_time",
+                                                          "shear.stop_steady_strain",
+                                                          "shear.min_strain_before_window",
+                                                          "shear.output_interval",
+                                                          "shear.series_interval",
+                                                          "shear.checkpoint_interval",
+                                                          "run.threads",
+                                                          "run.thermo_interval",
+                                                          "coarsegrain.",
+                                                          "profiles."};
+
+// Shears `initial` (time reset to 0 unless extending or continuing) to c.end_time, with
 // the scene's material and gravity applied to it (apply_physics). The run
 // is cut into checkpoint segments written to <output>.partial/; each segment
 // restarts the engine from the stored state, so a resumed run equals an

@@ -25,6 +25,7 @@
 #include "libcommon/engine/simulation.hpp"
 #include "libcommon/io/schema.hpp"
 #include "libcommon/scene/shear_cell.hpp"
+#include "libcommon/scene/steady.hpp"
 
 namespace fs = std::filesystem;
 using namespace lsc;
@@ -884,4 +885,52 @@ TEST(CoarseGrainMethods, SceneNamesTheMethod) {
   d.cg_kernel_radius = 0;
   set_value(d, "coarsegrain.method", "\"centre\"");
   EXPECT_EQ(cg_method(d), CgMethod::kCentre);
+}
+
+namespace {
+// A series that relaxes from a transient (exponential, time constant tau)
+// to noise about a constant, sampled every dt up to t_end.
+Series relaxing_series(double dt, double t_end, double tau, unsigned seed) {
+  Series se;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0, 1);
+  for (double t = 0; t <= t_end + 1e-9; t += dt) {
+    const double relax = std::exp(-t / tau);
+    se.time.push_back(t);
+    se.kinetic_energy.push_back(1 + 50 * relax + 0.1 * noise(rng));
+    se.contacts.push_back(int64_t(std::lround(1000 - 400 * relax + 5 * noise(rng))));
+    se.mean_overlap.push_back(1e-5);
+    se.wall_force_lower.push_back(Vec3(-(2 + 20 * relax + 0.1 * noise(rng)), 0, 0));
+    se.wall_force_upper.push_back(Vec3(2 + 20 * relax + 0.1 * noise(rng), 0, 0));
+  }
+  return se;
+}
+}  // namespace
+
+TEST(RunWindow, StartsAtTheLaterOfTheSteadyStateAndTheMinimumStrain) {
+  const Series se = relaxing_series(0.01, 100, 5, 1);
+  std::vector<Scalar> times;
+  for (int k = 0; k <= 100; ++k) times.push_back(k);
+  const double steady = steady_state_of(se).steady_from;
+  ASSERT_TRUE(steady > 5 && steady < 60) << steady;  // the transient's few time constants
+  SceneConfig c;
+  const double per_dp = c.wall_diameter / c.shear_speed;  // s per d_p of wall travel
+  RunWindow w = run_window(times, se, c, kNaN, "test");
+  EXPECT_EQ(w.begin, steady);
+  EXPECT_EQ(w.end, 100);
+  c.min_strain_before_window = 70 / per_dp;  // 70 s of wall travel: later than the steady state
+  w = run_window(times, se, c, kNaN, "test");
+  EXPECT_NEAR(w.begin, 70, 1e-9);
+  c.min_strain_before_window = 99.5 / per_dp;  // one snapshot left: refused
+  EXPECT_THROW(run_window(times, se, c, kNaN, "test"), Error);
+  // With a stop rule: its last stop_steady_strain, from the recorded steady
+  // state when that is later.
+  c.min_strain_before_window = 0;
+  c.stop_steady_strain = 30 / per_dp;
+  EXPECT_NEAR(run_window(times, se, c, kNaN, "test").begin, 70, 1e-9);
+  EXPECT_EQ(run_window(times, se, c, 80.0, "test").begin, 80.0);
+  // A run still relaxing at its end has no window of its own.
+  c.stop_steady_strain = 0;
+  const Series drifting = relaxing_series(0.01, 100, 500, 2);
+  EXPECT_THROW(run_window(times, drifting, c, kNaN, "test"), Error);
 }

@@ -44,7 +44,7 @@ TEST(Config, ABadSetValueNamesTheSettingAndItsType) {
     const char *key, *value, *kind;
   } cases[] = {{"shear.end_time", "abc", "takes a number (now 500.0)"},
                {"particles.count", "1.5.3", "takes an integer (now 4500)"},
-               {"coarsegrain.window", "[1,", "takes an array of numbers"},
+               {"coarsegrain.window", "[1,", "takes [begin, end] or \"run\""},
                {"shear.end_time", "1 2", "takes a number"}};
   for (const auto& k : cases) {
     SceneConfig c = default_config();
@@ -60,4 +60,66 @@ TEST(Config, ABadSetValueNamesTheSettingAndItsType) {
     }
     EXPECT_EQ(c.to_toml(), default_config().to_toml());  // a refused value changes nothing
   }
+}
+
+TEST(Config, AWindowFromTheRunRoundTripsAndAFixedOneMustLieInTheRun) {
+  SceneConfig c = parse_config("[coarsegrain]\nwindow = \"run\"\n", "test");
+  EXPECT_TRUE(c.window_from_run);
+  EXPECT_NE(c.to_toml().find("window = \"run\"\n"), std::string::npos) << c.to_toml();
+  EXPECT_TRUE(parse_config(c.to_toml(), "round trip").window_from_run);
+  EXPECT_THROW(parse_config("[coarsegrain]\nwindow = \"steady\"\n", "test"), UsageError);
+  set_value(c, "coarsegrain.window", "[1.0, 2.0]");  // back to numbers, and to "run" as a bare word
+  EXPECT_FALSE(c.window_from_run);
+  EXPECT_EQ(c.window_begin, 1.0);
+  set_value(c, "coarsegrain.window", "run");
+  EXPECT_TRUE(c.window_from_run);
+  // A fixed window after the end of the run is refused (by the analysis
+  // stages), with the run's span; "run" is not.
+  SceneConfig d = default_config();
+  set_value(d, "shear.end_time", "100.0");
+  try {
+    check_window_in_run(d);
+    ADD_FAILURE() << "a window [400, 500] s in a run of 100 s was accepted";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("outside the run (0-100 s"), std::string::npos) << e.what();
+  }
+  set_value(d, "coarsegrain.window", "run");
+  EXPECT_NO_THROW(check_window_in_run(d));
+}
+
+TEST(Config, EachStageTakesItsOwnSectionsOfTheScene) {
+  SceneConfig stored = default_config(), scene = default_config();
+  set_value(stored, "particles.count", "123");
+  set_value(scene, "particles.count", "999");
+  set_value(scene, "material.friction", "0.8");
+  set_value(scene, "coarsegrain.window", "[1.0, 2.0]");
+  set_value(scene, "shear.end_time", "3.0");
+  set_value(scene, "run.threads", "7");
+  const SceneConfig fill = take_stage_settings(Stage::fill, stored, scene);
+  EXPECT_EQ(fill.count, 123);                 // fixed by the particles
+  EXPECT_EQ(fill.material.friction, 0.8);     // the fill's
+  EXPECT_EQ(fill.window_begin, 400);          // not the fill's: as stored
+  EXPECT_EQ(fill.end_time, stored.end_time);  // not the fill's
+  const SceneConfig cg = take_stage_settings(Stage::coarsegrain, stored, scene);
+  EXPECT_EQ(cg.window_begin, 1.0);
+  EXPECT_EQ(cg.material.friction, stored.material.friction);
+  EXPECT_EQ(take_stage_settings(Stage::shear, stored, scene).end_time, 3.0);
+  // Stamps: what decides a stage's output, never the thread count.
+  const std::string sf = stage_stamp(Stage::fill, scene), ss = stage_stamp(Stage::shear, scene);
+  EXPECT_NE(sf.find("material.friction = 0.80"), std::string::npos) << sf;
+  EXPECT_EQ(sf.find("shear.end_time"), std::string::npos) << sf;
+  EXPECT_EQ(sf.find("run.threads"), std::string::npos) << sf;
+  EXPECT_EQ(sf.find("particles."), std::string::npos) << sf;
+  EXPECT_NE(stage_stamp(Stage::generate, scene).find("particles.count = 999\n"), std::string::npos)
+      << stage_stamp(Stage::generate, scene);
+  EXPECT_EQ(stage_stamp(Stage::generate, scene).find("material."), std::string::npos);
+  EXPECT_NE(ss.find("shear.end_time = 3.0\n"), std::string::npos) << ss;
+  EXPECT_EQ(ss.find("coarsegrain."), std::string::npos)
+      << ss;  // no stop rule: the analysis is not the shear's
+  set_value(scene, "shear.stop_steady_strain", "300.0");
+  EXPECT_NE(stage_stamp(Stage::shear, scene).find("coarsegrain.window"), std::string::npos);
+  EXPECT_EQ(stage_stamp(Stage::coarsegrain, scene),
+            "coarsegrain.cell_size = 0.0\ncoarsegrain.method = 'exact'\n"
+            "coarsegrain.kernel_radius = 0.0\ncoarsegrain.branch = 'body'\n"
+            "coarsegrain.window = [1.0, 2.0]\n");
 }

@@ -450,6 +450,79 @@ TEST(Shear, ExtendContinuesAPreviousRun) {
   }
 }
 
+TEST(Shear, AnExtensionMayChangeTheOutputIntervalNotThePhysics) {
+  make_filled();
+  const std::string first = at("extend_out_a.h5"), second = at("extend_out_b.h5");
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + first +
+               " --end-time 0.2 --set shear.output_interval=0.1"),
+            0)
+      << last_stderr();
+  // Snapshots twice as often from 0.2 s on, recorded as a change.
+  ASSERT_EQ(sh(bin + "/lsc-shear -q --extend " + first + " -o " + second +
+               " --end-time 0.3 --set shear.output_interval=0.05"),
+            0)
+      << last_stderr();
+  const h5::File b = open_checked(second, "snapshots");
+  const SnapshotReader rb(b);
+  const std::vector<double> want{0, 0.1, 0.2, 0.25, 0.3};
+  ASSERT_EQ(rb.size(), want.size());
+  for (std::size_t k = 0; k < want.size(); ++k) EXPECT_NEAR(rb.times()[k], want[k], 1e-12);
+  const Continuation p = read_continuation(b);
+  EXPECT_EQ(p.continues, first);
+  // (the values as the scene's TOML writes them, to 17 digits)
+  EXPECT_NE(p.changes.find("; shear.output_interval = 0.1000"), std::string::npos) << p.changes;
+  EXPECT_NE(p.changes.find(" -> 0.0500"), std::string::npos) << p.changes;
+  EXPECT_EQ(p.changes.find("shear.end_time = 0.2000"), 0u) << p.changes;
+  // A start that is not on the new interval's grid, and a change of the
+  // physics, are refused (the physics: a new stage, named in the message).
+  EXPECT_EQ(sh(bin + "/lsc-shear -q --extend " + first + " -o " + at("extend_out_c.h5") +
+               " --end-time 0.3 --set shear.output_interval=0.15"),
+            2);
+  EXPECT_NE(last_stderr().find("whole number of output intervals"), std::string::npos) << last_stderr();
+  EXPECT_EQ(sh(bin + "/lsc-shear -q --extend " + first + " -o " + at("extend_out_c.h5") +
+               " --end-time 0.3 --mu 0.1"),
+            2);
+  EXPECT_NE(last_stderr().find("material.friction"), std::string::npos) << last_stderr();
+  EXPECT_NE(last_stderr().find("lsc-shear -i " + first), std::string::npos) << last_stderr();
+  EXPECT_FALSE(fs::exists(at("extend_out_c.h5")));
+}
+
+TEST(Shear, ASheredFileIsTheInputOfANewStage) {
+  make_filled();
+  const std::string first = at("stage_a.h5"), next = at("stage_b.h5");
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + first +
+               " --end-time 0.2 --set shear.output_interval=0.1"),
+            0)
+      << last_stderr();
+  // At another friction and wall speed, from the first run's final state:
+  // its clock and contacts go on; the file holds the new run only.
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + first + " -o " + next +
+               " --end-time 0.3 --mu 0.1 --set cell.shear_speed=0.02 --set shear.output_interval=0.1"),
+            0)
+      << last_stderr();
+  const h5::File a = open_checked(first, "snapshots"), b = open_checked(next, "snapshots");
+  const SnapshotReader rb(b);
+  ASSERT_EQ(rb.size(), 2u);
+  EXPECT_NEAR(rb.times()[0], 0.2, 1e-12);
+  EXPECT_NEAR(rb.times()[1], 0.3, 1e-12);
+  const State fin = read_state(a.open_group("final"));
+  const Snapshot s0 = rb.read(0);
+  for (std::size_t k = 0; k < fin.num_bodies(); ++k) EXPECT_EQ(s0.x[k], fin.bodies.x[k]) << "body " << k;
+  EXPECT_EQ(read_state(b.open_group("final")).material.friction, 0.1);
+  EXPECT_GT(fin.history.i.size(), 0u);
+  EXPECT_EQ(rb.initial().history.i.size(), fin.history.i.size());  // the contact history carried over
+  const Continuation p = read_continuation(b);
+  EXPECT_EQ(p.continues, first);
+  EXPECT_NE(p.changes.find("cell.shear_speed = 0.03799"), std::string::npos) << p.changes;
+  EXPECT_NE(p.changes.find(" -> 0.02; "), std::string::npos) << p.changes;
+  EXPECT_NE(p.changes.find("material.friction"), std::string::npos) << p.changes;
+  // What the fill fixed stays fixed.
+  EXPECT_EQ(sh(bin + "/lsc-shear -q -i " + first + " -o " + at("stage_c.h5") +
+               " --end-time 0.3 --set cell.size=[6,7,9]"),
+            2);
+  EXPECT_NE(last_stderr().find("cell.size"), std::string::npos) << last_stderr();
+}
+
 TEST(Shear, ResumeAfterAKillEqualsAnUninterruptedRun) {
   make_filled();
   const std::string settings =

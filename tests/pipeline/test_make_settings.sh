@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Make follows the settings: each stage reruns when, and only when, the
+# settings that decide its output (its sections of the scene, SET,
+# SHEAR_SET, CG_SET) or its program change; outputs made before stamps are
+# adopted; a setting refused by the scene stops make before any stage runs.
+# Usage: test_make_settings.sh SOURCE_DIR BUILD_DIR
+set -euo pipefail
+src=$1 build=$2
+runs=$(mktemp -d /tmp/lsc_settings.XXXXXX)
+trap 'rm -rf "$runs"' EXIT
+cd "$src"
+cp pipelines/tiny.toml "$runs/scene.toml"
+out=$runs/AR1_mu0.4/seed1
+mk() { make -f Makefile.runs --no-print-directory BUILD="$build" SCENE="$runs/scene.toml" RUNS="$runs" \
+          ARS=1 MUS=0.4 SEEDS=1 THREADS=1 "$out/profiles.h5" "$@"; }
+fail() { echo "FAIL: $*"; exit 1; }
+# ran LOG STAGES...: exactly these stages ran (generate fill shear coarsegrain profiles).
+ran() {
+  local log=$1
+  shift
+  for t in generate fill shear coarsegrain profiles; do
+    if [[ " $* " == *" $t "* ]]; then
+      grep -q "lsc-$t " "$log" || { cat "$log"; fail "$log: lsc-$t did not rerun"; }
+    else
+      ! grep -q "lsc-$t " "$log" || { cat "$log"; fail "$log: lsc-$t reran"; }
+    fi
+  done
+}
+n=0
+step() { n=$((n + 1)); mk "$@" > "$runs/make$n.log" 2>&1 || { cat "$runs/make$n.log"; fail "make $n failed"; }; }
+
+step
+ran "$runs/make1.log" generate fill shear coarsegrain profiles
+mk -q || fail "not up to date after a run"
+sleep 1.1
+touch "$runs/scene.toml"
+mk -q || fail "touching the scene (no change) makes the study out of date"
+
+# An analysis setting, on the command line and in the scene: the analysis only.
+step CG_SET="--set coarsegrain.cell_size=0.002"
+ran "$runs/make$n.log" coarsegrain profiles
+mk -q CG_SET="--set coarsegrain.cell_size=0.002" || fail "not up to date with the same CG_SET"
+step
+ran "$runs/make$n.log" coarsegrain profiles
+sed -i 's/^window = \[0.1, 0.3\]/window = [0.15, 0.3]/' "$runs/scene.toml"
+! mk -q || fail "make -q does not see a changed window"
+step
+ran "$runs/make$n.log" coarsegrain profiles
+/usr/bin/python3 -c "import h5py,sys; a=h5py.File(sys.argv[1])['average'].attrs; sys.exit(0 if abs(a['window_begin']-0.15)<1e-12 else 1)" \
+  "$out/fields.h5" || fail "the scene's new window was not applied"
+step SET="--set profiles.column_width=0.012"
+ran "$runs/make$n.log" profiles
+
+# The shear's settings: the shear and what follows; the fill's: from the fill on.
+step SHEAR_SET="--set shear.output_interval=0.025"
+ran "$runs/make$n.log" shear coarsegrain profiles
+sed -i 's/^youngs = 1e6/youngs = 2e6/' "$runs/scene.toml"
+step SHEAR_SET="--set shear.output_interval=0.025"
+ran "$runs/make$n.log" fill shear coarsegrain profiles
+# The thread count decides nothing.
+mk -q SHEAR_SET="--set shear.output_interval=0.025" THREADS=2 || fail "THREADS makes the study out of date"
+
+# Outputs without stamps (made before them) are adopted, not remade.
+rm "$out"/*.settings
+step SHEAR_SET="--set shear.output_interval=0.025"
+ran "$runs/make$n.log"
+grep -q "made before settings stamps" "$runs/make$n.log" || fail "adoption not said"
+
+# A changed program reruns its stage.
+mkdir "$runs/bin"
+cp "$build"/bin/lsc-* "$runs/bin/"
+echo >> "$runs/bin/lsc-coarsegrain"  # other bytes, same program
+step SHEAR_SET="--set shear.output_interval=0.025" BIN="$runs/bin"
+ran "$runs/make$n.log" coarsegrain profiles
+
+# A window outside the run is refused before anything runs.
+if mk SHEAR_SET="--set shear.output_interval=0.025" SET="--set coarsegrain.window=[5,6]" > "$runs/bad.log" 2>&1; then
+  fail "a window after the end of the run was accepted"
+fi
+grep -q "outside the run (0-0.3 s" "$runs/bad.log" || { cat "$runs/bad.log"; fail "no message naming the run's span"; }
+ran "$runs/bad.log"
+echo "1 passed, 0 failed"
