@@ -62,6 +62,7 @@ int run(int argc, char** argv) {
   refuse_changes(parse_config(prov.config_toml, input + ": /config"), cfg, {""}, input,
                  "only coarsegrain.*, profiles.* and run.threads apply to coarse-graining",
                  {"coarsegrain.", "profiles.", "run.threads"});
+  check_window_in_run(cfg);  // the run's end time as stored
   resolve_window(cfg, in, input);
   const SnapshotReader reader(in);
   const FieldsSetup setup = setup_fields(reader, cfg, input);

@@ -103,6 +103,7 @@ int run(int argc, char** argv) {
   refuse_changes(parse_config(prov.config_toml, fields_path + ": /config"), cfg, {""}, fields_path,
                  "only profiles.*, coarsegrain.window and run.threads apply to the profiles",
                  {"profiles.", "coarsegrain.window", "run.threads"});
+  check_window_in_run(cfg);  // the run's end time as stored
   resolve_window(cfg, sf, snaps_path);
   ProfilesOptions opt;
   opt.voronoi_snapshots = voronoi_snapshots;

@@ -105,7 +105,6 @@ struct SceneFlags {
     integer("--seed", "particles.seed", seed);
     integer("--threads", "run.threads", threads);
     c.validate(integrates);
-    if (s == Stage::coarsegrain || s == Stage::profiles) check_window_in_run(c);
     if (c.threads > 0) omp_set_num_threads(c.threads);
     return c;
   }
@@ -115,7 +114,11 @@ struct SceneFlags {
   // change its output), and returns true: the program then exits.
   bool print_stamp(Stage s, const std::string& extra = "", bool integrates = true) const {
     if (!print_settings) return false;
-    std::fputs((stage_stamp(s, resolve(s, "", "", integrates)) + extra).c_str(), stdout);
+    const SceneConfig c = resolve(s, "", "", integrates);
+    // The shear's stamp sees the run's end time (its flags) and the scene's
+    // window: a window after the end stops make before any stage runs.
+    if (s == Stage::shear) check_window_in_run(c);
+    std::fputs((stage_stamp(s, c) + extra).c_str(), stdout);
     return true;
   }
 };

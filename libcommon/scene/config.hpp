@@ -117,9 +117,9 @@ void check_step_bound(const SceneConfig& c);
 void check_relations(const SceneConfig& c);
 // Throws UsageError when a fixed coarsegrain.window ends after
 // shear.end_time (the run's span in the message; a stop rule's window and
-// "run" are the run's own). Checked by the analysis stages
-// (SceneFlags::resolve), and so by Makefile.runs' stamps before any stage
-// runs; a shear by hand may stop before the scene's window.
+// "run" are the run's own). Checked by the analysis stages, and by
+// lsc-shear --print-settings, so that Makefile.runs' stamps stop a study
+// before any stage runs; a shear by hand may stop before the scene's window.
 void check_window_in_run(const SceneConfig& c);
 // The smallest constituent-sphere radius of the scene's particles.
 Scalar min_sphere_radius(const SceneConfig& c);
