@@ -63,8 +63,8 @@ int run(int argc, char** argv) {
                  "only coarsegrain.*, profiles.* and run.threads apply to coarse-graining",
                  {"coarsegrain.", "profiles.", "run.threads"});
   check_window_in_run(cfg);  // the run's end time as stored
-  resolve_window(cfg, in, input);
   const SnapshotReader reader(in);
+  resolve_window(cfg, in, reader, input);
   const FieldsSetup setup = setup_fields(reader, cfg, input);
 
   h5::AtomicFile out(output);

@@ -104,7 +104,7 @@ int run(int argc, char** argv) {
                  "only profiles.*, coarsegrain.window and run.threads apply to the profiles",
                  {"profiles.", "coarsegrain.window", "run.threads"});
   check_window_in_run(cfg);  // the run's end time as stored
-  resolve_window(cfg, sf, snaps_path);
+  if (cfg.window_from_run) resolve_window(cfg, sf, SnapshotReader(sf), snaps_path);
   ProfilesOptions opt;
   opt.voronoi_snapshots = voronoi_snapshots;
 #ifndef LSC_NO_CGAL

@@ -11,6 +11,7 @@
 #include "libcommon/base/overlap.hpp"
 #include "libcommon/engine/rigid_body.hpp"
 #include "libcommon/scene/shear_cell.hpp"
+#include "libcommon/scene/stages.hpp"
 #include "libcommon/scene/steady.hpp"
 
 namespace lsc {
@@ -612,12 +613,9 @@ RunWindow run_window(const std::vector<Scalar>& times, const Series& series, con
   const Scalar d_p_time = cfg.wall_diameter / cfg.shear_speed;  // s per d_p of wall travel
   RunWindow w{t0, t1, ""};
   if (cfg.stop_steady_strain > 0) {
-    w.begin = t1 - cfg.stop_steady_strain * d_p_time;
+    w.begin = stop_rule_window_begin(cfg, t1, steady_from);
     w.rule = fmt::format("the stop rule's last {:g} d_p", cfg.stop_steady_strain);
-    if (std::isfinite(steady_from) && steady_from > w.begin) {
-      w.begin = steady_from;
-      w.rule += fmt::format(", from its steady state at {:.4g} s", steady_from);
-    }
+    if (w.begin == steady_from) w.rule += fmt::format(", from its steady state at {:.4g} s", steady_from);
   } else {
     const Scalar strain_from = t0 + cfg.min_strain_before_window * d_p_time;
     const SteadyState s = steady_state_of(series);

@@ -128,9 +128,9 @@ BandWidth write_average(const h5::Group& out, const Grid& g, const SceneConfig& 
 
 }  // namespace
 
-void resolve_window(SceneConfig& cfg, const h5::File& snapshots, const std::string& where) {
+void resolve_window(SceneConfig& cfg, const h5::File& snapshots, const SnapshotReader& reader,
+                    const std::string& where) {
   if (!cfg.window_from_run) return;
-  const SnapshotReader reader(snapshots);
   const bool stopped = snapshots.exists("final") && snapshots.open_group("final").has_attr("steady_from");
   const Scalar steady_from = stopped ? snapshots.open_group("final").attr_double("steady_from") : kNaN;
   const RunWindow w = run_window(reader.times(), reader.series(), cfg, steady_from, where);

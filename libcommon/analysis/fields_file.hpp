@@ -23,9 +23,11 @@ struct FieldsSetup {
   std::vector<int64_t> in_window;  // window_snapshots
 };
 // With coarsegrain.window = "run": the window the run in `snapshots` gives
-// (run_window, with its /final steady_from), put into cfg as numbers, and
-// a line on stdout saying how it was found. Otherwise nothing.
-void resolve_window(SceneConfig& cfg, const h5::File& snapshots, const std::string& where);
+// (run_window over reader's times and series, with the file's /final
+// steady_from), put into cfg as numbers, and a line on stdout saying how it
+// was found. Otherwise nothing.
+void resolve_window(SceneConfig& cfg, const h5::File& snapshots, const SnapshotReader& reader,
+                    const std::string& where);
 // The snapshots of the window, for the log: "#i-#j of n (t = a-b s)".
 std::string describe_window(const std::vector<Scalar>& times, const std::vector<int64_t>& in_window);
 

@@ -437,6 +437,11 @@ std::string wall_time_line(const ShearTimes& times, double total) {
 
 }  // namespace
 
+Scalar stop_rule_window_begin(const SceneConfig& c, Scalar t_end, Scalar steady_from) {
+  const Scalar begin = t_end - c.stop_steady_strain * c.wall_diameter / c.shear_speed;
+  return std::isfinite(steady_from) ? std::max(begin, steady_from) : begin;
+}
+
 SceneConfig shear_settings_used(const SceneConfig& c, const SteadyState& steady, Scalar t, bool stopped,
                                 bool finish) {
   SceneConfig used = c;
@@ -446,8 +451,7 @@ SceneConfig shear_settings_used(const SceneConfig& c, const SteadyState& steady,
   if (c.stop_steady_strain > 0) {
     used.window_from_run = false;  // the rule's window, recorded
     used.window_end = t;
-    used.window_begin = t - c.stop_steady_strain * c.wall_diameter / c.shear_speed;
-    if (steady_known) used.window_begin = std::max(used.window_begin, steady.steady_from);
+    used.window_begin = stop_rule_window_begin(c, t, steady.steady_from);
   } else if (!c.window_from_run) {
     used.window_end = std::min(c.window_end, t);
   }

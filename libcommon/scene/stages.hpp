@@ -81,4 +81,9 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
 SceneConfig shear_settings_used(const SceneConfig& c, const SteadyState& steady, Scalar t, bool stopped,
                                 bool finish);
 
+// The start of the stop rule's window for a run that ends at t_end: the
+// last shear.stop_steady_strain d_p of wall travel, never before the
+// steady state (steady_from; NaN: unknown).
+Scalar stop_rule_window_begin(const SceneConfig& c, Scalar t_end, Scalar steady_from);
+
 }  // namespace lsc

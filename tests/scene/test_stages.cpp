@@ -44,6 +44,16 @@ using test::sh;
 // particles.h5 and filled.h5 of the small cell, made once.
 void make_filled() { test::make_filled_once(kCell, "0.3"); }
 
+// The filled cell sheared for 0.2 s with snapshots every 0.1 s, into `out`:
+// the first run of the tests that continue a run.
+void short_shear(const std::string& out) {
+  make_filled();
+  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + out +
+               " --end-time 0.2 --set shear.output_interval=0.1"),
+            0)
+      << last_stderr();
+}
+
 }  // namespace
 
 TEST(Generate, DiametersHaveTheRequestedRangeMeanAndSeed) {
@@ -415,12 +425,8 @@ TEST(Shear, AFixedWindowBeforeTheRequiredStrainIsRefused) {
 }
 
 TEST(Shear, ExtendContinuesAPreviousRun) {
-  make_filled();
   const std::string first = at("extend_a.h5"), second = at("extend_b.h5");
-  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + first +
-               " --end-time 0.2 --set shear.output_interval=0.1"),
-            0)
-      << last_stderr();
+  ASSERT_NO_FATAL_FAILURE(short_shear(first));
   ASSERT_EQ(sh(bin + "/lsc-shear -q --extend " + first + " -o " + second + " --end-time 0.4"), 0)
       << last_stderr();
   const h5::File a = open_checked(first, "snapshots"), b = open_checked(second, "snapshots");
@@ -451,12 +457,8 @@ TEST(Shear, ExtendContinuesAPreviousRun) {
 }
 
 TEST(Shear, AnExtensionMayChangeTheOutputIntervalNotThePhysics) {
-  make_filled();
   const std::string first = at("extend_out_a.h5"), second = at("extend_out_b.h5");
-  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + first +
-               " --end-time 0.2 --set shear.output_interval=0.1"),
-            0)
-      << last_stderr();
+  ASSERT_NO_FATAL_FAILURE(short_shear(first));
   // Snapshots twice as often from 0.2 s on, recorded as a change.
   ASSERT_EQ(sh(bin + "/lsc-shear -q --extend " + first + " -o " + second +
                " --end-time 0.3 --set shear.output_interval=0.05"),
@@ -488,12 +490,8 @@ TEST(Shear, AnExtensionMayChangeTheOutputIntervalNotThePhysics) {
 }
 
 TEST(Shear, ASheredFileIsTheInputOfANewStage) {
-  make_filled();
   const std::string first = at("stage_a.h5"), next = at("stage_b.h5");
-  ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + at("filled.h5") + " -o " + first +
-               " --end-time 0.2 --set shear.output_interval=0.1"),
-            0)
-      << last_stderr();
+  ASSERT_NO_FATAL_FAILURE(short_shear(first));
   // At another friction and wall speed, from the first run's final state:
   // its clock and contacts go on; the file holds the new run only.
   ASSERT_EQ(sh(bin + "/lsc-shear -q -i " + first + " -o " + next +
