@@ -2,6 +2,8 @@
 #include <CLI/CLI.hpp>
 #include <array>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "libcommon/base/cli.hpp"
 #include "libcommon/base/overlap.hpp"
@@ -25,6 +27,14 @@ int run(int argc, char** argv) {
   col->add_option("--poisson", c.material.poisson, "Poisson ratio nu, in (-1, 0.5)");
   col->add_option("--density", c.material.density, "density rho [kg/m^3]");
   col->add_option("--damping", c.material.damping, "normal dissipative constant A_n [s]");
+  std::string law = "hertz_mindlin";
+  col->add_option("--law", law,
+                  "contact law: hertz_mindlin (SPEC; --youngs, --poisson, --damping) or linear "
+                  "(--stiffness, --restitution)")
+      ->check(CLI::IsMember({"hertz_mindlin", "linear"}));
+  col->add_option("--stiffness", c.material.stiffness, "linear law: normal spring k_n [N/m]");
+  col->add_option("--restitution", c.material.restitution,
+                  "linear law: restitution e of the dashpot, in (0, 1]");
   col->add_option("--speed", c.speed, "relative impact speed V [m/s]");
   double mu = -1;
   col->add_option("--friction", mu,
@@ -48,11 +58,25 @@ int run(int argc, char** argv) {
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
 
   if (col->parsed()) {
+    c.material.law = parse_law(law, "--law");
+    // The other law's flags would be ignored: refused.
+    const bool linear = c.material.law == ContactLaw::linear;
+    for (const char* flag : linear ? std::vector<const char*>{"--youngs", "--poisson", "--damping"}
+                                   : std::vector<const char*>{"--stiffness", "--restitution"})
+      if (col->count(flag))
+        throw UsageError(std::string(flag) + " is a parameter of the " +
+                         (linear ? "hertz_mindlin" : "linear") + " law, not of --law " + law);
     require_positive("--radius", c.radius);
-    require_positive("--youngs", c.material.youngs);
-    require_poisson("--poisson", c.material.poisson);
+    if (linear) {
+      require_positive("--stiffness", c.material.stiffness);
+      require(c.material.restitution > 0 && c.material.restitution <= 1, "--restitution",
+              "must lie in (0, 1]", c.material.restitution);
+    } else {
+      require_positive("--youngs", c.material.youngs);
+      require_poisson("--poisson", c.material.poisson);
+      require_nonnegative("--damping", c.material.damping);
+    }
     require_positive("--density", c.material.density);
-    require_nonnegative("--damping", c.material.damping);
     require_positive("--speed", c.speed);
     require(std::isfinite(c.angle_deg) && c.angle_deg >= 0 && c.angle_deg < 90, "--angle",
             "must lie in [0, 90)", c.angle_deg);

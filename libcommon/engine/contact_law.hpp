@@ -15,11 +15,39 @@ namespace lsc {
 
 // What the force loop needs to know about one pair.
 struct ContactGeometry {
-  Vec3 n;         // unit normal, from j to i
-  Scalar xi;      // overlap R_i + R_j - |r_i - r_j| > 0; 0 for a listed pair not touching
-  Scalar r_star;  // R_i R_j / (R_i + R_j)
-  Vec3 v_rel;     // velocity of i relative to j at the contact point
+  Vec3 n;             // unit normal, from j to i
+  Scalar xi;          // overlap R_i + R_j - |r_i - r_j| > 0; 0 for a listed pair not touching
+  Scalar r_star;      // R_i R_j / (R_i + R_j)
+  Vec3 v_rel;         // velocity of i relative to j at the contact point
+  Scalar m_star = 0;  // m_i m_j / (m_i + m_j) of the bodies (m_i for a wall); only where Law::kNeedsMass
 };
+
+// The incremental tangential spring with damping and a Coulomb cap, shared by
+// the laws: the stored spring is kept in the current tangent plane
+// (projected and rescaled to its length: a contact turning as a rigid pair
+// keeps its spring), incremented by -k_t dt v_t (`kt_dt` = k_t dt), the
+// force spring - c_t v_t capped at mu F_n (`cap`), and the spring reset on
+// sliding consistently with the cap (Luding 2008, eq. 17). Written with
+// selects, not branches, so that the loop over pairs vectorises.
+[[gnu::always_inline]] inline Vec3 tangential_force(const Vec3& n, const Vec3& vt, Scalar kt_dt, Scalar c_t,
+                                                    Scalar cap, Vec3& spring) {
+  const Scalar len2 = spring.squaredNorm();
+  spring -= spring.dot(n) * n;
+  const Scalar proj2 = spring.squaredNorm();
+  // (Divisions by a safe denominator, so that no lane divides by zero and
+  // they vectorise without masks.)
+  const Scalar rescale = std::sqrt(len2 / (proj2 > 0 ? proj2 : Scalar(1)));
+  spring *= proj2 > 0 ? rescale : Scalar(1);
+  spring -= kt_dt * vt;
+  const Vec3 damp = -c_t * vt;
+  Vec3 ft = spring + damp;
+  const Scalar ft2 = ft.squaredNorm();
+  const bool slide = ft2 > cap * cap;
+  const Scalar shrink = cap / std::sqrt(slide ? ft2 : Scalar(1));
+  ft *= slide ? shrink : Scalar(1);
+  spring = select(slide, ft - damp, spring);
+  return ft;
+}
 
 // Force on sphere i (j gets the opposite); finite and zero at xi = 0, with
 // the spring reset there (the pair loop evaluates it for every listed pair
@@ -42,33 +70,94 @@ template <bool Friction, bool Damping>
   fn = fn > 0 ? fn : Scalar(0);  // no attraction (as fmax: inline, not a libm call)
   Vec3 f = fn * c.n;
   if constexpr (Friction) {
-    const Vec3 vt = c.v_rel - vn * c.n;
-    // Keep the spring in the current tangent plane: project it and rescale
-    // it to its length (a contact turning as a rigid pair keeps its spring).
-    // Written with selects, not branches, so that the loop over pairs vectorises.
-    const Scalar len2 = spring.squaredNorm();
-    spring -= spring.dot(c.n) * c.n;
-    const Scalar proj2 = spring.squaredNorm();
-    // (Divisions by a safe denominator, so that no lane divides by zero and
-    // they vectorise without masks.)
-    const Scalar rescale = std::sqrt(len2 / (proj2 > 0 ? proj2 : Scalar(1)));
-    spring *= proj2 > 0 ? rescale : Scalar(1);
     // Tangential force, paper Eq. (4): the incremental Mindlin no-slip
     // spring ∫ 8 G* sqrt(R* xi) ds (Mindlin 1949; Di Renzo & Di Maio 2004)
     // plus the damping A_t sqrt(R* xi) v_t (Parteli & Poeschel 2016), capped
     // by Coulomb, |F_t| <= mu F_n.
-    spring -= 8 * m.g_star * sqrt_rxi * dt * vt;
-    const Vec3 damp = -m.a_t * sqrt_rxi * vt;
-    Vec3 ft = spring + damp;
-    const Scalar cap = m.mu * fn;
-    const Scalar ft2 = ft.squaredNorm();
-    const bool slide = ft2 > cap * cap;
-    const Scalar shrink = cap / std::sqrt(slide ? ft2 : Scalar(1));
-    ft *= slide ? shrink : Scalar(1);
-    spring = select(slide, ft - damp, spring);  // consistent reset on sliding (Luding 2008, eq. 17)
-    f += ft;
+    const Vec3 vt = c.v_rel - vn * c.n;
+    f += tangential_force(c.n, vt, 8 * m.g_star * sqrt_rxi * dt, m.a_t * sqrt_rxi, m.mu * fn, spring);
   }
   return f;
+}
+
+// The Hertz-Mindlin law of SPEC §2 (contact_force) as an evaluator.
+struct HertzMindlin {
+  static constexpr bool kNeedsMass = false;
+  PairMaterial m;
+  explicit HertzMindlin(const Material& mat) : m(mix(mat, mat)) {}
+  template <bool Friction, bool Damping>
+  [[gnu::always_inline]] Vec3 force(const ContactGeometry& c, Scalar dt, Vec3& spring) const {
+    return contact_force<Friction, Damping>(m, c, dt, spring);
+  }
+  // The elastic Hertz potential 2/5 k xi^(5/2) (paper Eq. (1) without damping).
+  Scalar energy(Scalar r_star, Scalar xi) const {
+    return 0.4 * hertz_stiffness(m.e_star, std::sqrt(r_star)) * std::pow(xi, 2.5);
+  }
+  // (1/2) m* v^2 = (2/5) k xi_max^(5/2).
+  Scalar impact_overlap(Scalar m_star, Scalar r_star, Scalar v) const {
+    return std::pow(5 * m_star * v * v / (4 * hertz_stiffness(m.e_star, std::sqrt(r_star))), 0.4);
+  }
+  Scalar contact_time(Scalar m_star, Scalar r_star, Scalar v) const {
+    return hertz_contact_time(m_star, r_star, m.e_star, v);
+  }
+  StepBound step_bound(Scalar m_star, Scalar r_star, Scalar xi) const {
+    return pair_step_bound(m, m_star, r_star, xi);
+  }
+};
+
+// A linear spring-dashpot (Cundall & Strack 1979), not the paper's law: a
+// common DEM reference, with the damping and tangential constants of
+// Silbert et al. 2001 (PRE 64, 051302) and LAMMPS gran/hooke/history:
+//   F_n = max(0, k_n xi + gamma_n dxi/dt),  gamma_n = 2 beta sqrt(m* k_n),
+//   beta = -ln e / sqrt(pi^2 + ln^2 e),
+// so that an impact restitutes e whatever the pair's mass (for the dashpot
+// without the cap F_n >= 0; with it slightly more, Schwager & Poeschel 2007),
+// and the tangential spring k_t = 2/7 k_n with damping gamma_t = gamma_n / 2,
+// capped by mu F_n (tangential_force).
+struct LinearSpringDashpot {
+  static constexpr bool kNeedsMass = true;
+  Scalar k_n, k_t, beta, mu;
+  explicit LinearSpringDashpot(const Material& mat)
+      : k_n(mat.stiffness),
+        k_t(2.0 / 7.0 * mat.stiffness),
+        beta(-std::log(mat.restitution) /
+             std::sqrt(kPi * kPi + std::log(mat.restitution) * std::log(mat.restitution))),
+        mu(mat.friction) {}
+  template <bool Friction, bool Damping>
+  [[gnu::always_inline]] Vec3 force(const ContactGeometry& c, Scalar dt, Vec3& spring) const {
+    const Scalar vn = c.v_rel.dot(c.n);  // = -d(xi)/dt
+    Scalar fn = k_n * c.xi;
+    Scalar gamma = 0;
+    if constexpr (Damping) {
+      gamma = 2 * beta * std::sqrt(c.m_star * k_n);
+      fn -= gamma * vn;
+    }
+    fn = fn > 0 ? fn : Scalar(0);
+    Vec3 f = fn * c.n;
+    if constexpr (Friction)
+      f += tangential_force(c.n, c.v_rel - vn * c.n, k_t * dt, 0.5 * gamma, mu * fn, spring);
+    return f;
+  }
+  Scalar energy(Scalar, Scalar xi) const { return 0.5 * k_n * xi * xi; }
+  Scalar impact_overlap(Scalar m_star, Scalar, Scalar v) const { return v * std::sqrt(m_star / k_n); }
+  // Half a period of the undamped spring, pi sqrt(m* / k_n), at any speed.
+  Scalar contact_time(Scalar m_star, Scalar, Scalar) const { return kPi * std::sqrt(m_star / k_n); }
+  // As pair_step_bound: omega^2 = k_n / m*, damping rate gamma_n / m* = 2 beta omega.
+  StepBound step_bound(Scalar m_star, Scalar, Scalar) const {
+    StepBound b;
+    b.omega = std::sqrt(k_n / m_star);
+    b.gamma = 2 * beta * b.omega;
+    b.damping_limited = b.gamma > b.omega;
+    b.dt = 1 / std::fmax(b.omega, b.gamma);
+    return b;
+  }
+};
+
+// f(law) with the evaluator of m.law.
+template <class F>
+decltype(auto) with_law(const Material& m, F&& f) {
+  if (m.law == ContactLaw::linear) return f(LinearSpringDashpot(m));
+  return f(HertzMindlin(m));
 }
 
 }  // namespace lsc

@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include "libcommon/base/cli.hpp"
+#include "libcommon/engine/contact_law.hpp"
+
 namespace lsc {
 
 Scalar hertz_contact_time(Scalar m_star, Scalar r_star, Scalar e_star, Scalar v) {
@@ -29,9 +32,25 @@ StepBound pair_step_bound(const PairMaterial& m, Scalar m_star, Scalar r_star, S
 
 Scalar default_time_step(Scalar min_radius, const Material& m, TimeStepRule rule) {
   const Scalar mass = m.density * 4.0 / 3.0 * kPi * std::pow(min_radius, 3);
-  const PairMaterial pm = mix(m, m);
-  const Scalar tc = hertz_contact_time(mass / 2, min_radius / 2, pm.e_star, rule.reference_speed);
-  return tc / rule.steps_per_contact;
+  return contact_time(m, mass / 2, min_radius / 2, rule.reference_speed) / rule.steps_per_contact;
+}
+
+const char* law_name(ContactLaw law) { return law == ContactLaw::linear ? "linear" : "hertz_mindlin"; }
+
+ContactLaw parse_law(const std::string& name, const std::string& where) {
+  if (name == "hertz_mindlin") return ContactLaw::hertz_mindlin;
+  if (name == "linear") return ContactLaw::linear;
+  throw UsageError(where + " = \"" + name + "\": not a contact law (\"hertz_mindlin\" or \"linear\")");
+}
+
+Scalar impact_overlap(const Material& m, Scalar m_star, Scalar r_star, Scalar v) {
+  return with_law(m, [&](const auto& law) { return law.impact_overlap(m_star, r_star, v); });
+}
+Scalar contact_time(const Material& m, Scalar m_star, Scalar r_star, Scalar v) {
+  return with_law(m, [&](const auto& law) { return law.contact_time(m_star, r_star, v); });
+}
+StepBound step_bound(const Material& m, Scalar m_star, Scalar r_star, Scalar xi) {
+  return with_law(m, [&](const auto& law) { return law.step_bound(m_star, r_star, xi); });
 }
 
 }  // namespace lsc

@@ -1,7 +1,9 @@
-// Material mixing and time scales of the Hertz contact (SPEC §2). One
-// function mixes every pair, particle-particle and particle-wall alike.
+// Material mixing and time scales of the Hertz contact (SPEC §2), and the
+// time scales of a material's law. One function mixes every pair,
+// particle-particle and particle-wall alike.
 #pragma once
 #include <cmath>
+#include <string>
 
 #include "libcommon/engine/state.hpp"
 
@@ -39,6 +41,7 @@ Scalar hertz_contact_time(Scalar m_star, Scalar r_star, Scalar e_star, Scalar v)
 
 // Default time step: the Hertz contact time of two of the smallest spheres
 // colliding head-on at the reference speed, divided by steps_per_contact.
+// Of the material's law (contact_time below).
 struct TimeStepRule {
   Scalar reference_speed = 1.0;  // [m/s]
   Scalar steps_per_contact = 20.0;
@@ -66,5 +69,18 @@ struct StepBound {
   bool damping_limited;  // 1/gamma < 1/omega
 };
 StepBound pair_step_bound(const PairMaterial& m, Scalar m_star, Scalar r_star, Scalar xi);
+
+// The law's name in scenes and files ("hertz_mindlin", "linear"), and back
+// (UsageError starting with `where` for another name).
+const char* law_name(ContactLaw law);
+ContactLaw parse_law(const std::string& name, const std::string& where);
+
+// A pair of two spheres of material m with reduced mass m* and radius R*,
+// by the material's law (contact_law.hpp): the largest overlap and the
+// duration of an elastic head-on impact at normal speed v, and the step
+// bound at overlap xi.
+Scalar impact_overlap(const Material& m, Scalar m_star, Scalar r_star, Scalar v);
+Scalar contact_time(const Material& m, Scalar m_star, Scalar r_star, Scalar v);
+StepBound step_bound(const Material& m, Scalar m_star, Scalar r_star, Scalar xi);
 
 }  // namespace lsc

@@ -17,6 +17,7 @@ struct PairArrays {
   const Vec3 *x, *v, *w;  // sphere positions and velocities, body angular velocities
   const int32_t* body;
   const Scalar* r;
+  const Scalar* inv_mass;     // per body, 0 for walls
   const int32_t *irow, *col;  // the pair's spheres i, j
   const Vec3* shift;
   Vec3* spring;
@@ -44,12 +45,13 @@ static_assert(sizeof(Vec3) == 3 * sizeof(Scalar), "Vec3 arrays are read as flat 
 // its spring forgotten by selects), which the compiler vectorises. Never
 // inlined: one compiled loop for the first forces of a run and its steps,
 // so that the two give the same bits (contracted multiply-adds included).
-template <bool Friction, bool Damping, bool Rigid>
-[[gnu::noinline]] void pair_forces(const PairArrays& a, const PairMaterial pm, Scalar dt, int32_t p0,
+template <class K>
+[[gnu::noinline]] void pair_forces(const PairArrays& a, const typename K::Law law, Scalar dt, int32_t p0,
                                    int32_t p1) {
+  constexpr bool Friction = K::friction, Rigid = K::rigid;
   const Vec3 *X = a.x, *V = a.v, *W = a.w, *shift = a.shift;
   const int32_t *body = a.body, *irow = a.irow, *col = a.col;
-  const Scalar* R = a.r;
+  const Scalar *R = a.r, *IM = a.inv_mass;
   Vec3 *spring = a.spring, *PF = a.f, *PTI = a.ti, *PTJ = a.tj;
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC ivdep
@@ -66,6 +68,10 @@ template <bool Friction, bool Damping, bool Rigid>
     c.xi = touch ? rsum - dist : Scalar(0);
     c.r_star = R[i] * R[j] / rsum;
     c.v_rel = load(V, i) - load(V, j);
+    if constexpr (K::Law::kNeedsMass) {
+      const Scalar inv = IM[Rigid ? body[i] : i] + IM[Rigid ? body[j] : j];  // 0 for walls
+      c.m_star = 1 / (inv > 0 ? inv : Scalar(1));
+    }
     // Lever arms from the centres to the contact point: l_i = R_i - xi/2.
     const Scalar li = R[i] - 0.5 * c.xi, lj = R[j] - 0.5 * c.xi;
     if constexpr (Friction) {
@@ -74,7 +80,7 @@ template <bool Friction, bool Damping, bool Rigid>
       c.v_rel -= (li * load(W, bi) + lj * load(W, bj)).cross(c.n);  // + w_i x a_i - w_j x a_j
     }
     Vec3 sp = load(spring, p);
-    const Vec3 f = select(touch, contact_force<Friction, Damping>(pm, c, dt, sp), Vec3::Zero());
+    const Vec3 f = select(touch, law.template force<Friction, K::damping>(c, dt, sp), Vec3::Zero());
     store(PF, p, f);
     if constexpr (Friction) {
       store(spring, p, select(touch, sp, Vec3::Zero()));
@@ -88,6 +94,13 @@ template <bool Friction, bool Damping, bool Rigid>
 // then meets each pair at the same place of a vector (main loop, epilogue or
 // remainder) for any thread count, so its bits do not depend on it.
 constexpr Index kPairBlock = 16;
+// One compiled kernel: a contact law (contact_law.hpp) and the effects the
+// state calls for (effects_of; Rigid: bodies of several spheres).
+template <class L, bool Friction, bool Damping, bool Rigid>
+struct Kernel {
+  using Law = L;
+  static constexpr bool friction = Friction, damping = Damping, rigid = Rigid;
+};
 // The likely cause named by the guards of a blow-up.
 constexpr const char* kStepCause =
     "the time step is too large for the contact (run.dt), or material.damping or material.youngs is too "
@@ -98,13 +111,17 @@ constexpr const char* kStepCause =
 Effects effects_of(const State& s) {
   Effects fx;
   fx.friction = s.material.friction > 0;
-  fx.damping = s.material.damping > 0;
+  fx.damping = s.material.law == ContactLaw::linear ? s.material.restitution < 1 : s.material.damping > 0;
   fx.gravity = s.gravity.squaredNorm() > 0;
   return fx;
 }
 
+Simulation::LawVariant Simulation::make_law(const Material& m) {
+  return with_law(m, [](const auto& law) { return LawVariant(law); });
+}
+
 Simulation::Simulation(State& state, Scalar dt, Scalar skin)
-    : s_(state), dt_(dt), fx_(effects_of(state)), pm_(mix(state.material, state.material)) {
+    : s_(state), dt_(dt), fx_(effects_of(state)), law_(make_law(state.material)) {
   if (!(dt > 0) || !std::isfinite(dt)) throw Error("time step must be positive and finite");
   if (!(skin >= 0) || !std::isfinite(skin)) throw Error("neighbour skin must be >= 0");
   nl_.skin = skin;
@@ -229,6 +246,7 @@ PairArrays Simulation::pair_arrays() {
           wp_.data(),
           s_.spheres.body.data(),
           s_.spheres.r.data(),
+          inv_mass_.data(),
           nl_.irow.data(),
           nl_.col.data(),
           nl_.shift.data(),
@@ -239,7 +257,7 @@ PairArrays Simulation::pair_arrays() {
 }
 
 // The forces of the current positions (before a run's first step).
-template <bool Friction, bool Damping, bool Rigid>
+template <class K>
 void Simulation::compute_forces() {
   const double t0 = omp_get_wtime();
   const PairArrays pa = pair_arrays();
@@ -247,9 +265,10 @@ void Simulation::compute_forces() {
   {
     const auto [k0, k1] = thread_bodies();
     const auto [p0, p1] = thread_pairs(k0, k1);
-    pair_forces<Friction, Damping, Rigid>(pa, pm_, dt_, static_cast<int32_t>(p0), static_cast<int32_t>(p1));
+    pair_forces<K>(pa, std::get<typename K::Law>(law_), dt_, static_cast<int32_t>(p0),
+                   static_cast<int32_t>(p1));
 #pragma omp barrier
-    sum_forces<Friction, Rigid>(k0, k1);
+    sum_forces<K::friction, K::rigid>(k0, k1);
   }
   timers.force += omp_get_wtime() - t0;
 }
@@ -316,7 +335,7 @@ void Simulation::update_sphere_kinematics(bool rotations) {
 
 // Before the steps of a run: velocities, the forces of the current state
 // (once) and the energy guard's reference.
-template <bool Friction, bool Damping, bool Rigid>
+template <class K>
 void Simulation::prepare_run() {
   const Bodies& b = s_.bodies;
   // Walls move with their prescribed velocity; bodies start from theirs.
@@ -326,9 +345,9 @@ void Simulation::prepare_run() {
     wp_ = b.w;
   }
   // rot_ and the sphere positions (the bodies may have been turned since the last run).
-  if constexpr (Rigid) update_sphere_kinematics(true);
+  if constexpr (K::rigid) update_sphere_kinematics(true);
   if (!forces_valid_) {
-    compute_forces<Friction, Damping, Rigid>();
+    compute_forces<K>();
     forces_valid_ = true;
   }
   if (guards_.interval > 0 && !energy_ref_) {
@@ -417,9 +436,10 @@ void Simulation::second_half(Index k0, Index k1) {
 
 // A run: the first step's first half, then segments of steps in one
 // parallel region each, with a neighbour rebuild between two segments.
-template <bool Friction, bool Damping, bool Rigid>
+template <class K>
 void Simulation::run_kernel(int64_t steps) {
-  prepare_run<Friction, Damping, Rigid>();
+  constexpr bool Friction = K::friction, Rigid = K::rigid;
+  prepare_run<K>();
   if (steps > 0) {
     const double t0 = omp_get_wtime();
     // The work the walls do on the bed over the step (force at its start).
@@ -437,7 +457,7 @@ void Simulation::run_kernel(int64_t steps) {
     while (!error && done < steps && !interrupted_) {
       if (rebuild) rebuild_neighbors();
       rebuild = false;
-      run_segment<Friction, Damping, Rigid>(done, steps, rebuild, error);
+      run_segment<K>(done, steps, rebuild, error);
     }
     if (error) std::rethrow_exception(error);
   }
@@ -448,8 +468,10 @@ void Simulation::run_kernel(int64_t steps) {
 // after the pair loop (every pair force known); a guard step adds one more
 // and a single. Each thread's sums and kicks touch its own bodies and
 // spheres only.
-template <bool Friction, bool Damping, bool Rigid>
+template <class K>
 void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::exception_ptr& error) {
+  constexpr bool Friction = K::friction, Rigid = K::rigid;
+  const typename K::Law& law = std::get<typename K::Law>(law_);
   const PairArrays pa = pair_arrays();
   const int64_t first = done, step_at_first = s_.step;
   const int64_t guard_every = guards_.interval;
@@ -462,7 +484,7 @@ void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::e
     const auto [p0, p1] = thread_pairs(k0, k1);
     for (int64_t n = first; n < steps; ++n) {
       const double t0 = master ? omp_get_wtime() : 0;
-      pair_forces<Friction, Damping, Rigid>(pa, pm_, dt_, static_cast<int32_t>(p0), static_cast<int32_t>(p1));
+      pair_forces<K>(pa, law, dt_, static_cast<int32_t>(p0), static_cast<int32_t>(p1));
 #pragma omp barrier
       sum_forces<Friction, Rigid>(k0, k1);
       const double t1 = master ? omp_get_wtime() : 0;
@@ -511,10 +533,16 @@ void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::e
 }
 
 void Simulation::run(int64_t steps) {
-  // One compiled kernel per enabled set of effects: nothing is paid for an
-  // effect the scene does not use.
-  with_flags([&](auto friction, auto damping, auto rigid) { run_kernel<friction, damping, rigid>(steps); },
-             fx_.friction, fx_.damping, rigid_);
+  // One compiled kernel per law and enabled set of effects: nothing is paid
+  // for an effect the scene does not use.
+  std::visit(
+      [&](const auto& law) {
+        using Law = std::decay_t<decltype(law)>;
+        with_flags([&](auto friction, auto damping,
+                       auto rigid) { run_kernel<Kernel<Law, friction, damping, rigid>>(steps); },
+                   fx_.friction, fx_.damping, rigid_);
+      },
+      law_);
 }
 
 std::vector<Contact> Simulation::contacts() const {
@@ -550,9 +578,7 @@ Scalar Simulation::elastic_energy() const {
   Scalar e = 0;
   for (const Contact& c : contacts()) {
     const Scalar ri = s_.spheres.r[c.si], rj = s_.spheres.r[c.sj];
-    const Scalar xi = overlap(s_, c);
-    const Scalar k = hertz_stiffness(pm_.e_star, std::sqrt(ri * rj / (ri + rj)));
-    e += 0.4 * k * std::pow(xi, 2.5);  // Hertz potential: 2/5 k xi^(5/2)
+    e += std::visit([&](const auto& law) { return law.energy(ri * rj / (ri + rj), overlap(s_, c)); }, law_);
   }
   return e;
 }
@@ -596,7 +622,7 @@ void Simulation::check_energy() {
     if (s_.bodies.v[k].squaredNorm() > s_.bodies.v[fastest].squaredNorm()) fastest = k;
   throw GuardError(
       fmt::format("guard: body {} at t = {:.4g} s: kinetic energy gained without a source: {:.4g} J now, "
-                  "{:.4g} J more than the walls ({:.4g} J), gravity ({:.4g} J) and the stored Hertz energy "
+                  "{:.4g} J more than the walls ({:.4g} J), gravity ({:.4g} J) and the stored elastic energy "
                   "({:.4g} J) supplied since t = {:.4g} s (limit {:.3g} of the {:.4g} J in play; the body is "
                   "the fastest, at {:.4g} m/s); likely cause: {}",
                   fastest, s_.time, kinetic, gain, wall_work_, released, elastic0_, energy_t0_,

@@ -1,17 +1,20 @@
 // The DEM engine: velocity-Verlet time stepping of bodies made of spheres,
-// with the Hertz-Mindlin law, a Verlet neighbour list and kinematic walls.
+// with a contact law (contact_law.hpp: Hertz-Mindlin or a linear
+// spring-dashpot), a Verlet neighbour list and kinematic walls.
 // The steps between two neighbour builds run in one parallel region with
 // two barriers a step; each thread owns a range of bodies (and their
 // spheres) for the sums and kicks, and a range of pairs for the contacts.
-// Enabled effects select one compiled kernel; a scene without friction,
-// damping or rigid bodies runs a kernel without that code.
+// The law and the enabled effects select one compiled kernel; a scene
+// without friction, damping or rigid bodies runs a kernel without that code.
 #pragma once
 #include <cstddef>
 #include <cstdint>
 #include <exception>
 #include <limits>
+#include <variant>
 #include <vector>
 
+#include "libcommon/engine/contact_law.hpp"
 #include "libcommon/engine/material.hpp"
 #include "libcommon/engine/neighbor.hpp"
 #include "libcommon/engine/state.hpp"
@@ -20,13 +23,13 @@ namespace lsc {
 
 // The effects a state calls for, derived from what the engine integrates
 // and nothing else: friction when its material has mu > 0, damping when
-// A_n > 0, gravity when its gravity vector is non-zero. Rigid multi-sphere
+// A_n > 0 (linear law: e < 1), gravity when its gravity vector is non-zero. Rigid multi-sphere
 // bodies (and so rotation of orientations) are enabled when the state holds
 // a body of more than one sphere; sphere rotation (angular velocity only)
 // comes with friction.
 struct Effects {
   bool friction = true;  // Mindlin tangential force with history, Coulomb cap
-  bool damping = true;   // BSHP normal damping
+  bool damping = true;   // BSHP normal damping (linear law: the dashpot)
   bool gravity = true;
 };
 Effects effects_of(const State& s);
@@ -38,7 +41,7 @@ Effects effects_of(const State& s);
 // above `max_speed`, a centre outside [lo, hi] on the axes that are not
 // periodic, and kinetic energy gained without a source: since a reference
 // (the first guarded run(), then every 10 passed checks), E_kin + E_grav may
-// grow by at most the work of the walls and the Hertz energy stored at the
+// grow by at most the work of the walls and the elastic energy stored at the
 // reference (the rest goes to the contacts and to dissipation); a gain above
 // that by more than `max_energy_gain` times the energies in play (E_kin then
 // and now, the stored energy, the gravitational energy released, the wall
@@ -94,7 +97,8 @@ class Simulation {
   std::vector<Contact> contacts() const;
   // Translational + rotational kinetic energy of the dynamic bodies [J].
   Scalar kinetic_energy() const;
-  // Elastic energy stored in the Hertz contacts, sum of 2/5 k xi^(5/2) [J].
+  // Elastic energy stored in the contacts by the law's normal spring, e.g.
+  // sum of 2/5 k xi^(5/2) for Hertz [J].
   Scalar elastic_energy() const;
   // Gravitational potential energy of the dynamic bodies, -m g.x [J].
   Scalar potential_energy() const;
@@ -117,16 +121,17 @@ class Simulation {
   StepTimers timers;
 
  private:
-  template <bool Friction, bool Damping, bool Rigid>
+  // K: a Kernel<Law, Friction, Damping, Rigid> (simulation.cpp).
+  template <class K>
   void prepare_run();
-  template <bool Friction, bool Damping, bool Rigid>
+  template <class K>
   void run_kernel(int64_t steps);
   // Steps from `done` on, whose first half (kick, drift) is done, in one
   // parallel region; returns after the last step, a failed guard (`error`),
   // or a first half after which the neighbour list must be rebuilt.
-  template <bool Friction, bool Damping, bool Rigid>
+  template <class K>
   void run_segment(int64_t& done, int64_t steps, bool& rebuild, std::exception_ptr& error);
-  template <bool Friction, bool Damping, bool Rigid>
+  template <class K>
   void compute_forces();
   // The parts of a step on the bodies [k0, k1) of one thread (their spheres
   // are first[k0] .. first[k1] - 1): the first half kick and drift, true
@@ -160,7 +165,10 @@ class Simulation {
   int (*interrupt_)() = nullptr;
   bool interrupted_ = false;  // set by the first thread before a barrier, read by all after it
   Effects fx_;
-  PairMaterial pm_;
+  // The contact law of the state's material, taken at construction.
+  using LawVariant = std::variant<HertzMindlin, LinearSpringDashpot>;
+  static LawVariant make_law(const Material& m);
+  LawVariant law_;
   bool rigid_;
   NeighborList nl_;
   std::vector<int32_t> dynamic_, kinematic_;

@@ -9,13 +9,23 @@
 
 namespace lsc {
 
+// The contact law of a material (contact_law.hpp): the visco-elastic
+// Hertz-Mindlin law of SPEC §2, or a linear spring-dashpot (a common DEM
+// reference; not the paper's).
+enum class ContactLaw { hertz_mindlin, linear };
+
 // One material for particles and walls (SPEC §1); mixing is in material.hpp.
+// Each law reads its own parameters: Hertz-Mindlin E, nu and A_n; the
+// linear law k_n and e. Both read rho and mu.
 struct Material {
   Scalar youngs = 10e6;   // E [Pa]
   Scalar poisson = 0.35;  // nu [-]
   Scalar density = 850;   // rho [kg/m^3]
   Scalar friction = 0.4;  // mu [-]
   Scalar damping = 6e-5;  // A_n [s]
+  ContactLaw law = ContactLaw::hertz_mindlin;
+  Scalar stiffness = 4000;   // linear law: normal spring k_n [N/m]
+  Scalar restitution = 0.4;  // linear law: normal coefficient of restitution e of the dashpot
 };
 
 // Axis-aligned box; periodic axes wrap, the others are open (walls are made

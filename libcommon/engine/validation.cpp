@@ -10,8 +10,8 @@ namespace lsc {
 
 namespace {
 
-// Refuses what the engine cannot integrate: an impact whose elastic Hertz
-// overlap exceeds the engine's limit kMaxOverlapFraction of the radius (the
+// Refuses what the engine cannot integrate: an impact whose elastic
+// overlap (of the material's law) exceeds the engine's limit kMaxOverlapFraction of the radius (the
 // law does not hold there; faster still, the spheres pass through each
 // other), a step above the damped contact's bound at the impact's own
 // largest overlap (a free impact goes no deeper), and a collision that
@@ -19,23 +19,21 @@ namespace {
 int64_t check_collision(const CollisionSetup& c, Scalar dt, Scalar gap) {
   constexpr int64_t kMaxSteps = 20000000;
   const Scalar R = c.radius;
-  const PairMaterial pm = mix(c.material, c.material);
   const Scalar m_star = c.material.density * 4.0 / 3.0 * kPi * R * R * R / 2, r_star = R / 2;
   const Scalar vn = c.speed * std::cos(c.angle_deg * kPi / 180);
-  const Scalar k = hertz_stiffness(pm.e_star, std::sqrt(r_star));
-  const Scalar xi_impact = std::pow(5 * m_star * vn * vn / (4 * k), 0.4);  // (1/2) m* v^2 = (2/5) k xi^(5/2)
+  const Scalar xi_impact = impact_overlap(c.material, m_star, r_star, vn);
   if (xi_impact > kMaxOverlapFraction * R)
     throw UsageError(
-        fmt::format("--speed {:.4g} m/s: the Hertz overlap would reach {:.3g} R (limit {:g} R); "
+        fmt::format("--speed {:.4g} m/s: the {} overlap would reach {:.3g} R (limit {:g} R); "
                     "the contact law does not hold there",
-                    c.speed, xi_impact / R, kMaxOverlapFraction));
-  const StepBound b = pair_step_bound(pm, m_star, r_star, xi_impact);
+                    c.speed, law_name(c.material.law), xi_impact / R, kMaxOverlapFraction));
+  const StepBound b = step_bound(c.material, m_star, r_star, xi_impact);
   if (dt > b.dt)
     throw UsageError(fmt::format("{} {:.4g} s exceeds the stability bound {:.4g} s of this impact ({}); {}",
                                  c.dt > 0 ? "--dt" : "the default step", dt, b.dt,
-                                 b.damping_limited ? "the damping rate, 1/(A_n omega^2)" : "1/omega",
+                                 b.damping_limited ? "the damping rate, 1/gamma" : "1/omega",
                                  c.dt > 0 ? "lower --dt" : "the default rule ignores damping: give --dt"));
-  const Scalar tc = hertz_contact_time(m_star, r_star, pm.e_star, vn);
+  const Scalar tc = contact_time(c.material, m_star, r_star, vn);
   const Scalar steps = (tc + 2 * gap / vn) / dt;
   if (steps > kMaxSteps)
     throw UsageError(fmt::format("the collision would take {:.3g} steps (limit {:.3g}); raise --dt", steps,

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <ctime>
 
+#include "libcommon/engine/material.hpp"
+
 #ifndef LSC_VERSION
 #define LSC_VERSION "unknown"
 #endif
@@ -169,12 +171,22 @@ void write_state(const h5::Group& g, const State& s) {
   const auto& per = s.domain.periodic;
   d.write("periodic", std::vector<uint8_t>{uint8_t(per[0]), uint8_t(per[1]), uint8_t(per[2])});
 
+  // The law and its own parameters only (Material).
   const h5::Group mat = g.require_group("material");
-  mat.set_attr("E", s.material.youngs, "Pa");
-  mat.set_attr("nu", s.material.poisson, "1");
-  mat.set_attr("rho", s.material.density, "kg/m^3");
-  mat.set_attr("mu", s.material.friction, "1");
-  mat.set_attr("A_n", s.material.damping, "s");
+  const Material& mt = s.material;
+  mat.set_attr("law", law_name(mt.law));
+  if (mt.law == ContactLaw::hertz_mindlin) {
+    mat.set_attr("E", mt.youngs, "Pa");
+    mat.set_attr("nu", mt.poisson, "1");
+  }
+  mat.set_attr("rho", mt.density, "kg/m^3");
+  mat.set_attr("mu", mt.friction, "1");
+  if (mt.law == ContactLaw::hertz_mindlin) {
+    mat.set_attr("A_n", mt.damping, "s");
+  } else {
+    mat.set_attr("k_n", mt.stiffness, "N/m");
+    mat.set_attr("e", mt.restitution, "1");
+  }
 
   const h5::Group bg = g.require_group("bodies");
   bg.write("x", b.x, "m");
@@ -220,13 +232,27 @@ void read_scene(const h5::Group& g, State& s) {
   need_size(d, "periodic", per.size(), 3, "one per axis");
   for (int k = 0; k < 3; ++k) s.domain.periodic[k] = per[k] != 0;
 
+  // (Files without `law` are Hertz-Mindlin: all files before the linear law.)
   const h5::Group mat = g.open_group("material");
-  s.material.youngs = positive_attr(mat, "E", false);
-  s.material.poisson = mat.attr_double("nu");
-  if (!(s.material.poisson > -1 && s.material.poisson < 0.5)) bad_attr(mat, "nu", "must be in (-1, 0.5)");
-  s.material.density = positive_attr(mat, "rho", false);
-  s.material.friction = positive_attr(mat, "mu", true);
-  s.material.damping = positive_attr(mat, "A_n", true);
+  Material& m = s.material;
+  if (mat.has_attr("law")) {
+    const std::string law = mat.attr_string("law");
+    if (law != law_name(ContactLaw::hertz_mindlin) && law != law_name(ContactLaw::linear))
+      bad_attr(mat, "law", "\"" + law + "\" is not a contact law (hertz_mindlin or linear)");
+    m.law = law == law_name(ContactLaw::linear) ? ContactLaw::linear : ContactLaw::hertz_mindlin;
+  }
+  m.density = positive_attr(mat, "rho", false);
+  m.friction = positive_attr(mat, "mu", true);
+  if (m.law == ContactLaw::hertz_mindlin) {
+    m.youngs = positive_attr(mat, "E", false);
+    m.poisson = mat.attr_double("nu");
+    if (!(m.poisson > -1 && m.poisson < 0.5)) bad_attr(mat, "nu", "must be in (-1, 0.5)");
+    m.damping = positive_attr(mat, "A_n", true);
+  } else {
+    m.stiffness = positive_attr(mat, "k_n", false);
+    m.restitution = positive_attr(mat, "e", false);
+    if (!(m.restitution <= 1)) bad_attr(mat, "e", "must be in (0, 1]");
+  }
 }
 
 void read_bodies(const h5::Group& bg, Bodies& b) {

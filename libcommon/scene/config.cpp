@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <variant>
 #include <vector>
@@ -25,11 +26,13 @@ struct WindowTarget {
   Scalar *begin, *end;
   bool* from_run;
 };
-using Target = std::variant<Scalar*, int*, int64_t*, std::string*, std::vector<Scalar*>, WindowTarget>;
+using Target =
+    std::variant<Scalar*, int*, int64_t*, std::string*, std::vector<Scalar*>, WindowTarget, ContactLaw*>;
 struct Field {
   const char* section;
   const char* key;
   Target target;
+  std::optional<ContactLaw> law = std::nullopt;  // a parameter of this contact law only
 };
 
 std::vector<Field> fields(SceneConfig& c) {
@@ -45,11 +48,14 @@ std::vector<Field> fields(SceneConfig& c) {
       {"particles", "spread", &c.spread},
       {"particles", "aspect_ratio", &c.aspect_ratio},
       {"particles", "seed", &c.seed},
-      {"material", "youngs", &m.youngs},
-      {"material", "poisson", &m.poisson},
+      {"material", "law", &m.law},
+      {"material", "youngs", &m.youngs, ContactLaw::hertz_mindlin},
+      {"material", "poisson", &m.poisson, ContactLaw::hertz_mindlin},
       {"material", "density", &m.density},
       {"material", "friction", &m.friction},
-      {"material", "damping", &m.damping},
+      {"material", "damping", &m.damping, ContactLaw::hertz_mindlin},
+      {"material", "stiffness", &m.stiffness, ContactLaw::linear},
+      {"material", "restitution", &m.restitution, ContactLaw::linear},
       {"run", "gravity", &c.gravity},
       {"run", "dt", &c.dt},
       {"run", "reference_speed", &c.step_rule.reference_speed},
@@ -101,7 +107,9 @@ int small_integer(const toml::node& n, const std::string& where) {
 }  // namespace
 
 namespace {
-SceneConfig parse_unchecked(const std::string& text, const std::string& origin) {
+// drop_other_law: the keys of another contact law than the scene's are
+// dropped (a --set of material.law), not refused.
+SceneConfig parse_unchecked(const std::string& text, const std::string& origin, bool drop_other_law = false) {
   toml::table root;
   try {
     root = toml::parse(text, origin);
@@ -112,6 +120,11 @@ SceneConfig parse_unchecked(const std::string& text, const std::string& origin) 
   }
   SceneConfig c;
   auto fs = fields(c);
+  // The contact law first: it decides which material keys apply.
+  if (const auto law = root["material"]["law"]; law) {
+    if (!law.is_string()) throw UsageError(origin + ": material.law must be a string");
+    c.material.law = parse_law(*law.value<std::string>(), origin + ": material.law");
+  }
   for (const auto& [section, node] : root) {
     const toml::table* t = node.as_table();
     if (!t) throw UsageError(origin + ": [" + std::string(section.str()) + "] must be a table");
@@ -121,6 +134,11 @@ SceneConfig parse_unchecked(const std::string& text, const std::string& origin) 
       for (Field& cand : fs)
         if (section.str() == cand.section && key.str() == cand.key) f = &cand;
       if (!f) throw UsageError(where + " is not a known setting");
+      if (f->law && *f->law != c.material.law) {
+        if (drop_other_law) continue;
+        throw UsageError(fmt::format("{}: a parameter of material.law = \"{}\", not of this scene's \"{}\"",
+                                     where, law_name(*f->law), law_name(c.material.law)));
+      }
       const toml::node& v = value;  // (clang < 16 cannot capture a structured binding)
       std::visit(
           [&](auto&& p) {
@@ -134,6 +152,8 @@ SceneConfig parse_unchecked(const std::string& text, const std::string& origin) 
             else if constexpr (std::is_same_v<T, std::string*>) {
               if (!v.is_string()) throw UsageError(where + " must be a string");
               *p = *v.value<std::string>();
+            } else if constexpr (std::is_same_v<T, ContactLaw*>) {
+              // (read above)
             } else if constexpr (std::is_same_v<T, WindowTarget>) {
               const toml::array* a = v.as_array();
               *p.from_run = v.is_string() && *v.value<std::string>() == "run";
@@ -183,7 +203,15 @@ void set_value(SceneConfig& c, const std::string& dotted, const std::string& val
   const auto next = sec == std::string::npos ? sec : text.find("\n[", sec + 1);  // the section's end
   auto at = sec == std::string::npos ? sec : text.find("\n" + key, sec);
   if (at != std::string::npos && next != std::string::npos && at > next) at = std::string::npos;
-  if (at == std::string::npos) throw UsageError("--set " + dotted + ": not a known setting");
+  if (at == std::string::npos) {
+    for (const Field& f : fields(c))
+      if (f.law && dotted == std::string(f.section) + "." + f.key)
+        throw UsageError(
+            fmt::format("--set {}: a parameter of material.law = \"{}\", not of this scene's "
+                        "\"{}\" (set material.law first)",
+                        dotted, law_name(*f.law), law_name(c.material.law)));
+    throw UsageError("--set " + dotted + ": not a known setting");
+  }
   const auto eol = text.find('\n', at + 1);
   // A string setting given as a bare word (--set coarsegrain.method=lucy) is quoted.
   const std::string current = text.substr(at + 1 + key.size(), eol - at - 1 - key.size());
@@ -204,7 +232,7 @@ void set_value(SceneConfig& c, const std::string& dotted, const std::string& val
     throw UsageError(fmt::format("--set {}={}: {}; {} takes {} (now {})", dotted, value, e.description(),
                                  dotted, kind, current));
   }
-  SceneConfig changed = parse_unchecked(text, "--set " + dotted);
+  SceneConfig changed = parse_unchecked(text, "--set " + dotted, dotted == "material.law");
   changed.validate(false, false);  // bound and relations once all overrides are in (SceneFlags::resolve)
   c = std::move(changed);          // a refused value leaves c as it was
 }
@@ -235,10 +263,17 @@ std::vector<std::pair<std::string, std::string>> settings(const SceneConfig& c) 
 
 std::vector<std::string> config_differences(const SceneConfig& a, const SceneConfig& b) {
   const auto sa = settings(a), sb = settings(b);
+  // By key: the scenes of two contact laws have different material keys.
+  auto value_in = [](const auto& list, const std::string& key) -> std::string {
+    for (const auto& [k, v] : list)
+      if (k == key) return v;
+    return "(none)";
+  };
   std::vector<std::string> out;
-  for (std::size_t k = 0; k < sa.size() && k < sb.size(); ++k)
-    if (sa[k].second != sb[k].second)
-      out.push_back(sa[k].first + " = " + sa[k].second + " -> " + sb[k].second);
+  for (const auto& [key, va] : sa)
+    if (const std::string vb = value_in(sb, key); va != vb) out.push_back(key + " = " + va + " -> " + vb);
+  for (const auto& [key, vb] : sb)
+    if (value_in(sa, key) == "(none)") out.push_back(key + " = (none) -> " + vb);
   return out;
 }
 
@@ -294,6 +329,7 @@ std::string SceneConfig::to_toml() const {
   out.precision(17);
   std::string section;
   for (const Field& f : fields(copy)) {
+    if (f.law && *f.law != material.law) continue;
     if (section != f.section) {
       section = f.section;
       out << (out.tellp() > 0 ? "\n" : "") << "[" << section << "]\n";
@@ -310,6 +346,8 @@ std::string SceneConfig::to_toml() const {
             out << "]";
           } else if constexpr (std::is_same_v<T, std::string*>)
             out << toml::value<std::string>(*p);
+          else if constexpr (std::is_same_v<T, ContactLaw*>)
+            out << toml::value<std::string>(law_name(*p));
           else if constexpr (std::is_same_v<T, WindowTarget>) {
             if (*p.from_run)
               out << "\"run\"";
@@ -329,13 +367,12 @@ Scalar min_sphere_radius(const SceneConfig& c) {
 }
 
 SceneStepBound scene_step_bound(const SceneConfig& c) {
-  const PairMaterial pm = mix(c.material, c.material);
   const Scalar r_min = min_sphere_radius(c), r_max = r_min * (1 + c.spread) / (1 - c.spread);
   const Scalar r_wall = c.wall_diameter / 2;
   auto mass = [&](Scalar r) { return c.material.density * 4.0 / 3.0 * kPi * r * r * r; };
   SceneStepBound worst{{std::numeric_limits<Scalar>::infinity(), 0, 0, false}, "", c.max_overlap};
   auto check = [&](const std::string& name, Scalar ri, Scalar rj, Scalar m_star) {
-    const StepBound b = pair_step_bound(pm, m_star, ri * rj / (ri + rj), c.max_overlap * std::min(ri, rj));
+    const StepBound b = step_bound(c.material, m_star, ri * rj / (ri + rj), c.max_overlap * std::min(ri, rj));
     if (b.dt < worst.bound.dt) worst = {b, name, c.max_overlap};
   };
   check("smallest particle pair", r_min, r_min, mass(r_min) / 2);
@@ -345,9 +382,9 @@ SceneStepBound scene_step_bound(const SceneConfig& c) {
 }
 
 std::string SceneStepBound::describe() const {
-  return fmt::format(
-      "{:.4g} s ({} at {:g} % overlap, run.max_overlap: {})", bound.dt, pair, max_overlap * 100,
-      bound.damping_limited ? "the damping rate, 1/(A_n omega^2)" : "the contact frequency, 1/omega");
+  return fmt::format("{:.4g} s ({} at {:g} % overlap, run.max_overlap: {})", bound.dt, pair,
+                     max_overlap * 100,
+                     bound.damping_limited ? "the damping rate, 1/gamma" : "the contact frequency, 1/omega");
 }
 
 void SceneConfig::validate(bool step_bound, bool relations) const {
@@ -364,11 +401,17 @@ void SceneConfig::validate(bool step_bound, bool relations) const {
           spread);
   require(aspect_ratio >= 1 && aspect_ratio <= 50, "particles.aspect_ratio (AR)",
           "must be an integer in [1, 50]", aspect_ratio);
-  require_positive("material.youngs", material.youngs);
-  require_poisson("material.poisson", material.poisson);
+  if (material.law == ContactLaw::hertz_mindlin) {
+    require_positive("material.youngs", material.youngs);
+    require_poisson("material.poisson", material.poisson);
+    require_nonnegative("material.damping", material.damping);
+  } else {
+    require_positive("material.stiffness", material.stiffness);
+    require(std::isfinite(material.restitution) && material.restitution > 0 && material.restitution <= 1,
+            "material.restitution", "must lie in (0, 1]", material.restitution);
+  }
   require_positive("material.density", material.density);
   require_nonnegative("material.friction (mu)", material.friction);
-  require_nonnegative("material.damping", material.damping);
   require_nonnegative("run.gravity", gravity);
   require_nonnegative("run.dt", dt);
   require_positive("run.reference_speed", step_rule.reference_speed);

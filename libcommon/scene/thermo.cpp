@@ -45,12 +45,16 @@ std::string run_header(const std::string& program, const std::string& output, co
       ++particles;
       particle_spheres += std::size_t(s.bodies.count[b]);
     }
+  const Material& m = c.material;
+  const std::string law =
+      m.law == ContactLaw::hertz_mindlin
+          ? fmt::format("E = {:g} Pa, A_n = {:g} s", m.youngs, m.damping)
+          : fmt::format("linear law, k_n = {:g} N/m, e = {:g}", m.stiffness, m.restitution);
   return fmt::format(
-      "{} {}: AR {}, {} particles ({} spheres), {} wall spheres, mu = {:g}, E = {:g} Pa, A_n = {:g} s, "
+      "{} {}: AR {}, {} particles ({} spheres), {} wall spheres, mu = {:g}, {}, "
       "dt = {:.4g} s (bound {:.4g} s), {} threads, t = {:g} -> {:g} s",
       program, output, c.aspect_ratio, particles, particle_spheres, s.num_spheres() - particle_spheres,
-      c.material.friction, c.material.youngs, c.material.damping, dt, scene_step_bound(c).bound.dt,
-      omp_get_max_threads(), s.time, t_end);
+      m.friction, law, dt, scene_step_bound(c).bound.dt, omp_get_max_threads(), s.time, t_end);
 }
 
 std::string step_accuracy_line(const SceneConfig& c, Scalar dt) {

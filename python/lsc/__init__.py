@@ -100,7 +100,8 @@ class State:
     """A state group as arrays. Bodies: x, v, w, q (w,x,y,z), mass, inertia,
     first, count, kinematic; spheres: sphere_r, sphere_body, sphere_offset and
     sphere_x (world positions, computed from the bodies: rods included);
-    domain_lo, domain_hi, periodic; material (dict); time, step."""
+    domain_lo, domain_hi, periodic; material (dict: "law" and the law's
+    parameters, as the HDF5 attributes name them); time, step."""
 
     def __init__(self, g):
         b, s = g["bodies"], g["spheres"]
@@ -111,7 +112,11 @@ class State:
         self.sphere_r, self.sphere_body, self.sphere_offset = s["r"][()], s["body"][()], s["offset"][()]
         self.domain_lo, self.domain_hi = g["domain/lo"][()], g["domain/hi"][()]
         self.periodic = g["domain/periodic"][()].astype(bool)
-        self.material = {k: float(v) for k, v in g["material"].attrs.items() if not k.endswith("_units")}
+        # The law (a name; "hertz_mindlin" in files before it was stored) and its parameters.
+        m = g["material"].attrs
+        self.material = {k: float(v) for k, v in m.items() if not k.endswith("_units") and k != "law"}
+        law = m.get("law", "hertz_mindlin")
+        self.material["law"] = law.decode() if isinstance(law, bytes) else str(law)
         self.time, self.step = float(g.attrs.get("time", 0.0)), int(g.attrs.get("step", 0))
         self.update_spheres()
 

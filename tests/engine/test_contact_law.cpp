@@ -220,3 +220,116 @@ TEST(NormalLaw, PredictedDampingVelocityResolvesTheContactTime) {
     EXPECT_LT(3 * p, h) << n << " steps";
   }
 }
+
+// ---- The linear spring-dashpot (contact_law.hpp), against the same kinds
+// of independent calculation.
+
+namespace {
+
+// m* xi'' = -max(0, k xi + gamma xi') from xi = 0, xi' = v (RK4, tiny step),
+// gamma = 2 beta sqrt(m* k), beta = -ln e / sqrt(pi^2 + ln^2 e); `cap`
+// false integrates the dashpot that may pull, whose restitution is e.
+OdeResult integrate_linear_ode(double m, double k, double e, double v, bool cap = true) {
+  const double beta = -std::log(e) / std::sqrt(M_PI * M_PI + std::log(e) * std::log(e));
+  const double gamma = 2 * beta * std::sqrt(m * k);
+  auto acc = [&](double xi, double xd) {
+    if (xi <= 0) return 0.0;
+    const double f = k * xi + gamma * xd;
+    return -(cap ? std::max(0.0, f) : f) / m;
+  };
+  const double h = M_PI * std::sqrt(m / k) / 20000;
+  double xi = 0, xd = v, t = 0;
+  for (;;) {
+    const double k1x = xd, k1v = acc(xi, xd);
+    const double k2x = xd + 0.5 * h * k1v, k2v = acc(xi + 0.5 * h * k1x, xd + 0.5 * h * k1v);
+    const double k3x = xd + 0.5 * h * k2v, k3v = acc(xi + 0.5 * h * k2x, xd + 0.5 * h * k2v);
+    const double k4x = xd + h * k3v, k4v = acc(xi + h * k3x, xd + h * k3v);
+    const double nxi = xi + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double nxd = xd + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (t > 0 && nxi <= 0) {
+      const double frac = xi / (xi - nxi);
+      return {-(xd + frac * (nxd - xd)) / v, t + frac * h};
+    }
+    xi = nxi;
+    xd = nxd;
+    t += h;
+  }
+}
+
+CollisionSetup linear_setup(double k, double e, double v) {
+  CollisionSetup c = setup(2.5e-3, 0.0, v);
+  c.material.law = ContactLaw::linear;
+  c.material.stiffness = k;
+  c.material.restitution = e;
+  return c;
+}
+
+}  // namespace
+
+class LinearLaw : public ::testing::TestWithParam<std::tuple<double, double, double>> {};
+
+TEST_P(LinearLaw, RestitutionAndDurationMatchIndependentOde) {
+  const auto [k, e, v] = GetParam();
+  CollisionSetup c = linear_setup(k, e, v);
+  const OdeResult ode = integrate_linear_ode(effective_mass(c), k, e, v);
+  // (A finer step than for Hertz: the dashpot's force jumps to gamma v at
+  // the touch, which costs ~gamma dt / m* of the restitution, 2e-4 at
+  // t_c / 2000.)
+  c.dt = ode.contact_time / 20000;
+  const CollisionResult sim = simulate_collision(c);
+  EXPECT_NEAR(sim.restitution, ode.restitution, 1e-4) << "k=" << k << " e=" << e << " v=" << v;
+  EXPECT_NEAR(sim.contact_time / ode.contact_time, 1.0, 1e-4);
+  // The cap (no pull) lets the spheres go with more than e (0.47 for 0.4).
+  EXPECT_GE(sim.restitution, e - 1e-4);
+}
+
+INSTANTIATE_TEST_SUITE_P(Range, LinearLaw,
+                         ::testing::Combine(::testing::Values(1e3, 4e3, 1e5),
+                                            ::testing::Values(1.0, 0.9, 0.4, 0.1),
+                                            ::testing::Values(0.1, 2.0)));
+
+TEST(LinearLaw, TheDashpotAloneRestitutesE) {
+  // Without the cap the damped oscillator returns with e at any mass: the
+  // constant beta is right (the independent ODE, against e itself).
+  for (double e : {0.9, 0.4, 0.1})
+    for (double m : {1e-5, 1e-3})
+      EXPECT_NEAR(integrate_linear_ode(m, 4e3, e, 1.0, false).restitution, e, 5e-5);
+}
+
+TEST(LinearLaw, ElasticImpactIsHalfAPeriodAtAnySpeed) {
+  for (double v : {0.05, 1.0, 4.0}) {
+    CollisionSetup c = linear_setup(4e3, 1.0, v);
+    const double m = effective_mass(c), tc = M_PI * std::sqrt(m / 4e3);
+    c.dt = tc / 4000;
+    const CollisionResult sim = simulate_collision(c);
+    EXPECT_NEAR(sim.contact_time / tc, 1.0, 1e-5) << "v=" << v;
+    EXPECT_NEAR(sim.max_overlap / (v * std::sqrt(m / 4e3)), 1.0, 1e-5);
+    EXPECT_NEAR(sim.restitution, 1.0, 1e-6);
+    EXPECT_NEAR(contact_time(c.material, m, 1.25e-3, v) / tc, 1.0, 1e-12);
+  }
+}
+
+TEST(LinearLaw, ObliqueSlidingImpactMatchesImpulseBalance) {
+  // As TangentialLaw.ObliqueSliding…: a stiff elastic spring, sliding throughout.
+  CollisionSetup c = linear_setup(1e9, 1.0, std::hypot(0.05, 0.1));
+  c.friction = true;
+  c.material.friction = 0.1;
+  c.angle_deg = std::atan2(0.1, 0.05) * 180 / M_PI;
+  const CollisionResult coarse = simulate_collision(c);
+  c.dt = coarse.contact_time / 2000;
+  const CollisionResult r = simulate_collision(c);
+  const double drop = 3.5 * 0.1 * (1 + r.restitution) * 0.05 / 0.1;
+  ASSERT_LT(drop, 0.9);
+  EXPECT_NEAR((1 - r.tangential_ratio) / drop, 1.0, 1e-2);
+}
+
+TEST(LinearLaw, StepBoundIsTheSpringsFrequencyOrTheDashpotsRate) {
+  const Material m = linear_setup(4e3, 0.4, 1).material;
+  const double ms = 1e-4, omega = std::sqrt(4e3 / ms);
+  const StepBound b = step_bound(m, ms, 1e-3, 1e-4);
+  const double beta = -std::log(0.4) / std::sqrt(M_PI * M_PI + std::log(0.4) * std::log(0.4));
+  EXPECT_NEAR(b.omega, omega, 1e-9 * omega);
+  EXPECT_NEAR(b.gamma, 2 * beta * omega, 1e-9 * omega);
+  EXPECT_NEAR(b.dt, 1 / omega, 1e-12);
+  EXPECT_TRUE(step_bound(linear_setup(4e3, 0.01, 1).material, ms, 1e-3, 1e-4).damping_limited);
+}

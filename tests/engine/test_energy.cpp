@@ -3,7 +3,8 @@
 // Every term of the balance is computed here from the state and the contact
 // forces the engine reports, with the contact law written out again (SPEC §2),
 // not from the engine's own energy functions:
-//   W_walls + W_gravity = dE_kin + dU_Hertz + D_damping + D_sliding,
+//   W_walls + W_gravity = dE_kin + dU_Hertz + D_damping + D_sliding
+// (U_Hertz: the linear law's spring energy for that law),
 // where D_sliding is what the Mindlin springs lost to slip: the work they did
 // on the bodies minus the change of their stored energy |s|^2 / (2 k_t). The
 // balance closes only if the forces and torques reach the bodies as the
@@ -72,8 +73,12 @@ Snapshot snapshot(Simulation& sim) {
                    (li * s.bodies.w[c.bi] + lj * s.bodies.w[c.bj]).cross(n);
     const double vn = v.dot(n);
     const Vec3 vt = v - vn * n;
+    // The elastic normal force and stored energies of the law: Hertz (SPEC
+    // §2), or the linear spring k_n xi with k_t = 2/7 k_n (contact_law.hpp).
+    const bool linear = m.law == ContactLaw::linear;
     const double k = 4.0 / 3.0 * e_star * std::sqrt(r_star);
-    const double fn = c.force.dot(n), f_hertz = k * std::pow(xi, 1.5);
+    const double fn = c.force.dot(n), f_hertz = linear ? m.stiffness * xi : k * std::pow(xi, 1.5);
+    const double k_t = linear ? 2.0 / 7.0 * m.stiffness : 8 * g_star * std::sqrt(r_star * xi);
     const Vec3 ft = c.force - fn * n;
     const auto it = springs.find({c.si, c.sj});
     const Vec3 spring = it == springs.end() ? Vec3::Zero() : it->second;
@@ -83,8 +88,8 @@ Snapshot snapshot(Simulation& sim) {
     // would count as damping what the cap removes again.)
     const bool sliding = m.friction > 0 && ft.norm() >= (1 - 1e-9) * m.friction * fn;
     const Vec3 f_slip = sliding ? ft : spring;
-    out.hertz += 0.4 * k * std::pow(xi, 2.5);
-    out.spring += spring.squaredNorm() / (2 * 8 * g_star * std::sqrt(r_star * xi));  // k_t = 8 G* sqrt(R* xi)
+    out.hertz += linear ? 0.5 * m.stiffness * xi * xi : 0.4 * k * std::pow(xi, 2.5);
+    out.spring += spring.squaredNorm() / (2 * k_t);  // Hertz-Mindlin: k_t = 8 G* sqrt(R* xi)
     out.damping_rate += -(fn - f_hertz) * vn - (ft - f_slip).dot(vt);
     out.spring_power += f_slip.dot(vt);
     if (m.friction > 0) out.worst_coulomb = std::max(out.worst_coulomb, ft.norm() / (m.friction * fn));
@@ -93,7 +98,7 @@ Snapshot snapshot(Simulation& sim) {
   return out;
 }
 
-SceneConfig bed_config(int aspect_ratio, double mu) {
+SceneConfig bed_config(int aspect_ratio, double mu, ContactLaw law) {
   SceneConfig c = parse_config(R"([cell]
 size = [4, 9, 8]
 [particles]
@@ -107,6 +112,10 @@ min_time = 0.1
                                "test");
   c.aspect_ratio = aspect_ratio;
   c.material.friction = mu;
+  // The linear law: a spring of about the Hertz contact's stiffness here.
+  c.material.law = law;
+  c.material.stiffness = 600;
+  c.material.restitution = 0.4;
   // Twice the default rule's steps per contact: the accounting here is a
   // trapezoidal quadrature of the rates (error second order in dt), which at
   // the default step leaves ~7e-4 of the work at mu = 0.01 (measured over
@@ -125,8 +134,8 @@ struct Balance {
 
 // Fills the bed, shears it for a while, then accounts for `steps` steps
 // (trapezoidal rule for the rates, one evaluation per step).
-Balance sheared_balance(int aspect_ratio, double mu, int steps) {
-  const SceneConfig c = bed_config(aspect_ratio, mu);
+Balance sheared_balance(int aspect_ratio, double mu, ContactLaw law, int steps) {
+  const SceneConfig c = bed_config(aspect_ratio, mu, law);
   State s = fill_cell(c, generate_diameters(c), false).state;
   set_wall_velocities(s, c.shear_speed);
   const double dt = scene_time_step(c, s);
@@ -154,8 +163,8 @@ Balance sheared_balance(int aspect_ratio, double mu, int steps) {
   return b;
 }
 
-void expect_balance_closes(int aspect_ratio, double mu) {
-  const Balance b = sheared_balance(aspect_ratio, mu, 10000);
+void expect_balance_closes(int aspect_ratio, double mu, ContactLaw law = ContactLaw::hertz_mindlin) {
+  const Balance b = sheared_balance(aspect_ratio, mu, law, 10000);
   const double work = std::abs(b.w_walls) + std::abs(b.w_gravity);
   testing::Test::RecordProperty("residual_over_work", std::to_string(b.residual() / work));
   EXPECT_GT(b.w_walls, 0) << "walls " << b.w_walls << " gravity " << b.w_gravity << " kinetic " << b.d_kinetic
@@ -175,6 +184,8 @@ void expect_balance_closes(int aspect_ratio, double mu) {
 TEST(EnergyBalance, ShearedSphereBedAtLowFriction) { expect_balance_closes(1, 0.01); }
 TEST(EnergyBalance, ShearedSphereBedAtHighFriction) { expect_balance_closes(1, 0.8); }
 TEST(EnergyBalance, ShearedRodBedAtHighFriction) { expect_balance_closes(3, 0.8); }
+TEST(EnergyBalance, LinearLawSphereBedAtLowFriction) { expect_balance_closes(1, 0.01, ContactLaw::linear); }
+TEST(EnergyBalance, LinearLawRodBedAtHighFriction) { expect_balance_closes(3, 0.8, ContactLaw::linear); }
 
 namespace {
 double max_quaternion_error(const State& s) {

@@ -478,3 +478,39 @@ TEST_F(Schema, ReadStateRejectsOtherDefects) {
   expect_error([&] { read_state(f.open_group("radius")); }, {path, "/radius/spheres/r", "row 4"});
   expect_error([&] { read_state(f.open_group("hist")); }, {path, "/hist/history/j", "out of range"});
 }
+
+// A state of the linear law keeps its law and parameters, and stores none
+// of the Hertz-Mindlin ones; a file without `law` is Hertz-Mindlin.
+TEST_F(Schema, TheMaterialGroupHoldsTheLawAndOnlyItsParameters) {
+  State s = make_state();
+  s.material.law = ContactLaw::linear;
+  s.material.stiffness = 1234.5;
+  s.material.restitution = 0.66;
+  {
+    h5::File f = h5::File::create(file("linear.h5"));
+    write_state(f.create_group("state"), s);
+  }
+  {
+    h5::File f = h5::File::open(file("linear.h5"));
+    const h5::Group m = f.open_group("state").open_group("material");
+    EXPECT_EQ(m.attr_string("law"), "linear");
+    EXPECT_EQ(m.attr_string("k_n_units"), "N/m");
+    EXPECT_FALSE(m.has_attr("E"));
+    EXPECT_FALSE(m.has_attr("A_n"));
+    const State r = read_state(f.open_group("state"));
+    EXPECT_EQ(r.material.law, ContactLaw::linear);
+    EXPECT_EQ(r.material.stiffness, 1234.5);
+    EXPECT_EQ(r.material.restitution, 0.66);
+    EXPECT_EQ(r.material.density, s.material.density);
+  }
+  s = make_state();
+  {
+    h5::File f = h5::File::create(file("old.h5"));
+    write_state(f.create_group("state"), s);
+    ASSERT_GE(H5Adelete(f.open_group("state").open_group("material").id(), "law"), 0);
+  }
+  h5::File f = h5::File::open(file("old.h5"));
+  const State r = read_state(f.open_group("state"));
+  EXPECT_EQ(r.material.law, ContactLaw::hertz_mindlin);
+  EXPECT_EQ(r.material.youngs, s.material.youngs);
+}

@@ -73,6 +73,7 @@ class Reader(unittest.TestCase):
         np.testing.assert_allclose(s.rod_axis[1], R[:, 2], atol=1e-14)
         self.assertEqual(list(s.particles), [1])
         self.assertEqual(s.material["rho"], 850)
+        self.assertEqual(s.material["law"], "hertz_mindlin")  # a file from before the law was stored
         self.assertEqual(s.time, 2.5)
         self.assertEqual(lsc.kind(self.path("s.h5")), "state")
         self.assertEqual(lsc.config(self.path("s.h5"))["material"]["friction"], 0.4)

@@ -3,6 +3,7 @@
 // naming the setting and the type.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -122,4 +123,64 @@ TEST(Config, EachStageTakesItsOwnSectionsOfTheScene) {
             "coarsegrain.cell_size = 0.0\ncoarsegrain.method = 'exact'\n"
             "coarsegrain.kernel_radius = 0.0\ncoarsegrain.branch = 'body'\n"
             "coarsegrain.window = [1.0, 2.0]\n");
+}
+
+// Each contact law reads its own material keys: a scene of one law lists
+// only its keys, refuses the other law's, and a --set of material.law
+// switches the keys with it.
+TEST(Config, EachContactLawTakesOnlyItsOwnMaterialKeys) {
+  const SceneConfig lin =
+      parse_config("[material]\nlaw = \"linear\"\nstiffness = 2500.0\nrestitution = 0.7\n", "t");
+  EXPECT_EQ(lin.material.law, ContactLaw::linear);
+  EXPECT_EQ(lin.material.stiffness, 2500.0);
+  EXPECT_EQ(lin.material.restitution, 0.7);
+  const std::string toml = lin.to_toml();
+  EXPECT_NE(toml.find("law = 'linear'"), std::string::npos) << toml;
+  EXPECT_NE(toml.find("stiffness = 2500"), std::string::npos) << toml;
+  EXPECT_EQ(toml.find("youngs"), std::string::npos) << toml;
+  EXPECT_EQ(toml.find("damping = "), std::string::npos) << toml;
+  EXPECT_EQ(parse_config(toml, "round trip").to_toml(), toml);
+  const std::string hertz = default_config().to_toml();
+  EXPECT_EQ(hertz.find("stiffness"), std::string::npos);
+  EXPECT_NE(hertz.find("law = 'hertz_mindlin'"), std::string::npos);
+
+  auto usage_message = [](auto&& f) {
+    try {
+      f();
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  // The other law's keys are refused, naming the key and both laws.
+  const std::string mixed =
+      usage_message([] { parse_config("[material]\nlaw = \"linear\"\nyoungs = 1e6\n", "s.toml"); });
+  EXPECT_NE(mixed.find("s.toml: material.youngs: a parameter of material.law = \"hertz_mindlin\""),
+            std::string::npos)
+      << mixed;
+  EXPECT_NE(
+      usage_message([] { parse_config("[material]\nlaw = \"hooke\"\n", "s"); }).find("not a contact law"),
+      std::string::npos);
+  SceneConfig c = default_config();
+  EXPECT_NE(usage_message([&] { set_value(c, "material.stiffness", "100"); }).find("set material.law first"),
+            std::string::npos);
+  EXPECT_NE(usage_message([&] { set_value(c, "material.restitution", "1.5"); }).find("material.law"),
+            std::string::npos);
+  // Switching the law drops the old law's keys and takes the new law's defaults.
+  set_value(c, "material.law", "linear");
+  set_value(c, "material.stiffness", "100");
+  EXPECT_EQ(c.material.law, ContactLaw::linear);
+  EXPECT_EQ(c.material.stiffness, 100.0);
+  EXPECT_EQ(c.to_toml().find("youngs"), std::string::npos);
+  EXPECT_NE(usage_message([&] { set_value(c, "material.restitution", "1.5"); }).find("material.restitution"),
+            std::string::npos);
+  // The differences between the two laws' scenes are listed by key.
+  const std::vector<std::string> d = config_differences(default_config(), c);
+  auto listed = [&](const std::string& s) {
+    return std::any_of(d.begin(), d.end(), [&](const std::string& x) { return x.rfind(s, 0) == 0; });
+  };
+  EXPECT_TRUE(listed("material.law = 'hertz_mindlin' -> 'linear'"));
+  EXPECT_TRUE(listed("material.youngs = 10000000"));
+  EXPECT_TRUE(listed("material.stiffness = (none) -> 100"));
+  EXPECT_FALSE(listed("material.density"));
 }

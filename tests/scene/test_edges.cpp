@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -282,4 +283,19 @@ TEST(Edges, ValidateRunsOnTheDefaultsItShows) {
   ASSERT_EQ(sh(bin + "/lsc-validate collision > " + at("collision.json")), 0) << last_stderr();
   EXPECT_NE(file_bytes(at("collision.json")).find("\"restitution\": 0."), std::string::npos)
       << file_bytes(at("collision.json"));
+  // The linear law: elastic, its contact time is pi sqrt(m* / k_n).
+  ASSERT_EQ(sh(bin + "/lsc-validate collision --law linear --stiffness 4000 --restitution 1 --dt 1e-7 > " +
+               at("linear.json")),
+            0)
+      << last_stderr();
+  const std::string j = file_bytes(at("linear.json"));
+  const auto at_tc = j.find("\"contact_time\": ");
+  ASSERT_NE(at_tc, std::string::npos) << j;
+  const double m_star = 0.5 * 850 * 4.0 / 3.0 * M_PI * std::pow(2.5e-3, 3);
+  EXPECT_NEAR(std::stod(j.substr(at_tc + 16)) / (M_PI * std::sqrt(m_star / 4000)), 1.0, 1e-4) << j;
+  // Another law's parameter is refused, not ignored.
+  EXPECT_EQ(sh(bin + "/lsc-validate collision --law linear --youngs 1e6"), kExitUsage);
+  EXPECT_NE(last_stderr().find("--youngs is a parameter of the hertz_mindlin law"), std::string::npos)
+      << last_stderr();
+  EXPECT_EQ(sh(bin + "/lsc-validate collision --stiffness 100"), kExitUsage);
 }

@@ -301,6 +301,9 @@ TEST(Shear, PhysicsOverridesTakeEffectAndAreRecorded) {
        [](const SceneConfig& c) { return c.material.damping; }, 2e-5},
       {"--set material.density=1700", [](const State& s) { return s.material.density; },
        [](const SceneConfig& c) { return c.material.density; }, 1700},
+      {"--set material.law=linear --set material.stiffness=2000",
+       [](const State& s) { return s.material.law == ContactLaw::linear ? s.material.stiffness : 0; },
+       [](const SceneConfig& c) { return c.material.stiffness; }, 2000},
       {"--set run.gravity=4.0", [](const State& s) { return -s.gravity.z(); },
        [](const SceneConfig& c) { return c.gravity; }, 4.0},
   };
