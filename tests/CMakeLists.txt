@@ -45,6 +45,12 @@ if(TARGET lscvtk)
   add_test(NAME paraview_state COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_paraview.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
   set_tests_properties(paraview_state PROPERTIES TIMEOUT 600)
 endif()
+# The gold files (tests/regression/README.md): each stage's output of the
+# gold cases, bit for bit on a build of the gold's signature; skipped (77)
+# after a layout check on another compiler or CPU type.
+add_test(NAME regression_gold COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_gold.sh ${CMAKE_BINARY_DIR}/bin
+                                      ${CMAKE_CXX_COMPILER} ${LSC_NATIVE})
+set_tests_properties(regression_gold PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 # The README's "One case by hand" commands, pasted into a shell.
 add_test(NAME readme_by_hand COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_readme.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 # cmake --install into a fresh prefix, and the programs run from there.
