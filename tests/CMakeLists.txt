@@ -37,6 +37,9 @@ set_tests_properties(study_makefile PROPERTIES TIMEOUT 600 RESOURCE_LOCK makefil
 # Make follows the settings (stamps per stage).
 add_test(NAME make_follows_settings COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_make_settings.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(make_follows_settings PROPERTIES TIMEOUT 600 RESOURCE_LOCK makefile_build)
+# The shape study's target on the tiny scene (AR 1 and 3, two fills each).
+add_test(NAME make_shapes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_shapes.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(make_shapes PROPERTIES TIMEOUT 600 RESOURCE_LOCK makefile_build)
 # A shear carried to a new machine (scripts/inflight.py) continues bit for bit.
 add_test(NAME inflight_shear COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_inflight.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(inflight_shear PROPERTIES TIMEOUT 600 RESOURCE_LOCK makefile_build)

@@ -32,7 +32,7 @@ endif()
 # Python tools look for the module there; make -f PREFIX/share/lsc/Makefile.runs
 # runs a study with the programs of PREFIX/bin).
 install(TARGETS ${LSC_TOOLS} RUNTIME DESTINATION bin)
-install(PROGRAMS lsc-plot lsc-report lsc-summary lsc-compare lsc-accuracy DESTINATION bin)
+install(PROGRAMS lsc-plot lsc-report lsc-summary lsc-compare lsc-accuracy lsc-shapes DESTINATION bin)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/python/lsc DESTINATION share/lsc/python PATTERN __pycache__ EXCLUDE)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/pipelines/ DESTINATION share/lsc/pipelines USE_SOURCE_PERMISSIONS)
 install(FILES ${CMAKE_SOURCE_DIR}/Makefile.runs DESTINATION share/lsc)

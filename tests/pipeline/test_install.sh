@@ -16,7 +16,7 @@ for t in lsc-vtk lsc-render; do
   [ ! -x "$build/bin/$t" ] || "$prefix/bin/$t" --help >/dev/null || fail "$t --help"
 done
 cd "$prefix"  # away from the source tree
-for t in lsc-plot lsc-report lsc-summary lsc-compare; do /usr/bin/python3 "$prefix/bin/$t" --help >/dev/null || fail "$t --help"; done
+for t in lsc-plot lsc-report lsc-summary lsc-compare lsc-shapes; do /usr/bin/python3 "$prefix/bin/$t" --help >/dev/null || fail "$t --help"; done
 /usr/bin/python3 "$prefix/bin/lsc-report" --help | tr -d " \n" | grep -q "share/lsc/data/paper_targets.toml" ||
   fail "lsc-report does not default to the installed targets"
 [ -f "$prefix/share/lsc/pipelines/lsc.toml" ] || fail "no scenes"
