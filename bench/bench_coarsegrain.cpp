@@ -19,6 +19,7 @@
 #include "libcommon/analysis/band_fit.hpp"
 #include "libcommon/analysis/coarsegrain.hpp"
 #include "libcommon/engine/neighbor.hpp"
+#include "libcommon/engine/particle_template.hpp"
 #include "libcommon/engine/rigid_body.hpp"
 #include "libcommon/io/schema.hpp"
 #include "libcommon/scene/shear_cell.hpp"

@@ -3,6 +3,7 @@
 #include <random>
 
 #include "libcommon/engine/neighbor.hpp"
+#include "libcommon/engine/particle_template.hpp"
 #include "libcommon/engine/rigid_body.hpp"
 #include "libcommon/engine/state.hpp"
 

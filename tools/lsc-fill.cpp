@@ -34,7 +34,15 @@ int run(int argc, char** argv) {
   const SceneConfig stored = parse_config(read_provenance(in).config_toml, input + ":/config");
   const SceneConfig c = flags.resolve(Stage::fill, stored.to_toml(), input + ":/config");
   refuse_changes(stored, c, kFixedByParticles, input, "generate new particles (lsc-generate) instead");
-  const std::vector<Scalar> d = in.open_group("particles").read_f64("diameter");
+  const h5::Group pg = in.open_group("particles");
+  const std::vector<Scalar> d = pg.read_f64("diameter");
+  // The template the particles were made for (files before it was stored: the scene's).
+  if (pg.exists("template")) {
+    const ParticleTemplate t = read_template(pg.open_group("template")), want = c.particle();
+    if (t.offsets != want.offsets || t.radii != want.radii)
+      throw Error(input + ":/particles/template: a " + t.shape + " of " + std::to_string(t.n) +
+                  ", not the scene's particles (" + want.shape + " of " + std::to_string(want.n) + ")");
+  }
   for (Scalar v : d)
     if (!(std::isfinite(v) && v > 0)) throw Error(input + ":/particles/diameter: non-positive or NaN value");
 

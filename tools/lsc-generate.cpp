@@ -28,6 +28,7 @@ int run(int argc, char** argv) {
   h5::Group g = out.file().create_group("particles");
   g.write("diameter", d, "m");
   g.set_attr("aspect_ratio", static_cast<int64_t>(c.aspect_ratio));
+  write_template(g.create_group("template"), c.particle());
   g.set_attr("seed", c.seed);
   out.commit();
   return 0;

@@ -53,6 +53,7 @@ int run(int argc, char** argv) {
       if (c.count > 0 && s.bodies.count[b] != c.aspect_ratio)
         throw Error(data + ": particles of different numbers of spheres; one aspect ratio per state");
       c.aspect_ratio = s.bodies.count[b];
+      c.shape = "chain";
       ++c.count;
     }
   const Scalar overlap = max_relative_overlap(s);

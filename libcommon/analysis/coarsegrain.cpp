@@ -9,7 +9,7 @@
 
 #include "libcommon/base/cli.hpp"
 #include "libcommon/base/overlap.hpp"
-#include "libcommon/engine/rigid_body.hpp"
+#include "libcommon/engine/particle_template.hpp"
 #include "libcommon/scene/shear_cell.hpp"
 #include "libcommon/scene/stages.hpp"
 #include "libcommon/scene/steady.hpp"
@@ -220,9 +220,11 @@ Scalar default_cell_size(const SceneConfig& cfg) {
   // spheres' beds, 6-8 mm in the rods') holds two rows or more: a quarter
   // of the diameter for spheres (1.9 mm, the accuracy sweep's reference;
   // half of it left one row per slice, whose pressure followed the wall
-  // layering), half the constituent-sphere diameter d / AR^(1/3) for rods.
-  if (cfg.aspect_ratio <= 1) return 0.25 * cfg.mean_diameter;
-  return 0.5 * rod_sphere_diameter(cfg.mean_diameter, cfg.aspect_ratio);
+  // layering), half the smallest constituent-sphere diameter for rods
+  // (d / AR^(1/3) for a chain of AR).
+  const ParticleTemplate t = cfg.particle();
+  if (!t.elongated()) return 0.25 * cfg.mean_diameter;
+  return t.smallest_radius(cfg.mean_diameter);
 }
 
 Grid default_grid(const State& s, const SceneConfig& cfg, Scalar cell_size) {

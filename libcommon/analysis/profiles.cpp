@@ -7,6 +7,7 @@
 
 #include "libcommon/analysis/coarsegrain.hpp"
 #include "libcommon/base/cli.hpp"
+#include "libcommon/engine/particle_template.hpp"
 #include "libcommon/scene/shear_cell.hpp"
 
 namespace lsc {
@@ -88,10 +89,8 @@ std::vector<Scalar> surface_profile(const std::vector<Scalar>& z_centres, int ny
   return h;
 }
 
-Vec3 rod_axis(const Quat& q) { return q * Vec3::UnitZ(); }
-
 Scalar theta_x(const Quat& q) {
-  const Vec3 p = rod_axis(q).normalized();
+  const Vec3 p = body_axis(q).normalized();
   return std::acos(std::min(Scalar(1), std::abs(p.x())));  // SPEC §4: arccos |p . x|
 }
 
@@ -641,7 +640,7 @@ Profiles compute_profiles(const ProfilesData& d, const SceneConfig& cfg, const P
   p.series = d.series;
   for (std::size_t b = 0; b < d.initial.num_bodies(); ++b)
     p.particles += d.initial.bodies.kinematic[b] ? 0 : 1;
-  p.steady = detect_steady(p.series, p, cfg.aspect_ratio > 1);
+  p.steady = detect_steady(p.series, p, cfg.particle().elongated());
   laguerre_packing(d, opt, p);
   return p;
 }

@@ -69,10 +69,8 @@ std::vector<Scalar> layer_profile(const std::vector<Scalar>& f, int ny, int nz, 
 std::vector<Scalar> surface_profile(const std::vector<Scalar>& z_centres, int ny,
                                     const std::vector<Scalar>& phi);
 
-// Rod axis p = q * (0, 0, 1) (rods are chains along their body z axis) and
-// its angle to the shear direction x, theta_x = arccos(|p . x|) in [0, pi/2]
-// radians.
-Vec3 rod_axis(const Quat& q);
+// The angle of a body's axis p = body_axis(q) (particle_template.hpp) to
+// the shear direction x, theta_x = arccos(|p . x|) in [0, pi/2] radians.
 Scalar theta_x(const Quat& q);
 
 // An axis-aligned selection of body centres in y and z (all x).

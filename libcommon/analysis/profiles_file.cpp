@@ -336,7 +336,7 @@ class JsonObject {
 }  // namespace
 
 std::string summary_json(const Profiles& p) {
-  const bool rods = p.cfg.aspect_ratio > 1;
+  const bool rods = p.cfg.particle().elongated();
   auto rod = [&](const Estimate& e) { return rods ? e : Estimate{}; };
   JsonObject j;
   j.number("aspect_ratio", p.cfg.aspect_ratio);

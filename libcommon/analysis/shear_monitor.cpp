@@ -81,7 +81,7 @@ void ShearMonitor::add_to(SteadyState& s) const {
   s.add("pressure_B", time, pressure_B);
   add_differences(s, time, pressure_A, pressure_B, slice_A, slice_B);
   s.add("band_width", time, band_width);
-  if (cfg_.aspect_ratio > 1) {
+  if (cfg_.particle().elongated()) {
     s.add("theta_x_A", time, theta_x_A);
     s.add("theta_x_B", time, theta_x_B);
   }

@@ -5,14 +5,6 @@
 
 namespace lsc {
 
-void rod_shape(Scalar d_eq, int aspect_ratio, std::vector<Vec3>& offsets, std::vector<Scalar>& radii) {
-  if (aspect_ratio < 1) throw Error("rod_shape: aspect ratio must be >= 1");
-  const Scalar d = rod_sphere_diameter(d_eq, aspect_ratio);
-  offsets.clear();
-  radii.assign(aspect_ratio, d / 2);
-  for (int k = 0; k < aspect_ratio; ++k) offsets.emplace_back(0, 0, (k - 0.5 * (aspect_ratio - 1)) * d);
-}
-
 namespace {
 // Free rotation about principal axis A by the angle phi it turns in time h,
 // phi = h pi_A / I_A. The half-angle rotation is the Cayley form with

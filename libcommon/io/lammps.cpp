@@ -204,7 +204,7 @@ DataFile parse_data(std::istream& in, const std::string& origin) {
 }
 
 // The body frame of a rod: its axis (first to last sphere) on body z, as
-// the engine's rods have it (rod_axis). Spheres off that line are refused.
+// the engine's rods have it (body_axis). Spheres off that line are refused.
 Quat rod_frame(const std::vector<const Atom*>& parts, const std::string& origin, int64_t mol) {
   if (parts.size() < 2) return Quat::Identity();
   const Vec3 a = parts.front()->x, axis = parts.back()->x - a;

@@ -148,6 +148,32 @@ h5::File open_checked(const std::string& path, const std::string& kind) {
 
 // ---- state ----
 
+void write_template(const h5::Group& g, const ParticleTemplate& t) {
+  g.set_attr("shape", t.shape);
+  g.set_attr("n", int64_t{t.n});
+  g.set_attr("equivalent", t.equivalent);
+  g.write("offsets", t.offsets, "1");
+  g.write("radii", t.radii, "1");
+}
+
+ParticleTemplate read_template(const h5::Group& g) {
+  ParticleTemplate t;
+  t.shape = g.attr_string("shape");
+  t.n = static_cast<int>(g.attr_int("n"));
+  t.equivalent = g.attr_double("equivalent");
+  t.offsets = g.read_vec3("offsets");
+  t.radii = g.read_f64("radii");
+  ParticleTemplate built;
+  try {
+    built = particle_template(t.shape, t.n);
+  } catch (const Error& e) {
+    bad_attr(g, "shape", e.what());
+  }
+  if (t.offsets != built.offsets || t.radii != built.radii || t.equivalent != built.equivalent)
+    bad(g, "offsets", "not the spheres of the registry's " + t.shape + " of " + std::to_string(t.n));
+  return t;
+}
+
 void write_state(const h5::Group& g, const State& s) {
   const Bodies& b = s.bodies;
   const Spheres& sp = s.spheres;

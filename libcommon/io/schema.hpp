@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "libcommon/engine/particle_template.hpp"
 #include "libcommon/engine/state.hpp"
 #include "libcommon/io/h5.hpp"
 
@@ -50,6 +51,13 @@ h5::File open_checked(const std::string& path, const std::string& kind);
 // The full State under group g (domain, material, gravity, time, step,
 // bodies, spheres, contact history). read_state validates lengths, finiteness,
 // positivity and index ranges and throws lsc::Error naming the dataset.
+// The particles' template (particles.h5: /particles/template): attributes
+// shape, n and equivalent, datasets offsets (n x 3) and radii (n) in units
+// of its length (ParticleTemplate). read_template refuses a template the
+// registry would not build.
+void write_template(const h5::Group& g, const ParticleTemplate& t);
+ParticleTemplate read_template(const h5::Group& g);
+
 void write_state(const h5::Group& g, const State& s);
 State read_state(const h5::Group& g);
 

@@ -14,7 +14,6 @@
 #include <vector>
 
 #include "libcommon/base/cli.hpp"
-#include "libcommon/engine/rigid_body.hpp"
 
 namespace lsc {
 
@@ -46,6 +45,7 @@ std::vector<Field> fields(SceneConfig& c) {
       {"particles", "count", &c.count},
       {"particles", "mean_diameter", &c.mean_diameter},
       {"particles", "spread", &c.spread},
+      {"particles", "shape", &c.shape},
       {"particles", "aspect_ratio", &c.aspect_ratio},
       {"particles", "seed", &c.seed},
       {"material", "law", &m.law},
@@ -362,13 +362,15 @@ std::string SceneConfig::to_toml() const {
   return out.str();
 }
 
-Scalar min_sphere_radius(const SceneConfig& c) {
-  return 0.5 * rod_sphere_diameter(c.mean_diameter * (1 - c.spread), c.aspect_ratio);
+Scalar min_sphere_radius(const SceneConfig& c) { return step_radii(c).smallest; }
+
+StepRadii step_radii(const SceneConfig& c) {
+  const Scalar r_min = c.particle().smallest_radius(c.mean_diameter * (1 - c.spread));
+  return {r_min, r_min * (1 + c.spread) / (1 - c.spread), c.wall_diameter / 2};
 }
 
-SceneStepBound scene_step_bound(const SceneConfig& c) {
-  const Scalar r_min = min_sphere_radius(c), r_max = r_min * (1 + c.spread) / (1 - c.spread);
-  const Scalar r_wall = c.wall_diameter / 2;
+SceneStepBound scene_step_bound(const SceneConfig& c, const StepRadii& r) {
+  const Scalar r_min = r.smallest, r_max = r.largest, r_wall = r.wall;
   auto mass = [&](Scalar r) { return c.material.density * 4.0 / 3.0 * kPi * r * r * r; };
   SceneStepBound worst{{std::numeric_limits<Scalar>::infinity(), 0, 0, false}, "", c.max_overlap};
   auto check = [&](const std::string& name, Scalar ri, Scalar rj, Scalar m_star) {
@@ -401,6 +403,7 @@ void SceneConfig::validate(bool step_bound, bool relations) const {
           spread);
   require(aspect_ratio >= 1 && aspect_ratio <= 50, "particles.aspect_ratio (AR)",
           "must be an integer in [1, 50]", aspect_ratio);
+  (void)particle();  // a known shape and parameter
   if (material.law == ContactLaw::hertz_mindlin) {
     require_positive("material.youngs", material.youngs);
     require_poisson("material.poisson", material.poisson);
@@ -486,9 +489,9 @@ void check_window_in_run(const SceneConfig& c) {
           c.window_begin);
 }
 
-void check_step_bound(const SceneConfig& c) {
-  const SceneStepBound b = scene_step_bound(c);
-  const Scalar dt = c.dt, rule = default_time_step(min_sphere_radius(c), c.material, c.step_rule);
+TimeStepPlan plan_time_step(const SceneConfig& c, const StepRadii& r) {
+  const SceneStepBound b = scene_step_bound(c, r);
+  const Scalar dt = c.dt, rule = default_time_step(r.smallest, c.material, c.step_rule);
   if (dt > b.bound.dt)
     throw UsageError(
         fmt::format("run.dt = {:.4g} s exceeds the stability bound {}; lower run.dt", dt, b.describe()));
@@ -497,6 +500,7 @@ void check_step_bound(const SceneConfig& c) {
         fmt::format("the default time step {:.4g} s exceeds the stability bound {}; raise "
                     "run.steps_per_contact, or check material.damping and material.youngs",
                     rule, b.describe()));
+  return {dt > 0 ? dt : rule, b, r};
 }
 
 }  // namespace lsc

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "libcommon/engine/material.hpp"
+#include "libcommon/engine/particle_template.hpp"
 
 namespace lsc {
 
@@ -28,6 +29,9 @@ struct SceneConfig {
   int count = 4500;
   Scalar mean_diameter = 7.6e-3;
   Scalar spread = 0.2;
+  // The shape (particle_template: "chain" of aspect_ratio spheres, or
+  // "sphere"); particle() builds it.
+  std::string shape = "chain";
   int aspect_ratio = 1;
   int64_t seed = 1;
   // [material]
@@ -94,23 +98,49 @@ struct SceneConfig {
   // (check_relations) and (step_bound) that the time step, or the default
   // rule's, lies within scene_step_bound; throws UsageError naming the key.
   void validate(bool step_bound = true, bool relations = true) const;
+  // The particles' template (particles.shape, particles.aspect_ratio).
+  ParticleTemplate particle() const { return particle_template(shape, aspect_ratio); }
   std::string to_toml() const;
 };
 
-// The time-step bound of a scene: pair_step_bound (material.hpp) at
-// run.max_overlap of the smaller radius, over its smallest and largest
-// particle spheres, with each other and with a wall sphere; the masses are
-// those of one constituent sphere (a rod's effective mass at a contact is
-// larger, so the bound is conservative). `pair` names the limiting pair.
+// The radii that set a scene's time step and its bound: its smallest and
+// largest particle spheres and its largest wall sphere. step_radii(c): from
+// the settings, the extremes a generated particle can have (before a state
+// exists: the check of a scene); step_radii(c, s) (shear_cell.hpp): a
+// state's own.
+struct StepRadii {
+  Scalar smallest, largest, wall;
+};
+StepRadii step_radii(const SceneConfig& c);
+
+// The time-step bound at radii r: step_bound (material.hpp, the law's) at
+// run.max_overlap of the smaller radius, over the smallest and largest
+// particle spheres, with each other and the smallest with a wall sphere;
+// the masses are those of one constituent sphere (a rod's effective mass at
+// a contact is larger, so the bound is conservative). `pair` names the
+// limiting pair.
 struct SceneStepBound {
   StepBound bound;
   std::string pair;
   Scalar max_overlap;            // the overlap it holds up to, a fraction of the smaller radius
   std::string describe() const;  // "<dt> s (<pair>, limited by ...)"
 };
-SceneStepBound scene_step_bound(const SceneConfig& c);
-// Throws UsageError when run.dt, or the default rule's step, exceeds it.
-void check_step_bound(const SceneConfig& c);
+SceneStepBound scene_step_bound(const SceneConfig& c, const StepRadii& r);
+inline SceneStepBound scene_step_bound(const SceneConfig& c) { return scene_step_bound(c, step_radii(c)); }
+
+// The time step, planned in this one place: run.dt, or with 0 the default
+// rule (default_time_step: the law's contact time of two of the smallest
+// spheres at run.reference_speed over run.steps_per_contact), with the
+// bound at the same radii; throws UsageError naming the setting when the
+// step exceeds the bound.
+struct TimeStepPlan {
+  Scalar dt;
+  SceneStepBound bound;
+  StepRadii radii;
+};
+TimeStepPlan plan_time_step(const SceneConfig& c, const StepRadii& r);
+// plan_time_step at the settings' radii (a scene's check before any state).
+inline void check_step_bound(const SceneConfig& c) { (void)plan_time_step(c, step_radii(c)); }
 // Throws UsageError when settings disagree with each other: a fixed window
 // before shear.min_strain_before_window, a stop rule's window of fewer than
 // 4 output intervals.

@@ -6,6 +6,7 @@
 
 #include "libcommon/base/cli.hpp"
 #include "libcommon/engine/neighbor.hpp"
+#include "libcommon/engine/particle_template.hpp"
 #include "libcommon/engine/rigid_body.hpp"
 
 namespace lsc {
@@ -127,23 +128,25 @@ std::size_t place_particles(State& s, const SceneConfig& c, const std::vector<Sc
   Scalar rmax = dp / 2;
   std::vector<Vec3> off;
   std::vector<Scalar> rad;
+  const ParticleTemplate shape = c.particle();
   for (Scalar d : diameters) {
-    rod_shape(d, c.aspect_ratio, off, rad);
+    shape.place(d, off, rad);
     rmax = std::max(rmax, rad[0]);
   }
   PlacementHash hash(s, L[0], 2 * rmax, max_height);
 
   // Random sequential addition in a layer that rises as it fills: try
   // positions in [z_lo, z_lo + band], raise z_lo after repeated failures.
-  const Scalar band = 3 * c.mean_diameter * c.aspect_ratio;
+  const Scalar band = 3 * c.mean_diameter * shape.n;
   Scalar z_lo = zmin;
   for (std::size_t n = first; n < diameters.size(); ++n) {
-    rod_shape(diameters[n], c.aspect_ratio, off, rad);
-    const Scalar half = std::abs(off.back()[2]) + rad[0];  // half length of the rod
+    shape.place(diameters[n], off, rad);
+    // (A chain: its half length along the axis; the radius across it.)
+    const Scalar half = std::abs(off.back()[2]) + rad[0];
     int failures = 0;
     for (;;) {
       const Quat q = random_rotation(rng);
-      const Vec3 axis = q * Vec3::UnitZ();
+      const Vec3 axis = body_axis(q);
       // Keep the whole body between the side walls and above the bottom.
       const Scalar ey = std::abs(axis[1]) * (half - rad[0]) + rad[0];
       const Scalar ez = std::abs(axis[2]) * (half - rad[0]) + rad[0];
@@ -214,11 +217,15 @@ Scalar min_particle_radius(const State& s) {
   return r;
 }
 
-Scalar scene_time_step(const SceneConfig& c, const State& s) {
-  const Scalar rmin = min_particle_radius(s);
-  if (!std::isfinite(rmin)) throw Error("the state holds no particles");
-  check_step_bound(c);
-  return c.dt > 0 ? c.dt : default_time_step(rmin, c.material, c.step_rule);
+StepRadii step_radii(const SceneConfig& c, const State& s) {
+  StepRadii r{min_particle_radius(s), 0, 0};
+  if (!std::isfinite(r.smallest)) throw Error("the state holds no particles");
+  for (std::size_t k = 0; k < s.num_spheres(); ++k) {
+    Scalar& largest = s.bodies.kinematic[s.spheres.body[k]] ? r.wall : r.largest;
+    largest = std::max(largest, s.spheres.r[k]);
+  }
+  if (r.wall == 0) r.wall = c.wall_diameter / 2;
+  return r;
 }
 
 Guards scene_guards(const SceneConfig& c) {

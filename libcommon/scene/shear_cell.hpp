@@ -20,7 +20,7 @@ std::vector<Scalar> generate_diameters(const SceneConfig& c);
 // An empty LSC state: domain, material, gravity and the wall spheres (at rest).
 State make_cell(const SceneConfig& c);
 
-// Places bodies of diameters[first..] (rods of c.aspect_ratio spheres) at
+// Places bodies of diameters[first..] (of the template c.particle()) at
 // random non-overlapping positions (periodic images checked) with
 // isotropically random orientations, in the cell above what is already
 // there, rising as it fills, up to `max_height`. Returns how many were placed
@@ -48,9 +48,15 @@ WallForces wall_forces(const State& s, const std::vector<Vec3>& sphere_forces);
 // The smallest constituent-sphere radius of the particles.
 Scalar min_particle_radius(const State& s);
 
-// The time step of the scene: the configured dt, or the default rule;
-// throws UsageError when it exceeds scene_step_bound (check_step_bound).
-Scalar scene_time_step(const SceneConfig& c, const State& s);
+// The step radii of a state (StepRadii, config.hpp): its smallest and
+// largest particle spheres, its largest wall sphere (the scene's wall
+// diameter without walls); Error without particles.
+StepRadii step_radii(const SceneConfig& c, const State& s);
+// The time step of the scene for state s: plan_time_step at its radii.
+inline TimeStepPlan plan_time_step(const SceneConfig& c, const State& s) {
+  return plan_time_step(c, step_radii(c, s));
+}
+inline Scalar scene_time_step(const SceneConfig& c, const State& s) { return plan_time_step(c, s).dt; }
 
 // The run guards of the LSC (simulation.hpp), checked every 100 steps:
 // overlaps up to run.max_overlap; speeds up to kSpeedLimitFactor times

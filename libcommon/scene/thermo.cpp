@@ -54,12 +54,13 @@ std::string run_header(const std::string& program, const std::string& output, co
       "{} {}: AR {}, {} particles ({} spheres), {} wall spheres, mu = {:g}, {}, "
       "dt = {:.4g} s (bound {:.4g} s), {} threads, t = {:g} -> {:g} s",
       program, output, c.aspect_ratio, particles, particle_spheres, s.num_spheres() - particle_spheres,
-      m.friction, law, dt, scene_step_bound(c).bound.dt, omp_get_max_threads(), s.time, t_end);
+      m.friction, law, dt, scene_step_bound(c, step_radii(c, s)).bound.dt, omp_get_max_threads(), s.time,
+      t_end);
 }
 
-std::string step_accuracy_line(const SceneConfig& c, Scalar dt) {
+std::string step_accuracy_line(const SceneConfig& c, Scalar dt, Scalar radius) {
   CollisionSetup pair;
-  pair.radius = min_sphere_radius(c);
+  pair.radius = radius;
   pair.material = c.material;
   pair.speed = c.step_rule.reference_speed;
   pair.predicted_velocities = c.damping_velocity == "predicted";

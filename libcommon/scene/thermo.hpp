@@ -30,11 +30,12 @@ std::string run_header(const std::string& program, const std::string& output, co
                        const State& s, Scalar dt, Scalar t_end);
 
 // The second line of a log: what the step `dt` costs in accuracy, measured
-// on a head-on impact of two of the scene's smallest spheres at
+// on a head-on impact of two spheres of `radius` (the state's smallest,
+// step_radii) at
 // run.reference_speed (lsc-validate's collision, through the engine):
 // steps in contact, and the restitution and contact time against the same
 // impact at dt / 16.
-std::string step_accuracy_line(const SceneConfig& c, Scalar dt);
+std::string step_accuracy_line(const SceneConfig& c, Scalar dt, Scalar radius);
 
 // The column names (with units) and one formatted row.
 std::string thermo_header();

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "libcommon/engine/particle_template.hpp"
 #include "libcommon/vtk/vtk_util.hpp"
 
 namespace fs = std::filesystem;
@@ -62,7 +63,7 @@ vtkSmartPointer<vtkPolyData> sphere_points(const State& s, bool walls) {
   ar->SetName("aspect_ratio");
   for (std::size_t k = 0; k < b.size(); ++k) {
     if ((b.kinematic[k] == 1) != walls) continue;
-    const Vec3 p = b.q[k] * Vec3::UnitZ();
+    const Vec3 p = body_axis(b.q[k]);
     const double c = std::min(1.0, std::abs(p.x()));
     for (int32_t i = b.first[k]; i < b.first[k] + b.count[k]; ++i) {
       const Vec3& x = s.spheres.x[i];

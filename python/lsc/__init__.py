@@ -96,6 +96,19 @@ def read_particles(path):
         return f["particles/diameter"][()]
 
 
+def read_template(path, d_eq=1.0):
+    """The particles' template of a particles file (/particles/template):
+    dict of shape, n, and the sphere offsets (n, 3) and radii (n) in the body
+    frame for an equivalent diameter d_eq [m] (the body axis is body z)."""
+    with _open(path, "particles") as f:
+        if "particles/template" not in f:
+            raise LscFileError(f"{path}: no /particles/template (a file from before templates were stored)")
+        g = f["particles/template"]
+        length = d_eq / float(g.attrs["equivalent"]) ** (1.0 / 3.0)
+        return {"shape": _text(g.attrs["shape"]), "n": int(g.attrs["n"]),
+                "offsets": g["offsets"][()] * length, "radii": g["radii"][()] * length}
+
+
 class State:
     """A state group as arrays. Bodies: x, v, w, q (w,x,y,z), mass, inertia,
     first, count, kinematic; spheres: sphere_r, sphere_body, sphere_offset and
@@ -132,7 +145,7 @@ class State:
 
     @property
     def rod_axis(self):
-        """Unit axis (body z in the world) of every body, (N, 3)."""
+        """Unit axis (body z in the world: every template lies along it) of every body, (N, 3)."""
         return rotate(self.q, np.broadcast_to([0.0, 0.0, 1.0], self.x.shape))
 
 

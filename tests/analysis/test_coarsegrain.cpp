@@ -21,6 +21,7 @@
 #include "libcommon/base/cli.hpp"
 #include "libcommon/engine/material.hpp"
 #include "libcommon/engine/neighbor.hpp"
+#include "libcommon/engine/particle_template.hpp"
 #include "libcommon/engine/rigid_body.hpp"
 #include "libcommon/engine/simulation.hpp"
 #include "libcommon/io/schema.hpp"

@@ -123,7 +123,7 @@ TEST(Profiles, ThetaXOfKnownOrientations) {
   EXPECT_NEAR(theta_x(about_y(150)), 60 * kDegree, 1e-12);
   const Quat qz(Eigen::AngleAxisd(0.7, Vec3::UnitZ()));
   EXPECT_NEAR(theta_x(qz * about_y(90)), 0.7, 1e-12);  // axis in the x-y plane at 0.7 rad
-  EXPECT_NEAR(rod_axis(about_y(90)).x(), 1, 1e-12);
+  EXPECT_NEAR(body_axis(about_y(90)).x(), 1, 1e-12);
 
   // Selection: rods only, centres in the box.
   const std::vector<Vec3> x{{0, 0, 0.5}, {0, 0.1, 0.5}, {0, 0, 0.5}, {0, 0, 2}, {0, 0, 0.5}};

@@ -13,6 +13,7 @@
 #include "libcommon/base/cli.hpp"
 #include "libcommon/engine/material.hpp"
 #include "libcommon/engine/neighbor.hpp"
+#include "libcommon/engine/particle_template.hpp"
 #include "libcommon/engine/rigid_body.hpp"
 #include "libcommon/engine/simulation.hpp"
 #include "libcommon/engine/validation.hpp"
@@ -96,6 +97,30 @@ TEST(StepBound, SceneRefusesStepsAndMaterialsAboveIt) {
   SceneConfig rods;
   rods.aspect_ratio = 5;
   EXPECT_LT(scene_step_bound(rods).bound.dt, bound);
+}
+
+// The step and its bound are planned at the same radii: a state's own
+// (its smallest and largest particle spheres, its wall spheres), so that
+// the step of a run and the bound it is checked against (and its log
+// states) come from one place.
+TEST(StepBound, AStatesStepAndBoundComeFromItsOwnRadii) {
+  SceneConfig c;
+  State s = make_cell(c);
+  add_body(s, Vec3(0, 0, 0.05), Quat::Identity(), {Vec3::Zero()}, {3.5e-3}, c.material.density);
+  add_body(s, Vec3(0, 0.02, 0.05), Quat::Identity(), {Vec3::Zero()}, {4.1e-3}, c.material.density);
+  const StepRadii r = step_radii(c, s);
+  EXPECT_EQ(r.smallest, 3.5e-3);
+  EXPECT_EQ(r.largest, 4.1e-3);
+  EXPECT_EQ(r.wall, c.wall_diameter / 2);
+  const TimeStepPlan p = plan_time_step(c, s);
+  EXPECT_EQ(p.dt, default_time_step(3.5e-3, c.material, c.step_rule));
+  EXPECT_EQ(p.bound.bound.dt, scene_step_bound(c, r).bound.dt);
+  // The settings' radii are the extremes a generated particle can have:
+  // 0.8 and 1.2 of the mean radius, a stricter bound than this state's.
+  EXPECT_EQ(step_radii(c).smallest, 0.5 * c.mean_diameter * 0.8);
+  EXPECT_LT(scene_step_bound(c).bound.dt, p.bound.bound.dt);
+  c.dt = 1.01 * p.bound.bound.dt;
+  EXPECT_THROW(plan_time_step(c, s), UsageError);
 }
 
 // run.max_overlap is one setting for the guard and the bound: the bound is

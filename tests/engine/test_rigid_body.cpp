@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "libcommon/engine/particle_template.hpp"
 #include "libcommon/engine/rigid_body.hpp"
 #include "libcommon/engine/simulation.hpp"
 

@@ -55,7 +55,7 @@ TEST(Lammps, DataFileRoundTripKeepsBodiesRadiiAndVelocities) {
     EXPECT_LT((b.bodies.w[k] - a.bodies.w[k]).norm(), 1e-10 * (1 + a.bodies.w[k].norm())) << k;
     // The same axis (up to its sign) on body z, and the same centre
     // (across the periodic boundary: modulo the box).
-    EXPECT_NEAR(std::abs(rod_axis(b.bodies.q[k]).dot(rod_axis(a.bodies.q[k]))), 1, 1e-12) << k;
+    EXPECT_NEAR(std::abs(body_axis(b.bodies.q[k]).dot(body_axis(a.bodies.q[k]))), 1, 1e-12) << k;
     Vec3 d = b.bodies.x[k] - a.bodies.x[k];
     d.x() -= std::round(d.x() / 8e-3) * 8e-3;
     EXPECT_LT(d.norm(), 1e-15) << k;

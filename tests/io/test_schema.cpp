@@ -514,3 +514,28 @@ TEST_F(Schema, TheMaterialGroupHoldsTheLawAndOnlyItsParameters) {
   EXPECT_EQ(r.material.law, ContactLaw::hertz_mindlin);
   EXPECT_EQ(r.material.youngs, s.material.youngs);
 }
+
+// particles.h5's template round-trips, and one the registry would not build
+// (an edited file) is refused naming the dataset.
+TEST_F(Schema, AParticleTemplateRoundTripsAndAnEditedOneIsRefused) {
+  {
+    h5::File f = h5::File::create(file("template.h5"));
+    write_template(f.create_group("t"), particle_template("chain", 4));
+    ParticleTemplate bad = particle_template("chain", 4);
+    bad.radii[2] = 0.4;
+    write_template(f.create_group("bad"), bad);
+  }
+  h5::File f = h5::File::open(file("template.h5"));
+  const ParticleTemplate t = read_template(f.open_group("t"));
+  EXPECT_EQ(t.shape, "chain");
+  EXPECT_EQ(t.n, 4);
+  EXPECT_EQ(t.offsets, particle_template("chain", 4).offsets);
+  try {
+    read_template(f.open_group("bad"));
+    FAIL() << "an edited template was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("offsets: not the spheres of the registry's chain of 4"),
+              std::string::npos)
+        << e.what();
+  }
+}

@@ -125,6 +125,16 @@ class Reader(unittest.TestCase):
             f["particles/diameter"] = [7e-3, 8e-3]
         self.assertEqual(list(lsc.read_particles(self.path("p.h5"))), [7e-3, 8e-3])
         with self.assertRaises(lsc.LscFileError):
+            lsc.read_template(self.path("p.h5"))
+        with h5py.File(self.path("p.h5"), "a") as f:
+            g = f.create_group("particles/template")
+            g.attrs["shape"], g.attrs["n"], g.attrs["equivalent"] = "chain", 2, 2.0
+            g["offsets"], g["radii"] = [[0, 0, -0.5], [0, 0, 0.5]], [0.5, 0.5]
+        t = lsc.read_template(self.path("p.h5"), d_eq=2.0 ** (1 / 3))
+        self.assertEqual((t["shape"], t["n"]), ("chain", 2))
+        np.testing.assert_allclose(t["radii"], [0.5, 0.5])
+        np.testing.assert_allclose(t["offsets"][1], [0, 0, 0.5])
+        with self.assertRaises(lsc.LscFileError):
             lsc.read_state(self.path("p.h5"))
 
     def test_errors_name_the_file(self):

@@ -184,3 +184,24 @@ TEST(Config, EachContactLawTakesOnlyItsOwnMaterialKeys) {
   EXPECT_TRUE(listed("material.stiffness = (none) -> 100"));
   EXPECT_FALSE(listed("material.density"));
 }
+
+// particles.shape names the template; the registry refuses what it cannot
+// build, and the smallest sphere of the scene is the template's.
+TEST(Config, TheParticlesShapeNamesATemplateOfTheRegistry) {
+  SceneConfig c = default_config();
+  EXPECT_EQ(c.particle().shape, "chain");
+  set_value(c, "particles.aspect_ratio", "8");
+  EXPECT_EQ(c.particle().offsets.size(), 8u);
+  EXPECT_NEAR(min_sphere_radius(c), 0.5 * c.mean_diameter * (1 - c.spread) / 2, 1e-15);  // 8^(1/3) = 2
+  EXPECT_THROW(set_value(c, "particles.shape", "sphere"), UsageError);                   // with AR 8
+  set_value(c, "particles.aspect_ratio", "1");
+  set_value(c, "particles.shape", "sphere");
+  EXPECT_FALSE(c.particle().elongated());
+  try {
+    set_value(c, "particles.shape", "cube");
+    FAIL() << "an unknown shape was taken";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("particles.shape = \"cube\": not a shape"), std::string::npos)
+        << e.what();
+  }
+}

@@ -19,6 +19,7 @@
 
 #include "libcommon/base/cli.hpp"
 #include "libcommon/base/progress.hpp"
+#include "libcommon/engine/particle_template.hpp"
 #include "libcommon/engine/rigid_body.hpp"
 #include "libcommon/io/h5.hpp"
 #include "libcommon/io/schema.hpp"
