@@ -33,7 +33,7 @@ int run(int argc, char** argv) {
   const h5::File in = open_checked(input, "particles");
   const SceneConfig stored = parse_config(read_provenance(in).config_toml, input + ":/config");
   const SceneConfig c = flags.resolve(Stage::fill, stored.to_toml(), input + ":/config");
-  refuse_changes(stored, c, kFixedByParticles, input, "generate new particles (lsc-generate) instead");
+  refuse_fixed(stored, c, Stage::fill, input, "generate new particles (lsc-generate) instead");
   const h5::Group pg = in.open_group("particles");
   const std::vector<Scalar> d = pg.read_f64("diameter");
   // The template the particles were made for (files before it was stored: the scene's).

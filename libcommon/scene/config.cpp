@@ -27,63 +27,70 @@ struct WindowTarget {
 };
 using Target =
     std::variant<Scalar*, int*, int64_t*, std::string*, std::vector<Scalar*>, WindowTarget, ContactLaw*>;
+// `fixed_by`: the stage whose output fixes the setting for the stages
+// after it (refuse_fixed); kNeverFixed for one that no output depends on.
+constexpr int kNeverFixed = 99;
 struct Field {
   const char* section;
   const char* key;
   Target target;
+  int fixed_by;                                  // a Stage, or kNeverFixed
   std::optional<ContactLaw> law = std::nullopt;  // a parameter of this contact law only
 };
+// (The column's values in the table below.)
+constexpr int G = int(Stage::generate), F = int(Stage::fill), S = int(Stage::shear),
+              C = int(Stage::coarsegrain), P = int(Stage::profiles);
 
 std::vector<Field> fields(SceneConfig& c) {
   Material& m = c.material;
   return {
-      {"cell", "wall_diameter", &c.wall_diameter},
-      {"cell", "size", std::vector<Scalar*>{&c.size[0], &c.size[1], &c.size[2]}},
-      {"cell", "shear_speed", &c.shear_speed},
-      {"cell", "wall_lattice", &c.wall_lattice},
-      {"cell", "split_row_density", &c.split_row_density},
-      {"particles", "count", &c.count},
-      {"particles", "mean_diameter", &c.mean_diameter},
-      {"particles", "spread", &c.spread},
-      {"particles", "shape", &c.shape},
-      {"particles", "aspect_ratio", &c.aspect_ratio},
-      {"particles", "seed", &c.seed},
-      {"material", "law", &m.law},
-      {"material", "youngs", &m.youngs, ContactLaw::hertz_mindlin},
-      {"material", "poisson", &m.poisson, ContactLaw::hertz_mindlin},
-      {"material", "density", &m.density},
-      {"material", "friction", &m.friction},
-      {"material", "damping", &m.damping, ContactLaw::hertz_mindlin},
-      {"material", "stiffness", &m.stiffness, ContactLaw::linear},
-      {"material", "restitution", &m.restitution, ContactLaw::linear},
-      {"run", "gravity", &c.gravity},
-      {"run", "dt", &c.dt},
-      {"run", "reference_speed", &c.step_rule.reference_speed},
-      {"run", "steps_per_contact", &c.step_rule.steps_per_contact},
-      {"run", "damping_velocity", &c.damping_velocity},
-      {"run", "skin", &c.skin},
-      {"run", "threads", &c.threads},
-      {"run", "thermo_interval", &c.thermo_interval},
-      {"run", "max_overlap", &c.max_overlap},
-      {"fill", "max_time", &c.fill_max_time},
-      {"fill", "min_time", &c.fill_min_time},
-      {"fill", "kinetic_tolerance", &c.fill_kinetic_tolerance},
-      {"fill", "check_interval", &c.fill_check_interval},
-      {"shear", "end_time", &c.end_time},
-      {"shear", "output_interval", &c.output_interval},
-      {"shear", "series_interval", &c.series_interval},
-      {"shear", "checkpoint_interval", &c.checkpoint_interval},
-      {"shear", "stop_steady_strain", &c.stop_steady_strain},
-      {"shear", "min_strain_before_window", &c.min_strain_before_window},
-      {"coarsegrain", "cell_size", &c.cg_cell_size},
-      {"coarsegrain", "method", &c.cg_method},
-      {"coarsegrain", "kernel_radius", &c.cg_kernel_radius},
-      {"coarsegrain", "branch", &c.cg_branch},
-      {"coarsegrain", "window", WindowTarget{&c.window_begin, &c.window_end, &c.window_from_run}},
-      {"profiles", "position_a", &c.position_a},
-      {"profiles", "position_b", &c.position_b},
-      {"profiles", "column_width", &c.column_width},
-      {"profiles", "wide_b", std::vector<Scalar*>{&c.wide_b_inner, &c.wide_b_outer}},
+      {"cell", "wall_diameter", &c.wall_diameter, F},
+      {"cell", "size", std::vector<Scalar*>{&c.size[0], &c.size[1], &c.size[2]}, F},
+      {"cell", "shear_speed", &c.shear_speed, S},
+      {"cell", "wall_lattice", &c.wall_lattice, F},
+      {"cell", "split_row_density", &c.split_row_density, F},
+      {"particles", "count", &c.count, G},
+      {"particles", "mean_diameter", &c.mean_diameter, G},
+      {"particles", "spread", &c.spread, G},
+      {"particles", "shape", &c.shape, G},
+      {"particles", "aspect_ratio", &c.aspect_ratio, G},
+      {"particles", "seed", &c.seed, G},
+      {"material", "law", &m.law, S},
+      {"material", "youngs", &m.youngs, S, ContactLaw::hertz_mindlin},
+      {"material", "poisson", &m.poisson, S, ContactLaw::hertz_mindlin},
+      {"material", "density", &m.density, S},
+      {"material", "friction", &m.friction, S},
+      {"material", "damping", &m.damping, S, ContactLaw::hertz_mindlin},
+      {"material", "stiffness", &m.stiffness, S, ContactLaw::linear},
+      {"material", "restitution", &m.restitution, S, ContactLaw::linear},
+      {"run", "gravity", &c.gravity, S},
+      {"run", "dt", &c.dt, S},
+      {"run", "reference_speed", &c.step_rule.reference_speed, S},
+      {"run", "steps_per_contact", &c.step_rule.steps_per_contact, S},
+      {"run", "damping_velocity", &c.damping_velocity, S},
+      {"run", "skin", &c.skin, S},
+      {"run", "threads", &c.threads, kNeverFixed},
+      {"run", "thermo_interval", &c.thermo_interval, S},
+      {"run", "max_overlap", &c.max_overlap, S},
+      {"fill", "max_time", &c.fill_max_time, F},
+      {"fill", "min_time", &c.fill_min_time, F},
+      {"fill", "kinetic_tolerance", &c.fill_kinetic_tolerance, F},
+      {"fill", "check_interval", &c.fill_check_interval, F},
+      {"shear", "end_time", &c.end_time, S},
+      {"shear", "output_interval", &c.output_interval, S},
+      {"shear", "series_interval", &c.series_interval, S},
+      {"shear", "checkpoint_interval", &c.checkpoint_interval, S},
+      {"shear", "stop_steady_strain", &c.stop_steady_strain, S},
+      {"shear", "min_strain_before_window", &c.min_strain_before_window, S},
+      {"coarsegrain", "cell_size", &c.cg_cell_size, C},
+      {"coarsegrain", "method", &c.cg_method, C},
+      {"coarsegrain", "kernel_radius", &c.cg_kernel_radius, C},
+      {"coarsegrain", "branch", &c.cg_branch, C},
+      {"coarsegrain", "window", WindowTarget{&c.window_begin, &c.window_end, &c.window_from_run}, P},
+      {"profiles", "position_a", &c.position_a, P},
+      {"profiles", "position_b", &c.position_b, P},
+      {"profiles", "column_width", &c.column_width, P},
+      {"profiles", "wide_b", std::vector<Scalar*>{&c.wide_b_inner, &c.wide_b_outer}, P},
   };
 }
 
@@ -283,6 +290,19 @@ void refuse_changes(const SceneConfig& stored, const SceneConfig& requested,
   std::string list;
   for (const std::string& d : config_differences(stored, requested))
     if (starts_with_any(d, fixed) && !starts_with_any(d, except)) list += (list.empty() ? "" : ", ") + d;
+  if (!list.empty()) throw UsageError(list + ": fixed by " + source + "; " + advice);
+}
+
+void refuse_fixed(const SceneConfig& stored, const SceneConfig& requested, Stage s, const std::string& source,
+                  const std::string& advice) {
+  SceneConfig copy = stored;
+  std::vector<std::string> fixed;
+  for (const Field& f : fields(copy))
+    if (f.fixed_by < int(s)) fixed.push_back(std::string(f.section) + "." + f.key);
+  std::string list;
+  for (const std::string& d : config_differences(stored, requested))
+    if (std::find(fixed.begin(), fixed.end(), d.substr(0, d.find(" = "))) != fixed.end())
+      list += (list.empty() ? "" : ", ") + d;
   if (!list.empty()) throw UsageError(list + ": fixed by " + source + "; " + advice);
 }
 

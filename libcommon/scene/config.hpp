@@ -170,12 +170,6 @@ void set_value(SceneConfig& c, const std::string& dotted_key, const std::string&
 // as "section.key = <a> -> <b>", in the order of the scene table.
 std::vector<std::string> config_differences(const SceneConfig& a, const SceneConfig& b);
 
-// Settings fixed once a stage has run: the particle sizes and shapes by
-// lsc-generate, and in addition the cell and the fill by lsc-fill.
-inline const std::vector<std::string> kFixedByParticles{"particles."};
-inline const std::vector<std::string> kFixedByFill{"particles.",        "cell.wall_diameter",     "cell.size",
-                                                   "cell.wall_lattice", "cell.split_row_density", "fill."};
-
 // The stages, and the settings each takes from the scene file: its own
 // sections. The others it takes from its input, as the earlier stages fixed
 // them, so that a change of the scene reruns only the stages whose settings
@@ -196,6 +190,15 @@ SceneConfig take_stage_settings(Stage s, const SceneConfig& stored, const SceneC
 // generate: only particles.*. Makefile.runs stamps each stage with it.
 std::string stage_stamp(Stage s, const SceneConfig& c);
 
+// Throws UsageError naming every setting of `requested` that differs from
+// `stored` (read from `source`) and that a stage before `s` fixed: the
+// settings table's "fixed by" column (config.cpp): particles.* by
+// lsc-generate; the cell (but its wall speed) and fill.* by lsc-fill;
+// material.*, run.*, shear.* and the wall speed by lsc-shear;
+// coarsegrain.* (but its window) by lsc-coarsegrain; profiles.* and the
+// window by lsc-profiles; run.threads by none. Followed by `advice`.
+void refuse_fixed(const SceneConfig& stored, const SceneConfig& requested, Stage s, const std::string& source,
+                  const std::string& advice);
 // Throws UsageError naming every setting of `requested` that differs from
 // `stored` (read from `source`), starts with one of `fixed` ("" = any) and
 // with none of `except`, followed by `advice` (what to do instead).

@@ -205,3 +205,36 @@ TEST(Config, TheParticlesShapeNamesATemplateOfTheRegistry) {
         << e.what();
   }
 }
+
+// The settings table's "fixed by" column: a stage may change what it and
+// the later stages fix, and refuses what an earlier stage fixed.
+TEST(Config, AStageRefusesExactlyWhatAnEarlierStageFixed) {
+  const std::vector<std::pair<std::string, std::string>> changes{{"particles.count", "10"},
+                                                                 {"cell.size", "[6, 7, 9]"},
+                                                                 {"cell.shear_speed", "0.02"},
+                                                                 {"material.friction", "0.8"},
+                                                                 {"run.skin", "0.3"},
+                                                                 {"shear.end_time", "9.0"},
+                                                                 {"coarsegrain.method", "lucy"},
+                                                                 {"coarsegrain.window", "run"},
+                                                                 {"profiles.position_a", "0.001"},
+                                                                 {"run.threads", "3"}};
+  // The first stage that may no longer change each setting (5: none).
+  const std::vector<int> refused_from{1, 2, 3, 3, 3, 3, 4, 5, 5, 5};
+  const Stage stages[] = {Stage::generate, Stage::fill, Stage::shear, Stage::coarsegrain, Stage::profiles};
+  for (std::size_t k = 0; k < changes.size(); ++k) {
+    SceneConfig changed = default_config();
+    set_value(changed, changes[k].first, changes[k].second);
+    for (int s = 0; s < 5; ++s) {
+      bool refused = false;
+      try {
+        refuse_fixed(default_config(), changed, stages[s], "in.h5", "advice");
+      } catch (const UsageError& e) {
+        refused = true;
+        EXPECT_NE(std::string(e.what()).find(changes[k].first + " = "), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("fixed by in.h5; advice"), std::string::npos) << e.what();
+      }
+      EXPECT_EQ(refused, s >= refused_from[k]) << changes[k].first << " at stage " << s;
+    }
+  }
+}
