@@ -51,8 +51,13 @@ endif()
 # The gold files (tests/regression/README.md): each stage's output of the
 # gold cases, bit for bit on a build of the gold's signature; skipped (77)
 # after a layout check on another compiler or CPU type.
+if(TARGET lscvoronoi)
+  set(LSC_GOLD_CGAL ON)
+else()
+  set(LSC_GOLD_CGAL OFF)
+endif()
 add_test(NAME regression_gold COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_gold.sh ${CMAKE_BINARY_DIR}/bin
-                                      ${CMAKE_CXX_COMPILER} ${LSC_NATIVE})
+                                      ${CMAKE_CXX_COMPILER} ${LSC_NATIVE} ${CMAKE_BUILD_TYPE} ${LSC_GOLD_CGAL})
 set_tests_properties(regression_gold PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 # The README's "One case by hand" commands, pasted into a shell.
 add_test(NAME readme_by_hand COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/test_readme.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})

@@ -14,6 +14,26 @@ namespace {
 
 using namespace lsc;
 
+// --law and its parameters into m: the other law's flags would be ignored,
+// so they are refused; the law's own are checked.
+void take_law(const CLI::App& col, const std::string& law, Material& m) {
+  m.law = parse_law(law, "--law");
+  const bool linear = m.law == ContactLaw::linear;
+  for (const char* flag : linear ? std::vector<const char*>{"--youngs", "--poisson", "--damping"}
+                                 : std::vector<const char*>{"--stiffness", "--restitution"})
+    if (col.count(flag))
+      throw UsageError(std::string(flag) + " is a parameter of the " + (linear ? "hertz_mindlin" : "linear") +
+                       " law, not of --law " + law);
+  if (linear) {
+    require_positive("--stiffness", m.stiffness);
+    require(m.restitution > 0 && m.restitution <= 1, "--restitution", "must lie in (0, 1]", m.restitution);
+  } else {
+    require_positive("--youngs", m.youngs);
+    require_poisson("--poisson", m.poisson);
+    require_nonnegative("--damping", m.damping);
+  }
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"Validation cases of the DEM engine; prints one JSON object (SI units)."};
   app.set_version_flag("--version", LSC_VERSION);
@@ -58,24 +78,8 @@ int run(int argc, char** argv) {
   if (const int code = parse_flags(app, argc, argv); code >= 0) return code;
 
   if (col->parsed()) {
-    c.material.law = parse_law(law, "--law");
-    // The other law's flags would be ignored: refused.
-    const bool linear = c.material.law == ContactLaw::linear;
-    for (const char* flag : linear ? std::vector<const char*>{"--youngs", "--poisson", "--damping"}
-                                   : std::vector<const char*>{"--stiffness", "--restitution"})
-      if (col->count(flag))
-        throw UsageError(std::string(flag) + " is a parameter of the " +
-                         (linear ? "hertz_mindlin" : "linear") + " law, not of --law " + law);
+    take_law(*col, law, c.material);
     require_positive("--radius", c.radius);
-    if (linear) {
-      require_positive("--stiffness", c.material.stiffness);
-      require(c.material.restitution > 0 && c.material.restitution <= 1, "--restitution",
-              "must lie in (0, 1]", c.material.restitution);
-    } else {
-      require_positive("--youngs", c.material.youngs);
-      require_poisson("--poisson", c.material.poisson);
-      require_nonnegative("--damping", c.material.damping);
-    }
     require_positive("--density", c.material.density);
     require_positive("--speed", c.speed);
     require(std::isfinite(c.angle_deg) && c.angle_deg >= 0 && c.angle_deg < 90, "--angle",

@@ -104,8 +104,7 @@ struct Kernel {
 // The likely cause named by the guards of a blow-up.
 constexpr const char* kStepCause =
     "the time step is too large for the contact (run.dt), or material.damping or material.youngs is too "
-    "large "
-    "for it";
+    "large for it (linear law: material.stiffness, or a small material.restitution)";
 }  // namespace
 
 Effects effects_of(const State& s) {

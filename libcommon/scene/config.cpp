@@ -518,8 +518,10 @@ TimeStepPlan plan_time_step(const SceneConfig& c, const StepRadii& r) {
   if (dt == 0 && rule > b.bound.dt)
     throw UsageError(
         fmt::format("the default time step {:.4g} s exceeds the stability bound {}; raise "
-                    "run.steps_per_contact, or check material.damping and material.youngs",
-                    rule, b.describe()));
+                    "run.steps_per_contact, or check {}",
+                    rule, b.describe(),
+                    c.material.law == ContactLaw::linear ? "material.stiffness and material.restitution"
+                                                         : "material.damping and material.youngs"));
   return {dt > 0 ? dt : rule, b, r};
 }
 

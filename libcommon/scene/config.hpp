@@ -167,7 +167,8 @@ SceneConfig load_config(const std::string& path);
 // several of them: call validate()).
 void set_value(SceneConfig& c, const std::string& dotted_key, const std::string& value);
 // The settings ("section.key") whose values differ between a and b, each
-// as "section.key = <a> -> <b>", in the order of the scene table.
+// as "section.key = <a> -> <b>", in the order of the scene table (a key of
+// one only, another law's, as "(none)"; those of b only last).
 std::vector<std::string> config_differences(const SceneConfig& a, const SceneConfig& b);
 
 // The stages, and the settings each takes from the scene file: its own

@@ -1,5 +1,6 @@
 #include "libcommon/scene/shear_cell.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -215,6 +216,16 @@ Scalar min_particle_radius(const State& s) {
   for (std::size_t k = 0; k < s.num_spheres(); ++k)
     if (!s.bodies.kinematic[s.spheres.body[k]]) r = std::min(r, s.spheres.r[k]);
   return r;
+}
+
+StepRadii step_radii(const SceneConfig& c, const std::vector<Scalar>& diameters) {
+  if (diameters.empty()) throw Error("no particles to place");
+  const auto [lo, hi] = std::minmax_element(diameters.begin(), diameters.end());
+  const ParticleTemplate t = c.particle();
+  std::vector<Vec3> off;
+  std::vector<Scalar> rad;
+  t.place(*hi, off, rad);
+  return {t.smallest_radius(*lo), *std::max_element(rad.begin(), rad.end()), c.wall_diameter / 2};
 }
 
 StepRadii step_radii(const SceneConfig& c, const State& s) {

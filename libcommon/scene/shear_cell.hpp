@@ -52,6 +52,9 @@ Scalar min_particle_radius(const State& s);
 // largest particle spheres, its largest wall sphere (the scene's wall
 // diameter without walls); Error without particles.
 StepRadii step_radii(const SceneConfig& c, const State& s);
+// The step radii of the particles of these equivalent diameters (all a
+// fill will pour) and of the scene's wall spheres.
+StepRadii step_radii(const SceneConfig& c, const std::vector<Scalar>& diameters);
 // The time step of the scene for state s: plan_time_step at its radii.
 inline TimeStepPlan plan_time_step(const SceneConfig& c, const State& s) {
   return plan_time_step(c, step_radii(c, s));

@@ -92,7 +92,9 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
   };
   std::size_t placed = pour(0);
   if (placed == 0) throw Error("fill: cannot place a single particle in the cell; the cell is too small");
-  const Scalar dt = scene_time_step(c, s);
+  // The step for every particle to be poured, not only the first pour's.
+  const TimeStepPlan step = plan_time_step(c, step_radii(c, diameters));
+  const Scalar dt = step.dt;
   Scalar mass = 0;
   for (Scalar d : diameters) mass += c.material.density * kPi / 6 * d * d * d;
   const Scalar scale = mass * c.gravity * c.mean_diameter;  // N <m> g <d>
@@ -102,9 +104,9 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
   std::unique_ptr<ThermoLog> log;
   if (!output.empty()) {
     log = std::make_unique<ThermoLog>(output, false, progress);
-    log->line(run_header("lsc-fill", output, c, s, dt, c.fill_max_time) + " at most, until settled; " +
+    log->line(run_header("lsc-fill", output, c, s, dt, step, c.fill_max_time) + " at most, until settled; " +
               std::to_string(placed) + " of " + std::to_string(diameters.size()) + " particles placed");
-    log->line(step_accuracy_line(c, dt, step_radii(c, s).smallest));
+    log->line(step_accuracy_line(c, dt, step.radii.smallest));
     log->line(thermo_header());
   }
   const int64_t thermo_steps = steps_for(c.thermo_interval, dt, "run.thermo_interval");
@@ -485,8 +487,9 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   // (rows after it, of the interrupted run, are in the log before this line).
   ThermoLog log(o.output, seg > 0, o.progress);
   if (seg > 0) log.line(fmt::format("# resumed at t = {:.7g} s from the checkpoint", state.time));
-  log.line(run_header("lsc-shear", o.output, c, state, plan.dt, c.end_time));
-  log.line(step_accuracy_line(c, plan.dt, step_radii(c, state).smallest));
+  const TimeStepPlan step = plan_time_step(c, state);
+  log.line(run_header("lsc-shear", o.output, c, state, plan.dt, step, c.end_time));
+  log.line(step_accuracy_line(c, plan.dt, step.radii.smallest));
   log.line(thermo_header());
   const bool stops = c.stop_steady_strain > 0;
   SteadyState steady;

@@ -38,7 +38,7 @@ ThermoRow thermo_row(const Simulation& sim, const SceneConfig& c, Scalar v0) {
 }
 
 std::string run_header(const std::string& program, const std::string& output, const SceneConfig& c,
-                       const State& s, Scalar dt, Scalar t_end) {
+                       const State& s, Scalar dt, const TimeStepPlan& plan, Scalar t_end) {
   std::size_t particles = 0, particle_spheres = 0;
   for (std::size_t b = 0; b < s.num_bodies(); ++b)
     if (!s.bodies.kinematic[b]) {
@@ -51,11 +51,11 @@ std::string run_header(const std::string& program, const std::string& output, co
           ? fmt::format("E = {:g} Pa, A_n = {:g} s", m.youngs, m.damping)
           : fmt::format("linear law, k_n = {:g} N/m, e = {:g}", m.stiffness, m.restitution);
   return fmt::format(
-      "{} {}: AR {}, {} particles ({} spheres), {} wall spheres, mu = {:g}, {}, "
+      "{} {}: {} of {}, {} particles ({} spheres), {} wall spheres, mu = {:g}, {}, "
       "dt = {:.4g} s (bound {:.4g} s), {} threads, t = {:g} -> {:g} s",
-      program, output, c.aspect_ratio, particles, particle_spheres, s.num_spheres() - particle_spheres,
-      m.friction, law, dt, scene_step_bound(c, step_radii(c, s)).bound.dt, omp_get_max_threads(), s.time,
-      t_end);
+      program, output, c.shape, c.aspect_ratio, particles, particle_spheres,
+      s.num_spheres() - particle_spheres, m.friction, law, dt, plan.bound.bound.dt, omp_get_max_threads(),
+      s.time, t_end);
 }
 
 std::string step_accuracy_line(const SceneConfig& c, Scalar dt, Scalar radius) {

@@ -25,9 +25,10 @@ struct ThermoRow {
 ThermoRow thermo_row(const Simulation& sim, const SceneConfig& c, Scalar v0);
 
 // The first line of a log: program, output, the scene's particles and
-// material, the step and its bound, threads, the time span (to t_end).
+// material, the step `dt` and the bound of its plan (plan_time_step),
+// threads, the time span (to t_end).
 std::string run_header(const std::string& program, const std::string& output, const SceneConfig& c,
-                       const State& s, Scalar dt, Scalar t_end);
+                       const State& s, Scalar dt, const TimeStepPlan& plan, Scalar t_end);
 
 // The second line of a log: what the step `dt` costs in accuracy, measured
 // on a head-on impact of two spheres of `radius` (the state's smallest,

@@ -276,7 +276,8 @@ def duration(profiles_path, blocks=4):
     series = {"delta_p_mid": p["time_series/slice_pressure_A"][:, 1] - p["time_series/slice_pressure_B"][:, 1],
               "p_A": p["time_series/pressure_A"], "theta_x_A_deg": p["time_series/theta_x_A"]}
     out = {"strain": lam.tolist(), "series": {}, "steady_from": dict(p["attrs"].get("steady", {})),
-           "youngs": cfg["material"]["youngs"], "end_time": cfg["shear"]["end_time"],
+           "youngs": cfg["material"].get("youngs"),  # (none for the linear law)
+           "end_time": cfg["shear"]["end_time"],
            "x_length_dp": cfg["cell"]["size"][0]}
     start = len(lam) // 4
     edges = np.linspace(lam[start], lam[-1], blocks + 1)

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "libcommon/engine/contact_law.hpp"
+#include "libcommon/engine/simulation.hpp"
 #include "libcommon/engine/validation.hpp"
 
 using namespace lsc;
@@ -332,4 +333,52 @@ TEST(LinearLaw, StepBoundIsTheSpringsFrequencyOrTheDashpotsRate) {
   EXPECT_NEAR(b.gamma, 2 * beta * omega, 1e-9 * omega);
   EXPECT_NEAR(b.dt, 1 / omega, 1e-12);
   EXPECT_TRUE(step_bound(linear_setup(4e3, 0.01, 1).material, ms, 1e-3, 1e-4).damping_limited);
+}
+
+// The linear law's damping and contact time take the pair's reduced mass
+// from its bodies: a sphere on a wall sphere (infinite mass) has m* = m, a
+// rod of three spheres hitting a wall sphere end-on has m* = the rod's mass.
+// Elastic, each contact lasts pi sqrt(m* / k_n); damped, it restitutes what
+// the ODE at that m* gives (the ODE's restitution depends on m* only through
+// the cap, its duration directly).
+TEST(LinearLaw, AContactWithAWallOrARodTakesTheBodiesReducedMass) {
+  const double k = 4e3, r = 2.5e-3;
+  for (int n : {1, 3})
+    for (double e : {1.0, 0.4}) {
+      State s;
+      s.material.law = ContactLaw::linear;
+      s.material.stiffness = k;
+      s.material.restitution = e;
+      s.material.friction = 0;
+      s.domain.lo = Vec3::Constant(-0.1);
+      s.domain.hi = Vec3::Constant(0.1);
+      s.domain.periodic = {false, false, false};
+      s.gravity = Vec3::Zero();
+      std::vector<Vec3> off;
+      std::vector<double> rad;
+      for (int j = 0; j < n; ++j) off.emplace_back((j - 0.5 * (n - 1)) * 2 * r, 0, 0), rad.push_back(r);
+      const double gap = 1e-6, v = 0.5;
+      // The body along x, its last sphere `gap` from the wall sphere at x = 0.
+      const int32_t b = add_body(s, Vec3(-(2 * r + gap) - (n - 1) * r, 0, 0), Quat::Identity(), off, rad,
+                                 s.material.density);
+      add_wall_sphere(s, Vec3::Zero(), r, Vec3::Zero());
+      s.bodies.v[b] = Vec3(v, 0, 0);
+      const double m = s.bodies.mass[b];
+      const OdeResult ode = integrate_linear_ode(m, k, e, v);
+      if (e == 1) EXPECT_NEAR(ode.contact_time / (M_PI * std::sqrt(m / k)), 1.0, 1e-4) << "n=" << n;
+      const double dt = ode.contact_time / 20000;
+      Simulation sim(s, dt, r);
+      auto xi = [&] { return 2 * r - (s.spheres.x[n] - s.spheres.x[n - 1]).norm(); };
+      double t_in = -1, t_out = -1, prev = xi();
+      for (int step = 0; step < 200000 && t_out < 0; ++step) {
+        sim.run(1);
+        const double now = xi();
+        if (now > 0 && t_in < 0) t_in = s.time - dt * now / (now - prev);
+        if (now <= 0 && t_in >= 0) t_out = s.time - dt * now / (now - prev);
+        prev = now;
+      }
+      ASSERT_GT(t_out, 0) << "n=" << n << " e=" << e;
+      EXPECT_NEAR((t_out - t_in) / ode.contact_time, 1.0, 2e-4) << "n=" << n << " e=" << e;
+      EXPECT_NEAR(-s.bodies.v[b].x() / v, ode.restitution, 2e-4) << "n=" << n << " e=" << e;
+    }
 }

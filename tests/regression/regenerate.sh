@@ -8,10 +8,18 @@ here=$(cd "$(dirname "$0")" && pwd)
 build=$(cd "${1:-$here/../../build}" && pwd)
 cxx=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$build/CMakeCache.txt")
 native=$(sed -n 's/^LSC_NATIVE:BOOL=//p' "$build/CMakeCache.txt")
+build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:STRING=//p' "$build/CMakeCache.txt")
+cgal=$(ls "$build"/libcommon/liblscvoronoi.a > /dev/null 2>&1 && echo ON || echo OFF)  # (the library CGAL builds)
+# Into a temporary folder first, so that a failure leaves the gold files as they were.
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
 grep -v '^#' "$here/cases" | while read -r name ar mu set; do
-  rm -rf "$here/$name"
   # shellcheck disable=SC2086
-  "$here/run_case.sh" "$build/bin" "$here/$name" "$ar" "$mu" $set
+  "$here/run_case.sh" "$build/bin" "$tmp/$name" "$ar" "$mu" $set
 done
-"$here/signature.sh" "$cxx" "$native" > "$here/BUILD.txt"
+grep -v '^#' "$here/cases" | while read -r name _; do
+  rm -rf "$here/$name"
+  mv "$tmp/$name" "$here/$name"
+done
+"$here/signature.sh" "$cxx" "$native" "$build_type" "$cgal" > "$here/BUILD.txt"
 echo "regenerated the gold files in $here for $(tr '\n' ' ' < "$here/BUILD.txt")"

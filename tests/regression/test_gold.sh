@@ -1,5 +1,5 @@
 #!/bin/bash
-# test_gold.sh BIN CXX NATIVE: runs every gold case (cases) with the
+# test_gold.sh BIN CXX NATIVE BUILD_TYPE CGAL: runs every gold case (cases) with the
 # programs in BIN and compares each stage's file with the gold file.
 # A build of the gold's signature (BUILD.txt) must give them bit for bit;
 # another build (another compiler or CPU type) gives other last bits, which
@@ -7,13 +7,15 @@
 # and its /config, and the generated particles (within 1e-12), are
 # compared, and the test reports itself skipped (exit 77).
 set -euo pipefail
-bin=$1 cxx=$2 native=$3
+bin=$1
+shift
+sig=("$@")  # CXX NATIVE BUILD_TYPE CGAL (signature.sh)
 here=$(cd "$(dirname "$0")" && pwd)
 # (the input paths profiles.h5 records are how it was made, not what)
 same="/usr/bin/python3 $here/../../scripts/h5same.py --ignore fields_file --ignore snapshots_file"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-if [ "$("$here/signature.sh" "$cxx" "$native")" = "$(cat "$here/BUILD.txt")" ]; then exact=1; else exact=0; fi
+if [ "$("$here/signature.sh" "${sig[@]}")" = "$(cat "$here/BUILD.txt")" ]; then exact=1; else exact=0; fi
 fail=0
 while read -r name ar mu set; do
   # shellcheck disable=SC2086
@@ -31,7 +33,7 @@ while read -r name ar mu set; do
 done < <(grep -v '^#' "$here/cases")
 [ $fail = 0 ] || { echo "the outputs differ from the gold files (tests/regression/README.md)"; exit 1; }
 if [ $exact = 0 ]; then
-  echo "SKIPPED the bit comparison: this build ($("$here/signature.sh" "$cxx" "$native" | tr '\n' ' ')) is not the gold's ($(tr '\n' ' ' < "$here/BUILD.txt")); layouts, /config and particles agree"
+  echo "SKIPPED the bit comparison: this build ($("$here/signature.sh" "${sig[@]}" | tr '\n' ' ')) is not the gold's ($(tr '\n' ' ' < "$here/BUILD.txt")); layouts, /config and particles agree"
   exit 77
 fi
 echo "every stage's file of every case equals its gold file, bit for bit"

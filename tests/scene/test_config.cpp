@@ -210,9 +210,13 @@ TEST(Config, TheParticlesShapeNamesATemplateOfTheRegistry) {
 // the later stages fix, and refuses what an earlier stage fixed.
 TEST(Config, AStageRefusesExactlyWhatAnEarlierStageFixed) {
   const std::vector<std::pair<std::string, std::string>> changes{{"particles.count", "10"},
+                                                                 {"particles.shape", "sphere"},
                                                                  {"cell.size", "[6, 7, 9]"},
+                                                                 {"cell.wall_diameter", "0.009"},
+                                                                 {"fill.min_time", "0.5"},
                                                                  {"cell.shear_speed", "0.02"},
                                                                  {"material.friction", "0.8"},
+                                                                 {"material.law", "linear"},
                                                                  {"run.skin", "0.3"},
                                                                  {"shear.end_time", "9.0"},
                                                                  {"coarsegrain.method", "lucy"},
@@ -220,7 +224,7 @@ TEST(Config, AStageRefusesExactlyWhatAnEarlierStageFixed) {
                                                                  {"profiles.position_a", "0.001"},
                                                                  {"run.threads", "3"}};
   // The first stage that may no longer change each setting (5: none).
-  const std::vector<int> refused_from{1, 2, 3, 3, 3, 3, 4, 5, 5, 5};
+  const std::vector<int> refused_from{1, 1, 2, 2, 2, 3, 3, 3, 3, 3, 4, 5, 5, 5};
   const Stage stages[] = {Stage::generate, Stage::fill, Stage::shear, Stage::coarsegrain, Stage::profiles};
   for (std::size_t k = 0; k < changes.size(); ++k) {
     SceneConfig changed = default_config();

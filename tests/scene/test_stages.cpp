@@ -177,7 +177,7 @@ TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
   std::vector<std::string> lines;
   for (std::string l; std::getline(in, l);) lines.push_back(l);
   ASSERT_EQ(lines.size(), 8u);  // the run, its step's accuracy, the columns, t = 0 ... 0.3, the wall time
-  EXPECT_EQ(lines[0].rfind("lsc-shear " + out + ": AR 1, 150 particles", 0), 0u) << lines[0];
+  EXPECT_EQ(lines[0].rfind("lsc-shear " + out + ": chain of 1, 150 particles", 0), 0u) << lines[0];
   for (const char* what : {"mu = 0.3", "dt = ", "(bound ", "threads", "t = 0 -> 0.3 s"})
     EXPECT_NE(lines[0].find(what), std::string::npos) << what << " in " << lines[0];
   // The default step is the smallest spheres' elastic contact time at the
