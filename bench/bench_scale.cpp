@@ -8,7 +8,10 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <string>
 
 #include "filled_bed.hpp"
 #include "libcommon/scene/stages.hpp"
@@ -49,17 +52,51 @@ State tile_x(const State& s, int copies) {
   return out;
 }
 
+// Bodies in the Z order (Morton curve) of cells of size h: a diagnostic of
+// how much of the large beds' cost is memory locality
+// (LSC_BENCH_SCALE_ORDER=morton; the default keeps the tiled order, copy
+// after copy, each in the fill's y order).
+std::vector<int32_t> morton_order(const State& s, Scalar h) {
+  auto spread = [](uint64_t v) {  // 21 bits to every third of 63
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    return (v | v << 2) & 0x1249249249249249ULL;
+  };
+  std::vector<uint64_t> key(s.num_bodies());
+  for (std::size_t k = 0; k < key.size(); ++k) {
+    const Vec3 c = (s.bodies.x[k] - s.domain.lo) / h;
+    auto cell = [&](int a) { return static_cast<uint64_t>(std::max(0.0, std::floor(c[a]))); };
+    key[k] = spread(cell(0)) | spread(cell(1)) << 1 | spread(cell(2)) << 2;
+  }
+  std::vector<int32_t> order(key.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int32_t>(k);
+  std::stable_sort(order.begin(), order.end(), [&](int32_t a, int32_t b) { return key[a] < key[b]; });
+  return order;
+}
+
 void scale(benchmark::State& st) {
   const char* path = std::getenv("LSC_BENCH_SCALE_BED");
   if (!path) throw Error("LSC_BENCH_SCALE_BED is not set (run bench/scale.py)");
   const FilledBed bed = read_sheared_bed(path);
   const SceneConfig& c = bed.config;
   State s = tile_x(bed.state, static_cast<int>(st.range(0)));  // the copies keep the walls' velocities
+  const char* order = std::getenv("LSC_BENCH_SCALE_ORDER");
+  if (order && std::string(order) == "morton") permute_bodies(s, morton_order(s, 2 * c.mean_diameter));
   omp_set_num_threads(static_cast<int>(st.range(1)));
   Simulation sim(s, scene_time_step(c, s), scene_skin(c, s));
   sim.run(20);  // warm up
   const int64_t steps = 50;
+  sim.timers = {};
   for (auto _ : st) sim.run(steps);
+  // Where the time goes: the neighbour builds, the forces (pair loop and
+  // sums), the kicks and drifts, per sphere-step.
+  const double per = 1e9 / (static_cast<double>(s.num_spheres()) * steps * st.iterations());
+  st.counters["ns_neighbor"] = sim.timers.neighbor * per;
+  st.counters["ns_force"] = sim.timers.force * per;
+  st.counters["ns_integrate"] = sim.timers.integrate * per;
   const double n = static_cast<double>(s.num_spheres()), done = static_cast<double>(steps * st.iterations());
   st.counters["spheres"] = n;
   st.counters["pairs_per_sphere"] = static_cast<double>(sim.neighbors().num_pairs()) / n;
