@@ -214,6 +214,18 @@ std::vector<Scalar> Grid::z_centres() const {
   return e;
 }
 
+const std::vector<FieldDescriptor>& field_descriptors() {
+  static const std::vector<FieldDescriptor> list{
+      {"phi", 1, "1", "packing fraction (SPEC §3)", &Fields::phi},
+      {"v", 3, "m/s", "momentum-weighted velocity", &Fields::v},
+      {"stress", 9, "Pa", "stress, kinetic + contact", &Fields::stress},
+      {"stress_contact", 9, "Pa", "its contact part", &Fields::stress_contact},
+      {"stress_kinetic", 9, "Pa", "its kinetic part", &Fields::stress_kinetic},
+      {"pressure", 1, "Pa", "tr(stress) / 3", &Fields::pressure},
+  };
+  return list;
+}
+
 Scalar default_cell_size(const SceneConfig& cfg) {
   if (cfg.cg_cell_size > 0) return cfg.cg_cell_size;
   // Each of the middle layer's three slices (H/9 thick: 4.7-5.1 mm in the

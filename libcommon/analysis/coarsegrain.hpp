@@ -71,6 +71,21 @@ struct Fields {
   Scalar particle_volume = 0;          // total particle-sphere volume [m^3]
 };
 
+// The fields a cell carries in fields.h5, one descriptor each: the name of
+// its datasets (/snapshots/<name>, /average/<name> and <name>_std), its
+// values per cell, units, meaning and member of Fields. The writer
+// (write_fields) goes through this one list, and a test checks that
+// docs/hdf5-schema.md documents each; the VTK export and the Python module
+// read every dataset of the grid's shape, whatever its name.
+struct FieldDescriptor {
+  const char* name;
+  int components;  // 1, 3 (a vector) or 9 (a tensor, row-major)
+  const char* units;
+  const char* meaning;
+  std::vector<Scalar> Fields::*values;
+};
+const std::vector<FieldDescriptor>& field_descriptors();
+
 // How a sphere's volume and a branch piece are shared among the cells
 // (coarsegrain.method): kExact (overlap volumes and crossing lengths, SPEC
 // §3), kCentre (point binning: all to the cell of the sphere centre, the

@@ -45,28 +45,32 @@ void write_grid(const h5::Group& out, const Grid& g, const SceneConfig& cfg, Sca
   grid.set_attr("kernel_radius", cfg.cg_method == "lucy" ? cg_kernel_radius(cfg) : 0.0, "m");
 }
 
-// The per-snapshot datasets of /snapshots, written row by row.
+// The grid shape of a field's datasets: [ny][nz] or [ny][nz][components].
+std::vector<hsize_t> field_shape(const FieldDescriptor& d, hsize_t ny, hsize_t nz) {
+  return d.components == 1 ? std::vector<hsize_t>{ny, nz}
+                           : std::vector<hsize_t>{ny, nz, hsize_t(d.components)};
+}
+
+// The per-snapshot datasets of /snapshots, written row by row: one per
+// field (field_descriptors), then the band fit's columns.
 struct SnapshotRows {
-  h5::RowDataset phi, v, s, sc, sk, p, yc, w, r2, rms, st;
+  std::vector<h5::RowDataset> fields;
+  h5::RowDataset yc, w, r2, rms, st;
   SnapshotRows(const h5::Group& snap, hsize_t n, hsize_t ny, hsize_t nz)
-      : phi(snap, "phi", n, {ny, nz}, "1"),
-        v(snap, "v", n, {ny, nz, 3}, "m/s"),
-        s(snap, "stress", n, {ny, nz, 9}, "Pa"),
-        sc(snap, "stress_contact", n, {ny, nz, 9}, "Pa"),
-        sk(snap, "stress_kinetic", n, {ny, nz, 9}, "Pa"),
-        p(snap, "pressure", n, {ny, nz}, "Pa"),
+      : fields(make_fields(snap, n, ny, nz)),
         yc(snap, "band/y_c", n, {nz}, "m"),
         w(snap, "band/width", n, {nz}, "m"),
         r2(snap, "band/r2", n, {nz}, "1"),
         rms(snap, "band/rms", n, {nz}, "1"),
         st(h5::RowDataset::int32(snap, "band/status", n, {nz})) {}
+  static std::vector<h5::RowDataset> make_fields(const h5::Group& snap, hsize_t n, hsize_t ny, hsize_t nz) {
+    std::vector<h5::RowDataset> out;
+    for (const FieldDescriptor& d : field_descriptors())
+      out.emplace_back(snap, d.name, n, field_shape(d, ny, nz), d.units);
+    return out;
+  }
   void write(hsize_t k, const Fields& f, const BandColumns& bc) const {
-    phi.write(k, f.phi);
-    v.write(k, f.v);
-    s.write(k, f.stress);
-    sc.write(k, f.stress_contact);
-    sk.write(k, f.stress_kinetic);
-    p.write(k, f.pressure);
+    for (std::size_t i = 0; i < fields.size(); ++i) fields[i].write(k, f.*field_descriptors()[i].values);
     yc.write(k, bc.y_c);
     w.write(k, bc.width);
     r2.write(k, bc.r2);
@@ -75,7 +79,8 @@ struct SnapshotRows {
   }
   // Writes what the datasets still cache; throws if that fails.
   void close() {
-    for (h5::RowDataset* d : {&phi, &v, &s, &sc, &sk, &p, &yc, &w, &r2, &rms, &st}) d->close();
+    for (h5::RowDataset& d : fields) d.close();
+    for (h5::RowDataset* d : {&yc, &w, &r2, &rms, &st}) d->close();
   }
 };
 
@@ -91,19 +96,10 @@ BandWidth write_average(const h5::Group& out, const Grid& g, const SceneConfig& 
   avg.set_attr("window_end", cfg.window_end, "s");
   avg.set_attr("count", int64_t(acc.count()));
   avg.write("snapshots", in_window);
-  const std::vector<hsize_t> s2{ny, nz}, s3{ny, nz, 3}, s9{ny, nz, 9};
-  avg.write("phi", mean.phi, s2, "1");
-  avg.write("phi_std", sd.phi, s2, "1");
-  avg.write("v", mean.v, s3, "m/s");
-  avg.write("v_std", sd.v, s3, "m/s");
-  avg.write("stress", mean.stress, s9, "Pa");
-  avg.write("stress_std", sd.stress, s9, "Pa");
-  avg.write("stress_contact", mean.stress_contact, s9, "Pa");
-  avg.write("stress_contact_std", sd.stress_contact, s9, "Pa");
-  avg.write("stress_kinetic", mean.stress_kinetic, s9, "Pa");
-  avg.write("stress_kinetic_std", sd.stress_kinetic, s9, "Pa");
-  avg.write("pressure", mean.pressure, s2, "Pa");
-  avg.write("pressure_std", sd.pressure, s2, "Pa");
+  for (const FieldDescriptor& d : field_descriptors()) {
+    avg.write(d.name, mean.*d.values, field_shape(d, ny, nz), d.units);
+    avg.write(std::string(d.name) + "_std", sd.*d.values, field_shape(d, ny, nz), d.units);
+  }
   avg.write("phi_z", row_mean_phi(g, mean.phi), "1");
   avg.set_attr("bed_height", H, "m");
   avg.set_attr("bed_height_std", H_std, "m");

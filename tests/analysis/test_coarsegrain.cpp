@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <vector>
 
 #include "libcommon/analysis/coarsegrain.hpp"
@@ -934,4 +935,37 @@ TEST(RunWindow, StartsAtTheLaterOfTheSteadyStateAndTheMinimumStrain) {
   c.stop_steady_strain = 0;
   const Series drifting = relaxing_series(0.01, 100, 500, 2);
   EXPECT_THROW(run_window(times, drifting, c, kNaN, "test"), Error);
+}
+
+// The one list of fields (field_descriptors) is what fields.h5 holds and
+// what docs/hdf5-schema.md documents: each field's /snapshots and /average
+// rows name it with its shape and units, and each points at its own member.
+TEST(FieldDescriptors, EveryFieldIsDocumentedWithItsShapeAndUnits) {
+  std::ifstream in(std::string(LSC_SOURCE_DIR) + "/docs/hdf5-schema.md");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_GT(lines.size(), 100u);
+  auto documented = [&](const std::string& group, const std::string& name, const std::string& shape,
+                        const std::string& units) {
+    for (const std::string& l : lines) {
+      if (l.rfind("| `/" + group + "/", 0) != 0) continue;
+      const std::string cell = l.substr(0, l.find(" | "));
+      const bool named = cell.find("`/" + group + "/" + name + "`") != std::string::npos ||
+                         cell.find("`" + name + "`") != std::string::npos;
+      if (named && l.find("| " + shape + " |") != std::string::npos &&
+          l.find("| " + units + " |") != std::string::npos)
+        return true;
+    }
+    return false;
+  };
+  std::vector<std::vector<Scalar> Fields::*> members;
+  for (const FieldDescriptor& d : field_descriptors()) {
+    const std::string c = d.components == 1 ? "" : "," + std::to_string(d.components);
+    EXPECT_TRUE(documented("snapshots", d.name, "(n,ny,nz" + c + ")", d.units)) << d.name;
+    EXPECT_TRUE(documented("average", d.name, "(ny,nz" + c + ")", d.units)) << d.name;
+    EXPECT_TRUE(documented("average", std::string(d.name) + "_std", "(ny,nz" + c + ")", d.units)) << d.name;
+    EXPECT_EQ(std::count(members.begin(), members.end(), d.values), 0) << d.name << " shares its member";
+    members.push_back(d.values);
+  }
+  EXPECT_EQ(members.size(), 6u);
 }
