@@ -382,3 +382,43 @@ TEST(LinearLaw, AContactWithAWallOrARodTakesTheBodiesReducedMass) {
       EXPECT_NEAR(-s.bodies.v[b].x() / v, ode.restitution, 2e-4) << "n=" << n << " e=" << e;
     }
 }
+
+// The linear law's step bound rests on omega = sqrt(k_n / m*): velocity
+// Verlet on a lasting contact (a sphere pressed on a wall sphere, elastic,
+// no gravity, started with an overlap) stays bounded for omega dt < 2 and
+// grows without bound above it. 1.9 and 2.1 bracket that limit; the bound
+// (1 / omega) keeps half of it.
+TEST(LinearLaw, VerletOnAContactIsStableBelowTwoOverOmegaAndNotAbove) {
+  const double k = 4e3, r = 2.5e-3;
+  auto amplitude = [&](double omega_dt) {
+    State s;
+    s.material.law = ContactLaw::linear;
+    s.material.stiffness = k;
+    s.material.restitution = 1.0;
+    s.material.friction = 0;
+    s.domain.lo = Vec3::Constant(-0.1);
+    s.domain.hi = Vec3::Constant(0.1);
+    s.domain.periodic = {false, false, false};
+    s.gravity = Vec3::Zero();
+    const double xi0 = 1e-5;
+    const int32_t b =
+        add_body(s, Vec3(-(2 * r - xi0), 0, 0), Quat::Identity(), {Vec3::Zero()}, {r}, s.material.density);
+    add_wall_sphere(s, Vec3::Zero(), r, Vec3::Zero());
+    const double omega = std::sqrt(k / s.bodies.mass[b]);
+    EXPECT_NEAR(step_bound(s.material, s.bodies.mass[b], r / 2, xi0).omega, omega, 1e-9 * omega);
+    // A spring that would push the sphere off is held by a second wall
+    // sphere behind it: the sphere sits between two walls, each pressing.
+    add_wall_sphere(s, Vec3(-2 * (2 * r - xi0), 0, 0), r, Vec3::Zero());
+    s.bodies.v[b] = Vec3(1e-4, 0, 0);
+    Simulation sim(s, omega_dt / omega * std::sqrt(0.5), 0.5 * r);  // two springs: omega sqrt(2)
+    double most = 0;
+    for (int n = 0; n < 400; ++n) {
+      sim.run(1);
+      most = std::max(most, std::abs(s.bodies.x[b].x() + (2 * r - xi0)));
+    }
+    return most;
+  };
+  const double stable = amplitude(1.9), unstable = amplitude(2.1);
+  EXPECT_LT(stable, 1e-5);  // of the order of v / omega, within the overlap
+  EXPECT_GT(unstable, 100 * stable);
+}
