@@ -17,17 +17,11 @@ struct OdeResult {
   double restitution, contact_time;
 };
 
-// m* xi'' = -max(0, k xi^1.5 + 1.5 A_n k sqrt(xi) xi') from xi = 0, xi' = v,
-// by classical RK4 with a tiny fixed step; contact ends when xi returns to 0
-// (end point found by linear interpolation).
-OdeResult integrate_normal_ode(double m, double k, double an, double v) {
-  auto acc = [&](double xi, double xd) {
-    if (xi <= 0) return 0.0;
-    const double f = k * std::pow(xi, 1.5) + 1.5 * an * k * std::sqrt(xi) * xd;
-    return -std::max(0.0, f) / m;
-  };
-  const double xi_max = std::pow(5 * m * v * v / (4 * k), 0.4);
-  const double h = xi_max / v / 20000;
+// xi'' = acc(xi, xi') from xi = 0, xi' = v by classical RK4 with the fixed
+// step h; the contact ends when xi returns to 0 (end point found by linear
+// interpolation).
+template <class Acc>
+OdeResult integrate_impact(const Acc& acc, double v, double h) {
   double xi = 0, xd = v, t = 0;
   for (;;) {
     const double k1x = xd, k1v = acc(xi, xd);
@@ -44,6 +38,18 @@ OdeResult integrate_normal_ode(double m, double k, double an, double v) {
     xd = nxd;
     t += h;
   }
+}
+
+// m* xi'' = -max(0, k xi^1.5 + 1.5 A_n k sqrt(xi) xi') from xi = 0, xi' = v,
+// with a tiny step.
+OdeResult integrate_normal_ode(double m, double k, double an, double v) {
+  auto acc = [&](double xi, double xd) {
+    if (xi <= 0) return 0.0;
+    const double f = k * std::pow(xi, 1.5) + 1.5 * an * k * std::sqrt(xi) * xd;
+    return -std::max(0.0, f) / m;
+  };
+  const double xi_max = std::pow(5 * m * v * v / (4 * k), 0.4);
+  return integrate_impact(acc, v, xi_max / v / 20000);
 }
 
 CollisionSetup setup(double r, double an, double v) {
@@ -227,7 +233,7 @@ TEST(NormalLaw, PredictedDampingVelocityResolvesTheContactTime) {
 
 namespace {
 
-// m* xi'' = -max(0, k xi + gamma xi') from xi = 0, xi' = v (RK4, tiny step),
+// m* xi'' = -max(0, k xi + gamma xi') from xi = 0, xi' = v (integrate_impact, tiny step),
 // gamma = 2 beta sqrt(m* k), beta = -ln e / sqrt(pi^2 + ln^2 e); `cap`
 // false integrates the dashpot that may pull, whose restitution is e.
 OdeResult integrate_linear_ode(double m, double k, double e, double v, bool cap = true) {
@@ -238,23 +244,7 @@ OdeResult integrate_linear_ode(double m, double k, double e, double v, bool cap 
     const double f = k * xi + gamma * xd;
     return -(cap ? std::max(0.0, f) : f) / m;
   };
-  const double h = M_PI * std::sqrt(m / k) / 20000;
-  double xi = 0, xd = v, t = 0;
-  for (;;) {
-    const double k1x = xd, k1v = acc(xi, xd);
-    const double k2x = xd + 0.5 * h * k1v, k2v = acc(xi + 0.5 * h * k1x, xd + 0.5 * h * k1v);
-    const double k3x = xd + 0.5 * h * k2v, k3v = acc(xi + 0.5 * h * k2x, xd + 0.5 * h * k2v);
-    const double k4x = xd + h * k3v, k4v = acc(xi + h * k3x, xd + h * k3v);
-    const double nxi = xi + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
-    const double nxd = xd + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
-    if (t > 0 && nxi <= 0) {
-      const double frac = xi / (xi - nxi);
-      return {-(xd + frac * (nxd - xd)) / v, t + frac * h};
-    }
-    xi = nxi;
-    xd = nxd;
-    t += h;
-  }
+  return integrate_impact(acc, v, M_PI * std::sqrt(m / k) / 20000);
 }
 
 CollisionSetup linear_setup(double k, double e, double v) {
@@ -335,6 +325,23 @@ TEST(LinearLaw, StepBoundIsTheSpringsFrequencyOrTheDashpotsRate) {
   EXPECT_TRUE(step_bound(linear_setup(4e3, 0.01, 1).material, ms, 1e-3, 1e-4).damping_limited);
 }
 
+namespace {
+// An empty frictionless box without gravity, 0.2 m wide, not periodic, of
+// the linear law with k_n = k and restitution e.
+State linear_box(double k, double e) {
+  State s;
+  s.material.law = ContactLaw::linear;
+  s.material.stiffness = k;
+  s.material.restitution = e;
+  s.material.friction = 0;
+  s.domain.lo = Vec3::Constant(-0.1);
+  s.domain.hi = Vec3::Constant(0.1);
+  s.domain.periodic = {false, false, false};
+  s.gravity = Vec3::Zero();
+  return s;
+}
+}  // namespace
+
 // The linear law's damping and contact time take the pair's reduced mass
 // from its bodies: a sphere on a wall sphere (infinite mass) has m* = m, a
 // rod of three spheres hitting a wall sphere end-on has m* = the rod's mass.
@@ -345,15 +352,7 @@ TEST(LinearLaw, AContactWithAWallOrARodTakesTheBodiesReducedMass) {
   const double k = 4e3, r = 2.5e-3;
   for (int n : {1, 3})
     for (double e : {1.0, 0.4}) {
-      State s;
-      s.material.law = ContactLaw::linear;
-      s.material.stiffness = k;
-      s.material.restitution = e;
-      s.material.friction = 0;
-      s.domain.lo = Vec3::Constant(-0.1);
-      s.domain.hi = Vec3::Constant(0.1);
-      s.domain.periodic = {false, false, false};
-      s.gravity = Vec3::Zero();
+      State s = linear_box(k, e);
       std::vector<Vec3> off;
       std::vector<double> rad;
       for (int j = 0; j < n; ++j) off.emplace_back((j - 0.5 * (n - 1)) * 2 * r, 0, 0), rad.push_back(r);
@@ -391,15 +390,7 @@ TEST(LinearLaw, AContactWithAWallOrARodTakesTheBodiesReducedMass) {
 TEST(LinearLaw, VerletOnAContactIsStableBelowTwoOverOmegaAndNotAbove) {
   const double k = 4e3, r = 2.5e-3;
   auto amplitude = [&](double omega_dt) {
-    State s;
-    s.material.law = ContactLaw::linear;
-    s.material.stiffness = k;
-    s.material.restitution = 1.0;
-    s.material.friction = 0;
-    s.domain.lo = Vec3::Constant(-0.1);
-    s.domain.hi = Vec3::Constant(0.1);
-    s.domain.periodic = {false, false, false};
-    s.gravity = Vec3::Zero();
+    State s = linear_box(k, 1.0);
     const double xi0 = 1e-5;
     const int32_t b =
         add_body(s, Vec3(-(2 * r - xi0), 0, 0), Quat::Identity(), {Vec3::Zero()}, {r}, s.material.density);
