@@ -296,14 +296,10 @@ void refuse_changes(const SceneConfig& stored, const SceneConfig& requested,
 void refuse_fixed(const SceneConfig& stored, const SceneConfig& requested, Stage s, const std::string& source,
                   const std::string& advice) {
   SceneConfig copy = stored;
-  std::vector<std::string> fixed;
+  std::vector<std::string> fixed;  // "section.key = ", the start of that key's difference lines
   for (const Field& f : fields(copy))
-    if (f.fixed_by < int(s)) fixed.push_back(std::string(f.section) + "." + f.key);
-  std::string list;
-  for (const std::string& d : config_differences(stored, requested))
-    if (std::find(fixed.begin(), fixed.end(), d.substr(0, d.find(" = "))) != fixed.end())
-      list += (list.empty() ? "" : ", ") + d;
-  if (!list.empty()) throw UsageError(list + ": fixed by " + source + "; " + advice);
+    if (f.fixed_by < int(s)) fixed.push_back(std::string(f.section) + "." + f.key + " = ");
+  refuse_changes(stored, requested, fixed, source, advice);
 }
 
 std::vector<std::string> stage_settings(Stage s) {
