@@ -3,6 +3,7 @@
 // and inlined into the force loop. Features are compile-time switches.
 #pragma once
 #include <cmath>
+#include <utility>
 
 #include "libcommon/engine/material.hpp"
 
@@ -80,11 +81,21 @@ template <bool Friction, bool Damping>
   return f;
 }
 
-// The Hertz-Mindlin law of SPEC §2 (contact_force) as an evaluator.
+// The Hertz-Mindlin law of SPEC §2 (contact_force) as an evaluator, of a
+// sphere of material a against one of b (mix). Each law has `pick`: c ? x : y
+// constant by constant (selects, so that a loop over pairs that picks the
+// walls' law for some vectorises).
 struct HertzMindlin {
   static constexpr bool kNeedsMass = false;
   PairMaterial m;
-  explicit HertzMindlin(const Material& mat) : m(mix(mat, mat)) {}
+  explicit HertzMindlin(const Material& mat) : HertzMindlin(mat, mat) {}
+  HertzMindlin(const Material& a, const Material& b) : m(mix(a, b)) {}
+  [[gnu::always_inline]] static HertzMindlin pick(bool c, const HertzMindlin& x, const HertzMindlin& y) {
+    HertzMindlin r = y;
+    r.m = {c ? x.m.e_star : y.m.e_star, c ? x.m.g_star : y.m.g_star, c ? x.m.a_n : y.m.a_n,
+           c ? x.m.a_t : y.m.a_t, c ? x.m.mu : y.m.mu};
+    return r;
+  }
   template <bool Friction, bool Damping>
   [[gnu::always_inline]] Vec3 force(const ContactGeometry& c, Scalar dt, Vec3& spring) const {
     return contact_force<Friction, Damping>(m, c, dt, spring);
@@ -113,16 +124,27 @@ struct HertzMindlin {
 // so that an impact restitutes e whatever the pair's mass (for the dashpot
 // without the cap F_n >= 0; with it slightly more, Schwager & Poeschel 2007),
 // and the tangential spring k_t = 2/7 k_n with damping gamma_t = gamma_n / 2,
-// capped by mu F_n (tangential_force).
+// capped by mu F_n (tangential_force). k_n, e and mu are properties of the
+// contact: against material b, b's (a particle on a wall takes the walls').
 struct LinearSpringDashpot {
   static constexpr bool kNeedsMass = true;
   Scalar k_n, k_t, beta, mu;
-  explicit LinearSpringDashpot(const Material& mat)
-      : k_n(mat.stiffness),
-        k_t(2.0 / 7.0 * mat.stiffness),
-        beta(-std::log(mat.restitution) /
-             std::sqrt(kPi * kPi + std::log(mat.restitution) * std::log(mat.restitution))),
-        mu(mat.friction) {}
+  explicit LinearSpringDashpot(const Material& mat) : LinearSpringDashpot(mat, mat) {}
+  LinearSpringDashpot(const Material&, const Material& b)
+      : k_n(b.stiffness),
+        k_t(2.0 / 7.0 * b.stiffness),
+        beta(-std::log(b.restitution) /
+             std::sqrt(kPi * kPi + std::log(b.restitution) * std::log(b.restitution))),
+        mu(b.friction) {}
+  [[gnu::always_inline]] static LinearSpringDashpot pick(bool c, const LinearSpringDashpot& x,
+                                                         const LinearSpringDashpot& y) {
+    LinearSpringDashpot r = y;
+    r.k_n = c ? x.k_n : y.k_n;
+    r.k_t = c ? x.k_t : y.k_t;
+    r.beta = c ? x.beta : y.beta;
+    r.mu = c ? x.mu : y.mu;
+    return r;
+  }
   template <bool Friction, bool Damping>
   [[gnu::always_inline]] Vec3 force(const ContactGeometry& c, Scalar dt, Vec3& spring) const {
     const Scalar vn = c.v_rel.dot(c.n);  // = -d(xi)/dt
@@ -153,11 +175,15 @@ struct LinearSpringDashpot {
   }
 };
 
-// f(law) with the evaluator of m.law.
+// f(law) with the evaluator of a.law for a sphere of a against one of b.
+template <class F>
+decltype(auto) with_law(const Material& a, const Material& b, F&& f) {
+  if (a.law == ContactLaw::linear) return f(LinearSpringDashpot(a, b));
+  return f(HertzMindlin(a, b));
+}
 template <class F>
 decltype(auto) with_law(const Material& m, F&& f) {
-  if (m.law == ContactLaw::linear) return f(LinearSpringDashpot(m));
-  return f(HertzMindlin(m));
+  return with_law(m, m, std::forward<F>(f));
 }
 
 }  // namespace lsc

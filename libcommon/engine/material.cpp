@@ -50,7 +50,36 @@ Scalar contact_time(const Material& m, Scalar m_star, Scalar r_star, Scalar v) {
   return with_law(m, [&](const auto& law) { return law.contact_time(m_star, r_star, v); });
 }
 StepBound step_bound(const Material& m, Scalar m_star, Scalar r_star, Scalar xi) {
-  return with_law(m, [&](const auto& law) { return law.step_bound(m_star, r_star, xi); });
+  return step_bound(m, m, m_star, r_star, xi);
+}
+StepBound step_bound(const Material& a, const Material& b, Scalar m_star, Scalar r_star, Scalar xi) {
+  return with_law(a, b, [&](const auto& law) { return law.step_bound(m_star, r_star, xi); });
+}
+
+const std::vector<MaterialKey>& material_keys() {
+  constexpr auto hm = ContactLaw::hertz_mindlin, lin = ContactLaw::linear;
+  static const std::vector<MaterialKey> keys = {
+      {"youngs", "Pa", &Material::youngs, hm, true, "E"},
+      {"poisson", "1", &Material::poisson, hm, true, "nu"},
+      {"density", "kg/m^3", &Material::density, std::nullopt, false, "rho"},
+      {"friction", "1", &Material::friction, std::nullopt, true, "mu"},
+      {"damping", "s", &Material::damping, hm, true, "A_n"},
+      {"stiffness", "N/m", &Material::stiffness, lin, true, "k_n"},
+      {"restitution", "1", &Material::restitution, lin, true, "e"},
+  };
+  return keys;
+}
+
+const MaterialKey& material_key(const std::string& name) {
+  for (const MaterialKey& k : material_keys())
+    if (name == k.name) return k;
+  throw Error("\"" + name + "\" is not a material parameter");
+}
+
+bool walls_differ(const Material& p, const Material& w) {
+  for (const MaterialKey& k : material_keys())
+    if (k.wall && (!k.law || *k.law == p.law) && p.*k.member != w.*k.member) return true;
+  return false;
 }
 
 }  // namespace lsc

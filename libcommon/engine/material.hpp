@@ -1,13 +1,34 @@
-// Material mixing and time scales of the Hertz contact (SPEC §2), and the
-// time scales of a material's law. One function mixes every pair,
-// particle-particle and particle-wall alike.
+// Material mixing and time scales of the Hertz contact (SPEC §2), the
+// time scales of a material's law, and the one name of each material
+// parameter. One function mixes every pair, particle-particle and
+// particle-wall alike.
 #pragma once
 #include <cmath>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "libcommon/engine/state.hpp"
 
 namespace lsc {
+
+// A parameter of a Material by the one name it has everywhere: the scene's
+// [material] and [wall_material] keys, the HDF5 attributes of
+// /state/material and /state/wall_material, the JSON and the Python module.
+// (The law itself is the key "law".)
+struct MaterialKey {
+  const char* name;
+  const char* unit;  // as HDF5 writes it (`<name>_units`)
+  Scalar Material::*member;
+  std::optional<ContactLaw> law;  // a parameter of this law only
+  bool wall;                      // the walls may differ in it (not the density: walls are kinematic)
+  const char* legacy;             // its attribute in files of schema version 1
+};
+const std::vector<MaterialKey>& material_keys();
+const MaterialKey& material_key(const std::string& name);  // Error for a name not in the table
+// Whether a walls' material `w` differs from the particles' `p` in any key
+// of p's law that the walls may set.
+bool walls_differ(const Material& p, const Material& w);
 
 // Effective constants of a pair of materials.
 struct PairMaterial {
@@ -18,16 +39,19 @@ struct PairMaterial {
   Scalar mu;      // Coulomb friction coefficient
 };
 
-// E* (paper Eq. (3)), G* (Eq. (5); Eq. (6) for identical materials), A_t.
+// A sphere of material a against one of material b: E* (paper Eq. (3)),
+// G* (Eq. (5); Eq. (6) for identical materials) from both; A_n and mu are
+// properties of the contact and b's: a particle on a wall takes the walls'
+// (State::wall_material). A_t from them.
 inline PairMaterial mix(const Material& a, const Material& b) {
   const Scalar ga = a.youngs / (2 * (1 + a.poisson));
   const Scalar gb = b.youngs / (2 * (1 + b.poisson));
   PairMaterial m;
   m.e_star = 1 / ((1 - a.poisson * a.poisson) / a.youngs + (1 - b.poisson * b.poisson) / b.youngs);
   m.g_star = 1 / ((2 - a.poisson) / ga + (2 - b.poisson) / gb);
-  m.a_n = 0.5 * (a.damping + b.damping);
+  m.a_n = b.damping;
   m.a_t = 2 * m.a_n * m.e_star;
-  m.mu = std::fmin(a.friction, b.friction);
+  m.mu = b.friction;
   return m;
 }
 
@@ -79,8 +103,10 @@ ContactLaw parse_law(const std::string& name, const std::string& where);
 // by the material's law (contact_law.hpp): the largest overlap and the
 // duration of an elastic head-on impact at normal speed v, and the step
 // bound at overlap xi.
+// (step_bound of a and b: a sphere of a against one of b, as mix.)
 Scalar impact_overlap(const Material& m, Scalar m_star, Scalar r_star, Scalar v);
 Scalar contact_time(const Material& m, Scalar m_star, Scalar r_star, Scalar v);
 StepBound step_bound(const Material& m, Scalar m_star, Scalar r_star, Scalar xi);
+StepBound step_bound(const Material& a, const Material& b, Scalar m_star, Scalar r_star, Scalar xi);
 
 }  // namespace lsc

@@ -46,8 +46,8 @@ static_assert(sizeof(Vec3) == 3 * sizeof(Scalar), "Vec3 arrays are read as flat 
 // inlined: one compiled loop for the first forces of a run and its steps,
 // so that the two give the same bits (contracted multiply-adds included).
 template <class K>
-[[gnu::noinline]] void pair_forces(const PairArrays& a, const typename K::Law law, Scalar dt, int32_t p0,
-                                   int32_t p1) {
+[[gnu::noinline]] void pair_forces(const PairArrays& a, const typename K::Law law,
+                                   const typename K::Law wall_law, Scalar dt, int32_t p0, int32_t p1) {
   constexpr bool Friction = K::friction, Rigid = K::rigid;
   const Vec3 *X = a.x, *V = a.v, *W = a.w, *shift = a.shift;
   const int32_t *body = a.body, *irow = a.irow, *col = a.col;
@@ -79,8 +79,13 @@ template <class K>
       const int32_t bj = Rigid ? body[j] : j;
       c.v_rel -= (li * load(W, bi) + lj * load(W, bj)).cross(c.n);  // + w_i x a_i - w_j x a_j
     }
+    typename K::Law pl = law;
+    if constexpr (K::walls) {  // a wall sphere has no inverse mass
+      const bool wall = IM[Rigid ? body[i] : i] == 0 || IM[Rigid ? body[j] : j] == 0;
+      pl = K::Law::pick(wall, wall_law, law);
+    }
     Vec3 sp = load(spring, p);
-    const Vec3 f = select(touch, law.template force<Friction, K::damping>(c, dt, sp), Vec3::Zero());
+    const Vec3 f = select(touch, pl.template force<Friction, K::damping>(c, dt, sp), Vec3::Zero());
     store(PF, p, f);
     if constexpr (Friction) {
       store(spring, p, select(touch, sp, Vec3::Zero()));
@@ -95,11 +100,12 @@ template <class K>
 // remainder) for any thread count, so its bits do not depend on it.
 constexpr Index kPairBlock = 16;
 // One compiled kernel: a contact law (contact_law.hpp) and the effects the
-// state calls for (effects_of; Rigid: bodies of several spheres).
-template <class L, bool Friction, bool Damping, bool Rigid>
+// state calls for (effects_of; Rigid: bodies of several spheres; Walls: the
+// walls' own law).
+template <class L, bool Friction, bool Damping, bool Rigid, bool Walls>
 struct Kernel {
   using Law = L;
-  static constexpr bool friction = Friction, damping = Damping, rigid = Rigid;
+  static constexpr bool friction = Friction, damping = Damping, rigid = Rigid, walls = Walls;
 };
 // The likely cause named by the guards of a blow-up.
 constexpr const char* kStepCause =
@@ -109,18 +115,27 @@ constexpr const char* kStepCause =
 
 Effects effects_of(const State& s) {
   Effects fx;
-  fx.friction = s.material.friction > 0;
-  fx.damping = s.material.law == ContactLaw::linear ? s.material.restitution < 1 : s.material.damping > 0;
+  const Material &m = s.material, &w = s.walls();
+  fx.walls = walls_differ(m, w);
+  auto damped = [](const Material& x) {
+    return x.law == ContactLaw::linear ? x.restitution < 1 : x.damping > 0;
+  };
+  fx.friction = m.friction > 0 || (fx.walls && w.friction > 0);
+  fx.damping = damped(m) || (fx.walls && damped(w));
   fx.gravity = s.gravity.squaredNorm() > 0;
   return fx;
 }
 
-Simulation::LawVariant Simulation::make_law(const Material& m) {
-  return with_law(m, [](const auto& law) { return LawVariant(law); });
+Simulation::LawVariant Simulation::make_law(const Material& a, const Material& b) {
+  return with_law(a, b, [](const auto& law) { return LawVariant(law); });
 }
 
 Simulation::Simulation(State& state, Scalar dt, Scalar skin)
-    : s_(state), dt_(dt), fx_(effects_of(state)), law_(make_law(state.material)) {
+    : s_(state),
+      dt_(dt),
+      fx_(effects_of(state)),
+      law_(make_law(state.material, state.material)),
+      wall_law_(make_law(state.material, state.walls())) {
   if (!(dt > 0) || !std::isfinite(dt)) throw Error("time step must be positive and finite");
   if (!(skin >= 0) || !std::isfinite(skin)) throw Error("neighbour skin must be >= 0");
   nl_.skin = skin;
@@ -264,8 +279,8 @@ void Simulation::compute_forces() {
   {
     const auto [k0, k1] = thread_bodies();
     const auto [p0, p1] = thread_pairs(k0, k1);
-    pair_forces<K>(pa, std::get<typename K::Law>(law_), dt_, static_cast<int32_t>(p0),
-                   static_cast<int32_t>(p1));
+    pair_forces<K>(pa, std::get<typename K::Law>(law_), std::get<typename K::Law>(wall_law_), dt_,
+                   static_cast<int32_t>(p0), static_cast<int32_t>(p1));
 #pragma omp barrier
     sum_forces<K::friction, K::rigid>(k0, k1);
   }
@@ -471,6 +486,7 @@ template <class K>
 void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::exception_ptr& error) {
   constexpr bool Friction = K::friction, Rigid = K::rigid;
   const typename K::Law& law = std::get<typename K::Law>(law_);
+  const typename K::Law& wall_law = std::get<typename K::Law>(wall_law_);
   const PairArrays pa = pair_arrays();
   const int64_t first = done, step_at_first = s_.step;
   const int64_t guard_every = guards_.interval;
@@ -483,7 +499,7 @@ void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::e
     const auto [p0, p1] = thread_pairs(k0, k1);
     for (int64_t n = first; n < steps; ++n) {
       const double t0 = master ? omp_get_wtime() : 0;
-      pair_forces<K>(pa, law, dt_, static_cast<int32_t>(p0), static_cast<int32_t>(p1));
+      pair_forces<K>(pa, law, wall_law, dt_, static_cast<int32_t>(p0), static_cast<int32_t>(p1));
 #pragma omp barrier
       sum_forces<Friction, Rigid>(k0, k1);
       const double t1 = master ? omp_get_wtime() : 0;
@@ -537,9 +553,9 @@ void Simulation::run(int64_t steps) {
   std::visit(
       [&](const auto& law) {
         using Law = std::decay_t<decltype(law)>;
-        with_flags([&](auto friction, auto damping,
-                       auto rigid) { run_kernel<Kernel<Law, friction, damping, rigid>>(steps); },
-                   fx_.friction, fx_.damping, rigid_);
+        with_flags([&](auto friction, auto damping, auto rigid,
+                       auto walls) { run_kernel<Kernel<Law, friction, damping, rigid, walls>>(steps); },
+                   fx_.friction, fx_.damping, rigid_, fx_.walls);
       },
       law_);
 }
@@ -577,7 +593,10 @@ Scalar Simulation::elastic_energy() const {
   Scalar e = 0;
   for (const Contact& c : contacts()) {
     const Scalar ri = s_.spheres.r[c.si], rj = s_.spheres.r[c.sj];
-    e += std::visit([&](const auto& law) { return law.energy(ri * rj / (ri + rj), overlap(s_, c)); }, law_);
+    const auto& kin = s_.bodies.kinematic;
+    const bool wall = kin[s_.spheres.body[c.si]] || kin[s_.spheres.body[c.sj]];
+    e += std::visit([&](const auto& law) { return law.energy(ri * rj / (ri + rj), overlap(s_, c)); },
+                    wall ? wall_law_ : law_);
   }
   return e;
 }

@@ -26,11 +26,14 @@ namespace lsc {
 // A_n > 0 (linear law: e < 1), gravity when its gravity vector is non-zero. Rigid multi-sphere
 // bodies (and so rotation of orientations) are enabled when the state holds
 // a body of more than one sphere; sphere rotation (angular velocity only)
-// comes with friction.
+// comes with friction. The walls' own contact constants are looked up pair
+// by pair only when their material differs from the particles'
+// (walls_differ); friction and damping are on when either material has them.
 struct Effects {
   bool friction = true;  // Mindlin tangential force with history, Coulomb cap
   bool damping = true;   // BSHP normal damping (linear law: the dashpot)
   bool gravity = true;
+  bool walls = false;  // the walls' material differs from the particles'
 };
 Effects effects_of(const State& s);
 
@@ -165,10 +168,11 @@ class Simulation {
   int (*interrupt_)() = nullptr;
   bool interrupted_ = false;  // set by the first thread before a barrier, read by all after it
   Effects fx_;
-  // The contact law of the state's material, taken at construction.
+  // The contact law of the state's materials, taken at construction: of the
+  // particles' pairs, and of a particle on a wall sphere.
   using LawVariant = std::variant<HertzMindlin, LinearSpringDashpot>;
-  static LawVariant make_law(const Material& m);
-  LawVariant law_;
+  static LawVariant make_law(const Material& a, const Material& b);
+  LawVariant law_, wall_law_;
   bool rigid_;
   NeighborList nl_;
   std::vector<int32_t> dynamic_, kinematic_;

@@ -3,6 +3,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "libcommon/base/types.hpp"
@@ -14,9 +15,11 @@ namespace lsc {
 // reference; not the paper's).
 enum class ContactLaw { hertz_mindlin, linear };
 
-// One material for particles and walls (SPEC §1); mixing is in material.hpp.
-// Each law reads its own parameters: Hertz-Mindlin E, nu and A_n; the
-// linear law k_n and e. Both read rho and mu.
+// A material (SPEC §1): the particles' (State::material) and the walls'
+// (State::wall_material, the same in the SPEC); mixing is in material.hpp,
+// the names in files in material_keys(). Each law reads its own
+// parameters: Hertz-Mindlin E, nu and A_n; the linear law k_n and e. Both
+// read rho and mu.
 struct Material {
   Scalar youngs = 10e6;   // E [Pa]
   Scalar poisson = 0.35;  // nu [-]
@@ -74,7 +77,10 @@ struct ContactHistory {
 
 struct State {
   Domain domain;
-  Material material;
+  Material material;  // of the particles
+  // Of the kinematic (wall) spheres where it differs (walls()); its law and
+  // density are the particles'.
+  std::optional<Material> wall_material;
   Vec3 gravity{0, 0, -9.81};
   Bodies bodies;
   Spheres spheres;
@@ -84,6 +90,7 @@ struct State {
 
   std::size_t num_bodies() const { return bodies.size(); }
   std::size_t num_spheres() const { return spheres.size(); }
+  const Material& walls() const { return wall_material ? *wall_material : material; }
 };
 
 // Appends a rigid body made of spheres (offsets in the body frame, about the

@@ -124,9 +124,9 @@ void check_kind(const h5::File& f, const std::string& kind) {
     throw Error(n + ": not an lsc file (no root attribute schema = \"lsc\")");
   if (!f.has_attr("schema_version")) throw Error(n + ": lsc file without schema_version");
   const int64_t v = f.attr_int("schema_version");
-  if (v != kSchemaVersion)
+  if (v < 1 || v > kSchemaVersion)
     throw Error(n + ": schema_version " + std::to_string(v) + " is not supported (this " +
-                "program reads version " + std::to_string(kSchemaVersion) + ")");
+                "program reads versions 1 to " + std::to_string(kSchemaVersion) + ")");
   const std::string k = f.has_attr("kind") ? f.attr_string("kind") : "";
   if (k != kind) throw Error(n + ": is a '" + k + "' file, expected '" + kind + "'");
 }
@@ -174,6 +174,16 @@ ParticleTemplate read_template(const h5::Group& g) {
   return t;
 }
 
+namespace {
+// The law and its own parameters (material_keys: the scene's names); the
+// walls' group without the law and the density, which are the particles'.
+void write_material(const h5::Group& mat, const Material& m, bool walls) {
+  if (!walls) mat.set_attr("law", law_name(m.law));
+  for (const MaterialKey& k : material_keys())
+    if ((!k.law || *k.law == m.law) && (!walls || k.wall)) mat.set_attr(k.name, m.*k.member, k.unit);
+}
+}  // namespace
+
 void write_state(const h5::Group& g, const State& s) {
   const Bodies& b = s.bodies;
   const Spheres& sp = s.spheres;
@@ -197,22 +207,8 @@ void write_state(const h5::Group& g, const State& s) {
   const auto& per = s.domain.periodic;
   d.write("periodic", std::vector<uint8_t>{uint8_t(per[0]), uint8_t(per[1]), uint8_t(per[2])});
 
-  // The law and its own parameters only (Material).
-  const h5::Group mat = g.require_group("material");
-  const Material& mt = s.material;
-  mat.set_attr("law", law_name(mt.law));
-  if (mt.law == ContactLaw::hertz_mindlin) {
-    mat.set_attr("E", mt.youngs, "Pa");
-    mat.set_attr("nu", mt.poisson, "1");
-  }
-  mat.set_attr("rho", mt.density, "kg/m^3");
-  mat.set_attr("mu", mt.friction, "1");
-  if (mt.law == ContactLaw::hertz_mindlin) {
-    mat.set_attr("A_n", mt.damping, "s");
-  } else {
-    mat.set_attr("k_n", mt.stiffness, "N/m");
-    mat.set_attr("e", mt.restitution, "1");
-  }
+  write_material(g.require_group("material"), s.material, false);
+  write_material(g.require_group("wall_material"), s.walls(), true);
 
   const h5::Group bg = g.require_group("bodies");
   bg.write("x", b.x, "m");
@@ -238,6 +234,29 @@ void write_state(const h5::Group& g, const State& s) {
 }
 
 namespace {
+
+// The schema version of the file holding g (kSchemaVersion for a group
+// of a file without one: a state written alone, as tests do).
+int64_t file_version(const h5::Group& g) {
+  const h5::Group root = g.open_group("/");
+  return root.has_attr("schema_version") ? root.attr_int("schema_version") : kSchemaVersion;
+}
+
+// The parameters of m's law (and the walls': those they may set) from
+// their attributes, by the names of material_keys (version 1: its legacy ones).
+void read_material(const h5::Group& mat, Material& m, bool v1, bool walls) {
+  for (const MaterialKey& k : material_keys()) {
+    if ((k.law && *k.law != m.law) || (walls && !k.wall)) continue;
+    const std::string name = v1 ? k.legacy : k.name;
+    const bool may_be_zero = k.member == &Material::friction || k.member == &Material::damping;
+    m.*k.member =
+        k.member == &Material::poisson ? mat.attr_double(name) : positive_attr(mat, name, may_be_zero);
+  }
+  if (m.law == ContactLaw::hertz_mindlin && !(m.poisson > -1 && m.poisson < 0.5))
+    bad_attr(mat, v1 ? "nu" : "poisson", "must be in (-1, 0.5)");
+  if (m.law == ContactLaw::linear && !(m.restitution <= 1))
+    bad_attr(mat, v1 ? "e" : "restitution", "must be in (0, 1]");
+}
 
 // Time, step, gravity, domain and material of a state group.
 void read_scene(const h5::Group& g, State& s) {
@@ -267,18 +286,11 @@ void read_scene(const h5::Group& g, State& s) {
       bad_attr(mat, "law", "\"" + law + "\" is not a contact law (hertz_mindlin or linear)");
     m.law = law == law_name(ContactLaw::linear) ? ContactLaw::linear : ContactLaw::hertz_mindlin;
   }
-  m.density = positive_attr(mat, "rho", false);
-  m.friction = positive_attr(mat, "mu", true);
-  if (m.law == ContactLaw::hertz_mindlin) {
-    m.youngs = positive_attr(mat, "E", false);
-    m.poisson = mat.attr_double("nu");
-    if (!(m.poisson > -1 && m.poisson < 0.5)) bad_attr(mat, "nu", "must be in (-1, 0.5)");
-    m.damping = positive_attr(mat, "A_n", true);
-  } else {
-    m.stiffness = positive_attr(mat, "k_n", false);
-    m.restitution = positive_attr(mat, "e", false);
-    if (!(m.restitution <= 1)) bad_attr(mat, "e", "must be in (0, 1]");
-  }
+  const bool v1 = file_version(g) == 1;
+  read_material(mat, m, v1, false);
+  // Version 1 had one material for particles and walls.
+  s.wall_material = m;
+  if (!v1) read_material(g.open_group("wall_material"), *s.wall_material, false, true);
 }
 
 void read_bodies(const h5::Group& bg, Bodies& b) {

@@ -12,7 +12,10 @@
 namespace lsc {
 
 inline constexpr const char* kSchemaName = "lsc";
-inline constexpr int64_t kSchemaVersion = 1;
+// Version 2: the material attributes take the scene's names
+// (material_keys) and the walls' material has its group. Version 1 files
+// are read too.
+inline constexpr int64_t kSchemaVersion = 2;
 
 // Who made a file and from what scene (program_version and created are the
 // root attributes written by write_provenance; read them with attr_string).
@@ -41,7 +44,7 @@ Provenance read_provenance(const h5::File& f);
 std::string kind_of(const std::string& path);
 
 // One-line lsc::Error naming the file unless `f` is an lsc file of schema
-// version kSchemaVersion and of the given kind.
+// version 1 to kSchemaVersion and of the given kind.
 void check_kind(const h5::File& f, const std::string& kind);
 // Same for the file at `path`; also rejects a missing or non-HDF5 file.
 void check_kind(const std::string& path, const std::string& kind);

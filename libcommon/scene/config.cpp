@@ -25,8 +25,13 @@ struct WindowTarget {
   Scalar *begin, *end;
   bool* from_run;
 };
-using Target =
-    std::variant<Scalar*, int*, int64_t*, std::string*, std::vector<Scalar*>, WindowTarget, ContactLaw*>;
+// A key of [wall_material]: in the map where given, the particles' value where not.
+struct WallKey {
+  std::map<std::string, Scalar>* map;
+  const char* key;
+};
+using Target = std::variant<Scalar*, int*, int64_t*, std::string*, std::vector<Scalar*>, WindowTarget,
+                            ContactLaw*, WallKey>;
 // `fixed_by`: the stage whose output fixes the setting for the stages
 // after it (refuse_fixed); kNeverFixed for one that no output depends on.
 constexpr int kNeverFixed = 99;
@@ -41,9 +46,17 @@ struct Field {
 constexpr int G = int(Stage::generate), F = int(Stage::fill), S = int(Stage::shear),
               C = int(Stage::coarsegrain), P = int(Stage::profiles);
 
+// The material sections' rows, from material_keys(): one name per parameter.
+void add_material_fields(std::vector<Field>& out, SceneConfig& c) {
+  out.push_back({"material", "law", &c.material.law, S});
+  for (const MaterialKey& k : material_keys())
+    out.push_back({"material", k.name, &(c.material.*k.member), S, k.law});
+  for (const MaterialKey& k : material_keys())
+    if (k.wall) out.push_back({"wall_material", k.name, WallKey{&c.wall_material, k.name}, S, k.law});
+}
+
 std::vector<Field> fields(SceneConfig& c) {
-  Material& m = c.material;
-  return {
+  std::vector<Field> out = {
       {"cell", "wall_diameter", &c.wall_diameter, F},
       {"cell", "size", std::vector<Scalar*>{&c.size[0], &c.size[1], &c.size[2]}, F},
       {"cell", "shear_speed", &c.shear_speed, S},
@@ -55,14 +68,9 @@ std::vector<Field> fields(SceneConfig& c) {
       {"particles", "shape", &c.shape, G},
       {"particles", "aspect_ratio", &c.aspect_ratio, G},
       {"particles", "seed", &c.seed, G},
-      {"material", "law", &m.law, S},
-      {"material", "youngs", &m.youngs, S, ContactLaw::hertz_mindlin},
-      {"material", "poisson", &m.poisson, S, ContactLaw::hertz_mindlin},
-      {"material", "density", &m.density, S},
-      {"material", "friction", &m.friction, S},
-      {"material", "damping", &m.damping, S, ContactLaw::hertz_mindlin},
-      {"material", "stiffness", &m.stiffness, S, ContactLaw::linear},
-      {"material", "restitution", &m.restitution, S, ContactLaw::linear},
+  };
+  add_material_fields(out, c);
+  const std::vector<Field> rest = {
       {"run", "gravity", &c.gravity, S},
       {"run", "dt", &c.dt, S},
       {"run", "reference_speed", &c.step_rule.reference_speed, S},
@@ -92,6 +100,8 @@ std::vector<Field> fields(SceneConfig& c) {
       {"profiles", "column_width", &c.column_width, P},
       {"profiles", "wide_b", std::vector<Scalar*>{&c.wide_b_inner, &c.wide_b_outer}, P},
   };
+  out.insert(out.end(), rest.begin(), rest.end());
+  return out;
 }
 
 Scalar number(const toml::node& n, const std::string& where) {
@@ -161,6 +171,8 @@ SceneConfig parse_unchecked(const std::string& text, const std::string& origin, 
               *p = *v.value<std::string>();
             } else if constexpr (std::is_same_v<T, ContactLaw*>) {
               // (read above)
+            } else if constexpr (std::is_same_v<T, WallKey>) {
+              (*p.map)[p.key] = number(v, where);
             } else if constexpr (std::is_same_v<T, WindowTarget>) {
               const toml::array* a = v.as_array();
               *p.from_run = v.is_string() && *v.value<std::string>() == "run";
@@ -200,12 +212,33 @@ SceneConfig load_config(const std::string& path) {
   return parse_config(ss.str(), path);
 }
 
+namespace {
+// A [wall_material] key the scene does not give (the particles' value) is
+// added to `text`, with the particles' value, for set_value to replace.
+void add_wall_key(SceneConfig& c, const std::string& dotted, std::string& text) {
+  for (const Field& f : fields(c)) {
+    const auto* wall = std::get_if<WallKey>(&f.target);
+    if (!wall || wall->map->count(wall->key) || dotted != std::string(f.section) + "." + f.key) continue;
+    if (f.law && *f.law != c.material.law) return;  // refused below
+    std::ostringstream line;
+    line.precision(17);
+    line << f.key << " = " << toml::value<double>(c.walls().*material_key(f.key).member) << "\n";
+    const auto sec = text.find("[wall_material]\n");
+    if (sec == std::string::npos)
+      text += "\n[wall_material]\n" + line.str();
+    else
+      text.insert(sec + std::string("[wall_material]\n").size(), line.str());
+  }
+}
+}  // namespace
+
 void set_value(SceneConfig& c, const std::string& dotted, const std::string& value) {
   const auto dot = dotted.find('.');
   if (dot == std::string::npos) throw UsageError("--set " + dotted + ": expected section.key=value");
   // Re-parse the whole scene with the one value replaced.
   std::string text = c.to_toml();
   const std::string section = "[" + dotted.substr(0, dot) + "]\n", key = dotted.substr(dot + 1) + " = ";
+  add_wall_key(c, dotted, text);
   const auto sec = text.find(section);
   const auto next = sec == std::string::npos ? sec : text.find("\n[", sec + 1);  // the section's end
   auto at = sec == std::string::npos ? sec : text.find("\n" + key, sec);
@@ -307,9 +340,10 @@ std::vector<std::string> stage_settings(Stage s) {
     case Stage::generate:
       return {""};
     case Stage::fill:
-      return {"cell.", "material.", "run.", "fill."};
+      return {"cell.", "material.", "wall_material.", "run.", "fill."};
     case Stage::shear:
-      return {"cell.shear_speed", "material.", "run.", "shear.", "coarsegrain.", "profiles."};
+      return {"cell.shear_speed", "material.",    "wall_material.", "run.",
+              "shear.",           "coarsegrain.", "profiles."};
     case Stage::coarsegrain:
       return {"coarsegrain."};
     case Stage::profiles:
@@ -321,6 +355,8 @@ std::vector<std::string> stage_settings(Stage s) {
 SceneConfig take_stage_settings(Stage s, const SceneConfig& stored, const SceneConfig& scene) {
   SceneConfig c = stored;
   const std::vector<std::string> takes = stage_settings(s);
+  // The scene's [wall_material] whole: a key it leaves out is the particles'.
+  if (starts_with_any("wall_material.", takes)) c.wall_material.clear();
   for (const auto& [key, value] : settings(scene))
     if (starts_with_any(key, takes)) set_value(c, key, value);
   return c;
@@ -346,6 +382,8 @@ std::string SceneConfig::to_toml() const {
   std::string section;
   for (const Field& f : fields(copy)) {
     if (f.law && *f.law != material.law) continue;
+    const auto* wall = std::get_if<WallKey>(&f.target);
+    if (wall && !wall->map->count(wall->key)) continue;  // the particles' value
     if (section != f.section) {
       section = f.section;
       out << (out.tellp() > 0 ? "\n" : "") << "[" << section << "]\n";
@@ -364,6 +402,8 @@ std::string SceneConfig::to_toml() const {
             out << toml::value<std::string>(*p);
           else if constexpr (std::is_same_v<T, ContactLaw*>)
             out << toml::value<std::string>(law_name(*p));
+          else if constexpr (std::is_same_v<T, WallKey>)
+            out << toml::value<double>(p.map->at(p.key));
           else if constexpr (std::is_same_v<T, WindowTarget>) {
             if (*p.from_run)
               out << "\"run\"";
@@ -395,7 +435,10 @@ SceneStepBound scene_step_bound(const SceneConfig& c, const StepRadii& r) {
   };
   check("smallest particle pair", r_min, r_min, mass(r_min) / 2);
   check("largest particle pair", r_max, r_max, mass(r_max) / 2);
-  check("smallest particle on a wall sphere", r_min, r_wall, mass(r_min));  // walls: infinite mass
+  // Walls: infinite mass, and their own material.
+  const StepBound w = step_bound(c.material, c.walls(), mass(r_min), r_min * r_wall / (r_min + r_wall),
+                                 c.max_overlap * std::min(r_min, r_wall));
+  if (w.dt < worst.bound.dt) worst = {w, "smallest particle on a wall sphere", c.max_overlap};
   return worst;
 }
 
@@ -404,6 +447,28 @@ std::string SceneStepBound::describe() const {
                      max_overlap * 100,
                      bound.damping_limited ? "the damping rate, 1/gamma" : "the contact frequency, 1/omega");
 }
+
+Material SceneConfig::walls() const {
+  Material w = material;
+  for (const auto& [key, value] : wall_material) w.*material_key(key).member = value;
+  return w;
+}
+
+namespace {
+void validate_material(const Material& m, const std::string& section) {
+  if (m.law == ContactLaw::hertz_mindlin) {
+    require_positive(section + ".youngs", m.youngs);
+    require_poisson(section + ".poisson", m.poisson);
+    require_nonnegative(section + ".damping", m.damping);
+  } else {
+    require_positive(section + ".stiffness", m.stiffness);
+    require(std::isfinite(m.restitution) && m.restitution > 0 && m.restitution <= 1, section + ".restitution",
+            "must lie in (0, 1]", m.restitution);
+  }
+  require_positive(section + ".density", m.density);
+  require_nonnegative(section + ".friction (mu)", m.friction);
+}
+}  // namespace
 
 void SceneConfig::validate(bool step_bound, bool relations) const {
   require_positive("cell.wall_diameter", wall_diameter);
@@ -420,17 +485,8 @@ void SceneConfig::validate(bool step_bound, bool relations) const {
   require(aspect_ratio >= 1 && aspect_ratio <= 50, "particles.aspect_ratio (AR)",
           "must be an integer in [1, 50]", aspect_ratio);
   (void)particle();  // a known shape and parameter
-  if (material.law == ContactLaw::hertz_mindlin) {
-    require_positive("material.youngs", material.youngs);
-    require_poisson("material.poisson", material.poisson);
-    require_nonnegative("material.damping", material.damping);
-  } else {
-    require_positive("material.stiffness", material.stiffness);
-    require(std::isfinite(material.restitution) && material.restitution > 0 && material.restitution <= 1,
-            "material.restitution", "must lie in (0, 1]", material.restitution);
-  }
-  require_positive("material.density", material.density);
-  require_nonnegative("material.friction (mu)", material.friction);
+  validate_material(material, "material");
+  validate_material(walls(), "wall_material");
   require_nonnegative("run.gravity", gravity);
   require_nonnegative("run.dt", dt);
   require_positive("run.reference_speed", step_rule.reference_speed);

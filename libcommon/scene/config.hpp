@@ -2,6 +2,7 @@
 // defaults, read from TOML text, overridable value by value, and written
 // back as TOML into every output file.
 #pragma once
+#include <map>
 #include <string>
 #include <vector>
 
@@ -34,8 +35,13 @@ struct SceneConfig {
   std::string shape = "chain";
   int aspect_ratio = 1;
   int64_t seed = 1;
-  // [material]
+  // [material]: the particles' (and the walls' unless [wall_material] says otherwise)
   Material material;
+  // [wall_material]: the keys (material_keys() with `wall`: not the law or
+  // the density) in which the walls' spheres differ from [material]; every
+  // other key is the particles'. walls() is the walls' material.
+  std::map<std::string, Scalar> wall_material;
+  Material walls() const;
   // [run]
   Scalar gravity = 9.81;
   Scalar dt = 0;
@@ -178,8 +184,9 @@ std::vector<std::string> config_differences(const SceneConfig& a, const SceneCon
 // input's is still refused (refuse_changes).
 enum class Stage { generate, fill, shear, coarsegrain, profiles };
 // Setting prefixes ("section." or "section.key") stage `s` takes from the
-// scene: generate every one (it has no input), fill the cell, material, run
-// and fill sections, shear the wall speed, material, run, shear and the
+// scene: generate every one (it has no input), fill the cell, material
+// (and wall_material), run and fill sections, shear the wall speed,
+// material (and wall_material), run, shear and the
 // analysis sections (its stop rule watches them), coarsegrain its section,
 // profiles its section.
 std::vector<std::string> stage_settings(Stage s);
@@ -195,7 +202,7 @@ std::string stage_stamp(Stage s, const SceneConfig& c);
 // `stored` (read from `source`) and that a stage before `s` fixed: the
 // settings table's "fixed by" column (config.cpp): particles.* by
 // lsc-generate; the cell (but its wall speed) and fill.* by lsc-fill;
-// material.*, run.*, shear.* and the wall speed by lsc-shear;
+// material.*, wall_material.*, run.*, shear.* and the wall speed by lsc-shear;
 // coarsegrain.* (but its window) by lsc-coarsegrain; profiles.* and the
 // window by lsc-profiles; run.threads by none. Followed by `advice`.
 void refuse_fixed(const SceneConfig& stored, const SceneConfig& requested, Stage s, const std::string& source,

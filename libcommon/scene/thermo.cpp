@@ -46,10 +46,15 @@ std::string run_header(const std::string& program, const std::string& output, co
       particle_spheres += std::size_t(s.bodies.count[b]);
     }
   const Material& m = c.material;
-  const std::string law =
-      m.law == ContactLaw::hertz_mindlin
-          ? fmt::format("E = {:g} Pa, A_n = {:g} s", m.youngs, m.damping)
-          : fmt::format("linear law, k_n = {:g} N/m, e = {:g}", m.stiffness, m.restitution);
+  std::string law = m.law == ContactLaw::hertz_mindlin
+                        ? fmt::format("E = {:g} Pa, A_n = {:g} s", m.youngs, m.damping)
+                        : fmt::format("linear law, k_n = {:g} N/m, e = {:g}", m.stiffness, m.restitution);
+  if (const Material w = c.walls(); walls_differ(m, w))
+    law += m.law == ContactLaw::hertz_mindlin
+               ? fmt::format(" (walls: E = {:g} Pa, nu = {:g}, A_n = {:g} s, mu = {:g})", w.youngs, w.poisson,
+                             w.damping, w.friction)
+               : fmt::format(" (walls: k_n = {:g} N/m, e = {:g}, mu = {:g})", w.stiffness, w.restitution,
+                             w.friction);
   return fmt::format(
       "{} {}: {} of {}, {} particles ({} spheres), {} wall spheres, mu = {:g}, {}, "
       "dt = {:.4g} s (bound {:.4g} s), {} threads, t = {:g} -> {:g} s",

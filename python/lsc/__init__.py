@@ -109,12 +109,30 @@ def read_template(path, d_eq=1.0):
                 "offsets": g["offsets"][()] * length, "radii": g["radii"][()] * length}
 
 
+# Schema version 1's material attribute names, and the scene's names that
+# version 2 uses (libcommon/engine/material.cpp: material_keys).
+_V1_MATERIAL_NAMES = {"E": "youngs", "nu": "poisson", "rho": "density", "mu": "friction", "A_n": "damping",
+                      "k_n": "stiffness", "e": "restitution"}
+
+
+def _material(attrs, version):
+    """The numeric material attributes by the scene's names."""
+    out = {}
+    for k, v in attrs.items():
+        if k.endswith("_units") or k == "law":
+            continue
+        out[_V1_MATERIAL_NAMES.get(k, k) if version == 1 else k] = float(v)
+    return out
+
+
 class State:
     """A state group as arrays. Bodies: x, v, w, q (w,x,y,z), mass, inertia,
     first, count, kinematic; spheres: sphere_r, sphere_body, sphere_offset and
     sphere_x (world positions, computed from the bodies: rods included);
-    domain_lo, domain_hi, periodic; material (dict: "law" and the law's
-    parameters, as the HDF5 attributes name them); time, step."""
+    domain_lo, domain_hi, periodic; material and wall_material (dicts: "law"
+    and the law's parameters by the scene's names, e.g. "friction"; the walls'
+    are the particles' but where the file's /state/wall_material differs);
+    time, step."""
 
     def __init__(self, g):
         b, s = g["bodies"], g["spheres"]
@@ -126,10 +144,12 @@ class State:
         self.domain_lo, self.domain_hi = g["domain/lo"][()], g["domain/hi"][()]
         self.periodic = g["domain/periodic"][()].astype(bool)
         # The law (a name; "hertz_mindlin" in files before it was stored) and its parameters.
-        m = g["material"].attrs
-        self.material = {k: float(v) for k, v in m.items() if not k.endswith("_units") and k != "law"}
-        law = m.get("law", "hertz_mindlin")
+        self.material = _material(g["material"].attrs, int(g.file.attrs.get("schema_version", 2)))
+        law = g["material"].attrs.get("law", "hertz_mindlin")
         self.material["law"] = law.decode() if isinstance(law, bytes) else str(law)
+        self.wall_material = dict(self.material)
+        if "wall_material" in g:
+            self.wall_material.update(_material(g["wall_material"].attrs, 2))
         self.time, self.step = float(g.attrs.get("time", 0.0)), int(g.attrs.get("step", 0))
         self.update_spheres()
 

@@ -413,3 +413,89 @@ TEST(LinearLaw, VerletOnAContactIsStableBelowTwoOverOmegaAndNotAbove) {
   EXPECT_LT(stable, 1e-5);  // of the order of v / omega, within the overlap
   EXPECT_GT(unstable, 100 * stable);
 }
+
+namespace {
+struct WallImpact {
+  double contact_time;
+  Vec3 v, w;  // the sphere's velocity and spin after it
+};
+// A sphere of radius r and the particles' material p, at v = (vn, vt, 0),
+// onto a fixed wall sphere of the same radius (material: the State's
+// walls()) at the origin, without gravity, in `steps` steps per contact time
+// t_c (the Hertz closed form at the pair's E*, given), until they part.
+WallImpact wall_impact(State s, double r, double vn, double vt, double t_c, int steps) {
+  s.domain.lo = Vec3::Constant(-0.1);
+  s.domain.hi = Vec3::Constant(0.1);
+  s.domain.periodic = {false, false, false};
+  s.gravity = Vec3::Zero();
+  // Centred on the wall sphere in y halfway through the contact: the turn of
+  // the normal while the sphere slides across then gives no net y impulse.
+  const double gap = 1e-3 * r, y0 = -vt * (gap / vn + t_c / 2);
+  const int32_t b =
+      add_body(s, Vec3(-2 * r - gap, y0, 0), Quat::Identity(), {Vec3::Zero()}, {r}, s.material.density);
+  add_wall_sphere(s, Vec3::Zero(), r, Vec3::Zero());
+  s.bodies.v[b] = Vec3(vn, vt, 0);
+  const double dt = t_c / steps;
+  Simulation sim(s, dt, r);
+  auto xi = [&] { return 2 * r - (s.spheres.x[1] - s.spheres.x[0]).norm(); };
+  double t_in = -1, t_out = -1, prev = xi();
+  for (int step = 0; step < 100 * steps && t_out < 0; ++step) {
+    sim.run(1);
+    const double now = xi();
+    if (now > 0 && t_in < 0) t_in = s.time - dt * now / (now - prev);
+    if (now <= 0 && t_in >= 0) t_out = s.time - dt * now / (now - prev);
+    prev = now;
+  }
+  return {t_out > 0 ? t_out - t_in : -1, s.bodies.v[b], s.bodies.w[b]};
+}
+}  // namespace
+
+// A sphere on a wall sphere of another material (State::wall_material): the
+// elastic impact lasts the Hertz time at E* of the two materials (paper
+// Eq. 3; m* = m, the wall's mass being infinite), not at the particles' own.
+TEST(WallMaterial, AnImpactOnAStifferWallLastsTheHertzTimeOfThePair) {
+  const double r = 2.5e-3, v = 0.2;
+  State s;
+  s.material.damping = 0;
+  s.material.friction = 0;
+  Material w = s.material;
+  w.youngs = 1e8;
+  w.poisson = 0.2;
+  s.wall_material = w;
+  const Material& p = s.material;
+  const double e_star = 1 / ((1 - p.poisson * p.poisson) / p.youngs + (1 - w.poisson * w.poisson) / w.youngs);
+  const double m = p.density * 4.0 / 3.0 * M_PI * r * r * r;
+  const double t_pair = hertz_contact_time(m, r / 2, e_star, v);
+  const double t_own = hertz_contact_time(m, r / 2, p.youngs / (2 * (1 - p.poisson * p.poisson)), v);
+  ASSERT_LT(t_pair, 0.8 * t_own);
+  const WallImpact hit = wall_impact(s, r, v, 0, t_pair, 4000);
+  EXPECT_NEAR(hit.contact_time / t_pair, 1.0, 1e-3);
+  EXPECT_NEAR(-hit.v.x() / v, 1.0, 1e-3);  // elastic
+}
+
+// The walls' friction decides a particle's slide on a wall: particles
+// without friction (their own pairs need none) still get mu_w J_n of
+// tangential impulse from a wall of mu_w = 0.1 (J_n = 2 m v_n, elastic;
+// sliding throughout, as the oblique impact above), and the spin mu_w J_n R / I.
+// With the walls of the particles' material the slide is frictionless.
+TEST(WallMaterial, TheWallsFrictionActsOnAParticleThatHasNone) {
+  const double r = 2.5e-3, vn = 0.05, vt = 0.1, mu_w = 0.1;
+  State s;
+  s.material.youngs = 1e12;  // a small overlap: the normal turns little during the contact
+  s.material.damping = 0;
+  s.material.friction = 0;
+  const double e_star = s.material.youngs / (2 * (1 - s.material.poisson * s.material.poisson));
+  const double m = s.material.density * 4.0 / 3.0 * M_PI * r * r * r;
+  const double t_c = hertz_contact_time(m, r / 2, e_star, vn);
+  const WallImpact smooth = wall_impact(s, r, vn, vt, t_c, 2000);
+  EXPECT_NEAR(smooth.v.y() / vt, 1.0, 1e-4);
+  EXPECT_EQ(smooth.w.norm(), 0.0);
+  Material w = s.material;
+  w.friction = mu_w;
+  s.wall_material = w;
+  const WallImpact rough = wall_impact(s, r, vn, vt, t_c, 2000);
+  const double drop = 2 * mu_w * vn;  // mu_w J_n / m
+  ASSERT_LT(3.5 * drop, vt);          // the contact point keeps sliding
+  EXPECT_NEAR((vt - rough.v.y()) / drop, 1.0, 1e-2);
+  EXPECT_NEAR(std::abs(rough.w.z()) / (mu_w * 2 * m * vn * r / (0.4 * m * r * r)), 1.0, 1e-2);
+}

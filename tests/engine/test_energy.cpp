@@ -41,12 +41,22 @@ Vec3 sphere_velocity(const State& s, int32_t i) {
   return s.bodies.v[b] + s.bodies.w[b].cross(s.bodies.q[b] * s.spheres.offset[i]);
 }
 
+// The constants of a contact of a particle (material p) with a sphere of
+// material q: E* and G* of the two (SPEC §2, paper Eqs. 3 and 5); the
+// friction and the linear spring are q's (the walls' for a wall contact).
+struct PairConstants {
+  double e_star, g_star, friction, stiffness;
+};
+PairConstants pair_constants(const Material& p, const Material& q) {
+  const double gp = p.youngs / (2 * (1 + p.poisson)), gq = q.youngs / (2 * (1 + q.poisson));
+  return {1 / ((1 - p.poisson * p.poisson) / p.youngs + (1 - q.poisson * q.poisson) / q.youngs),
+          1 / ((2 - p.poisson) / gp + (2 - q.poisson) / gq), q.friction, q.stiffness};
+}
+
 Snapshot snapshot(Simulation& sim) {
   State& s = sim.state();
   const Material& m = s.material;
-  // SPEC §2 for one material: E* = E / (2 (1 - nu^2)), G* = G / (2 (2 - nu)).
-  const double e_star = m.youngs / (2 * (1 - m.poisson * m.poisson));
-  const double g_star = m.youngs / (2 * (1 + m.poisson)) / (2 * (2 - m.poisson));
+  const PairConstants particles = pair_constants(m, m), walls = pair_constants(m, s.walls());
   Snapshot out;
   for (std::size_t k = 0; k < s.num_bodies(); ++k) {
     if (s.bodies.kinematic[k]) {
@@ -73,12 +83,14 @@ Snapshot snapshot(Simulation& sim) {
                    (li * s.bodies.w[c.bi] + lj * s.bodies.w[c.bj]).cross(n);
     const double vn = v.dot(n);
     const Vec3 vt = v - vn * n;
+    const bool wall = s.bodies.kinematic[c.bi] || s.bodies.kinematic[c.bj];
+    const auto [e_star, g_star, friction, stiffness] = wall ? walls : particles;
     // The elastic normal force and stored energies of the law: Hertz (SPEC
     // §2), or the linear spring k_n xi with k_t = 2/7 k_n (contact_law.hpp).
     const bool linear = m.law == ContactLaw::linear;
     const double k = 4.0 / 3.0 * e_star * std::sqrt(r_star);
-    const double fn = c.force.dot(n), f_hertz = linear ? m.stiffness * xi : k * std::pow(xi, 1.5);
-    const double k_t = linear ? 2.0 / 7.0 * m.stiffness : 8 * g_star * std::sqrt(r_star * xi);
+    const double fn = c.force.dot(n), f_hertz = linear ? stiffness * xi : k * std::pow(xi, 1.5);
+    const double k_t = linear ? 2.0 / 7.0 * stiffness : 8 * g_star * std::sqrt(r_star * xi);
     const Vec3 ft = c.force - fn * n;
     const auto it = springs.find({c.si, c.sj});
     const Vec3 spring = it == springs.end() ? Vec3::Zero() : it->second;
@@ -86,19 +98,20 @@ Snapshot snapshot(Simulation& sim) {
     // with its whole tangential force; a sticking one by its tangential
     // damping F_t - spring. (Split otherwise, a damping force above the cap
     // would count as damping what the cap removes again.)
-    const bool sliding = m.friction > 0 && ft.norm() >= (1 - 1e-9) * m.friction * fn;
+    const bool sliding = friction > 0 && ft.norm() >= (1 - 1e-9) * friction * fn;
     const Vec3 f_slip = sliding ? ft : spring;
-    out.hertz += linear ? 0.5 * m.stiffness * xi * xi : 0.4 * k * std::pow(xi, 2.5);
+    out.hertz += linear ? 0.5 * stiffness * xi * xi : 0.4 * k * std::pow(xi, 2.5);
     out.spring += spring.squaredNorm() / (2 * k_t);  // Hertz-Mindlin: k_t = 8 G* sqrt(R* xi)
     out.damping_rate += -(fn - f_hertz) * vn - (ft - f_slip).dot(vt);
     out.spring_power += f_slip.dot(vt);
-    if (m.friction > 0) out.worst_coulomb = std::max(out.worst_coulomb, ft.norm() / (m.friction * fn));
+    if (friction > 0) out.worst_coulomb = std::max(out.worst_coulomb, ft.norm() / (friction * fn));
     ++out.contacts;
   }
   return out;
 }
 
-SceneConfig bed_config(int aspect_ratio, double mu, ContactLaw law) {
+// `walls`: "key=value" settings of [wall_material] ("": the particles' material).
+SceneConfig bed_config(int aspect_ratio, double mu, ContactLaw law, const std::vector<std::string>& walls) {
   SceneConfig c = parse_config(R"([cell]
 size = [4, 9, 8]
 [particles]
@@ -121,6 +134,8 @@ min_time = 0.1
   // the default step leaves ~7e-4 of the work at mu = 0.01 (measured over
   // seeds), too near the limit to tell the engine's error from the test's.
   c.step_rule.steps_per_contact = 40;
+  for (const std::string& w : walls)
+    set_value(c, "wall_material." + w.substr(0, w.find('=')), w.substr(w.find('=') + 1));
   return c;
 }
 
@@ -134,8 +149,9 @@ struct Balance {
 
 // Fills the bed, shears it for a while, then accounts for `steps` steps
 // (trapezoidal rule for the rates, one evaluation per step).
-Balance sheared_balance(int aspect_ratio, double mu, ContactLaw law, int steps) {
-  const SceneConfig c = bed_config(aspect_ratio, mu, law);
+Balance sheared_balance(int aspect_ratio, double mu, ContactLaw law, const std::vector<std::string>& walls,
+                        int steps) {
+  const SceneConfig c = bed_config(aspect_ratio, mu, law, walls);
   State s = fill_cell(c, generate_diameters(c), false).state;
   set_wall_velocities(s, c.shear_speed);
   const double dt = scene_time_step(c, s);
@@ -163,8 +179,9 @@ Balance sheared_balance(int aspect_ratio, double mu, ContactLaw law, int steps) 
   return b;
 }
 
-void expect_balance_closes(int aspect_ratio, double mu, ContactLaw law = ContactLaw::hertz_mindlin) {
-  const Balance b = sheared_balance(aspect_ratio, mu, law, 10000);
+void expect_balance_closes(int aspect_ratio, double mu, ContactLaw law = ContactLaw::hertz_mindlin,
+                           const std::vector<std::string>& walls = {}) {
+  const Balance b = sheared_balance(aspect_ratio, mu, law, walls, 10000);
   const double work = std::abs(b.w_walls) + std::abs(b.w_gravity);
   testing::Test::RecordProperty("residual_over_work", std::to_string(b.residual() / work));
   EXPECT_GT(b.w_walls, 0) << "walls " << b.w_walls << " gravity " << b.w_gravity << " kinetic " << b.d_kinetic
@@ -186,6 +203,14 @@ TEST(EnergyBalance, ShearedSphereBedAtHighFriction) { expect_balance_closes(1, 0
 TEST(EnergyBalance, ShearedRodBedAtHighFriction) { expect_balance_closes(3, 0.8); }
 TEST(EnergyBalance, LinearLawSphereBedAtLowFriction) { expect_balance_closes(1, 0.01, ContactLaw::linear); }
 TEST(EnergyBalance, LinearLawRodBedAtHighFriction) { expect_balance_closes(3, 0.8, ContactLaw::linear); }
+// Walls of another material: stiffer, rougher and less damped than the particles.
+TEST(EnergyBalance, ShearedSphereBedOnWallsOfAnotherMaterial) {
+  expect_balance_closes(1, 0.1, ContactLaw::hertz_mindlin,
+                        {"youngs=3e6", "poisson=0.25", "friction=0.8", "damping=2e-5"});
+}
+TEST(EnergyBalance, LinearLawRodBedOnWallsOfAnotherMaterial) {
+  expect_balance_closes(3, 0.2, ContactLaw::linear, {"stiffness=1500.0", "restitution=0.8", "friction=0.6"});
+}
 
 namespace {
 double max_quaternion_error(const State& s) {

@@ -155,7 +155,7 @@ TEST_F(Schema, StateRoundTripWithRodWallAndHistory) {
   EXPECT_EQ(g.units("bodies/v"), "m/s");
   EXPECT_EQ(g.units("bodies/mass"), "kg");
   EXPECT_EQ(g.units("history/spring"), "N");
-  EXPECT_EQ(g.open_group("material").attr_string("E_units"), "Pa");
+  EXPECT_EQ(g.open_group("material").attr_string("youngs_units"), "Pa");
   EXPECT_EQ(g.attr_string("time_units"), "s");
   // Provenance.
   const Provenance p = read_provenance(f);
@@ -166,7 +166,7 @@ TEST_F(Schema, StateRoundTripWithRodWallAndHistory) {
   EXPECT_EQ(f.attr_string("created").size(), 20u);  // YYYY-MM-DDTHH:MM:SSZ
   EXPECT_EQ(f.attr_string("kind"), "state");
   EXPECT_EQ(f.attr_string("schema"), "lsc");
-  EXPECT_EQ(f.attr_int("schema_version"), 1);
+  EXPECT_EQ(f.attr_int("schema_version"), kSchemaVersion);
 }
 
 TEST_F(Schema, DatasetHelpersRoundTripAndCompress) {
@@ -429,9 +429,10 @@ TEST_F(Schema, CheckKindRejectsBadFiles) {
 
   {
     h5::File f = h5::File::open(good, h5::Mode::ReadWrite);
-    f.set_attr("schema_version", int64_t(2));
+    f.set_attr("schema_version", kSchemaVersion + 1);
   }
-  expect_error([&] { check_kind(good, "profiles"); }, {good, "schema_version 2"});
+  expect_error([&] { check_kind(good, "profiles"); },
+               {good, "schema_version " + std::to_string(kSchemaVersion + 1)});
 
   expect_error([&] { write_provenance(h5::File::create(file("k.h5")), "bogus", {}); },
                {file("k.h5"), "bogus"});
@@ -494,9 +495,9 @@ TEST_F(Schema, TheMaterialGroupHoldsTheLawAndOnlyItsParameters) {
     h5::File f = h5::File::open(file("linear.h5"));
     const h5::Group m = f.open_group("state").open_group("material");
     EXPECT_EQ(m.attr_string("law"), "linear");
-    EXPECT_EQ(m.attr_string("k_n_units"), "N/m");
-    EXPECT_FALSE(m.has_attr("E"));
-    EXPECT_FALSE(m.has_attr("A_n"));
+    EXPECT_EQ(m.attr_string("stiffness_units"), "N/m");
+    EXPECT_FALSE(m.has_attr("youngs"));
+    EXPECT_FALSE(m.has_attr("damping"));
     const State r = read_state(f.open_group("state"));
     EXPECT_EQ(r.material.law, ContactLaw::linear);
     EXPECT_EQ(r.material.stiffness, 1234.5);
@@ -513,6 +514,67 @@ TEST_F(Schema, TheMaterialGroupHoldsTheLawAndOnlyItsParameters) {
   const State r = read_state(f.open_group("state"));
   EXPECT_EQ(r.material.law, ContactLaw::hertz_mindlin);
   EXPECT_EQ(r.material.youngs, s.material.youngs);
+}
+
+// The walls' material round-trips in its own group, with the scene's names
+// and without the law and the density, which are the particles'.
+TEST_F(Schema, TheWallsMaterialRoundTripsInItsGroup) {
+  State s = make_state();
+  Material w = s.material;
+  w.friction = 0.9;
+  w.youngs = 2e7;
+  s.wall_material = w;
+  {
+    h5::File f = h5::File::create(file("walls.h5"));
+    write_state(f.create_group("state"), s);
+  }
+  h5::File f = h5::File::open(file("walls.h5"));
+  const h5::Group g = f.open_group("state").open_group("wall_material");
+  EXPECT_EQ(g.attr_double("friction"), 0.9);
+  EXPECT_EQ(g.attr_string("youngs_units"), "Pa");
+  EXPECT_FALSE(g.has_attr("law"));
+  EXPECT_FALSE(g.has_attr("density"));
+  const State r = read_state(f.open_group("state"));
+  ASSERT_TRUE(r.wall_material.has_value());
+  EXPECT_EQ(r.walls().friction, 0.9);
+  EXPECT_EQ(r.walls().youngs, 2e7);
+  EXPECT_EQ(r.walls().poisson, s.material.poisson);
+  EXPECT_EQ(r.material.friction, s.material.friction);
+}
+
+// A file of schema version 1 (the frozen study's tools) is read: its
+// material attributes by their old names, one material for walls and particles.
+TEST_F(Schema, AVersionOneStateIsReadByItsOldNames) {
+  State s = make_state();
+  s.material.friction = 0.2;
+  {
+    h5::File f = h5::File::create(file("v1.h5"));
+    write_provenance(f, "state", {"lsc-test", "", ""});
+    write_state(f.create_group("state"), s);
+    f.set_attr("schema_version", int64_t{1});
+    const h5::Group st = f.open_group("state");
+    ASSERT_GE(H5Ldelete(st.id(), "wall_material", H5P_DEFAULT), 0);
+    const h5::Group mat = st.open_group("material");
+    const hid_t m = mat.id();
+    for (auto [now, old] : std::vector<std::pair<const char*, const char*>>{
+             {"youngs", "E"}, {"poisson", "nu"}, {"density", "rho"}, {"friction", "mu"}, {"damping", "A_n"}})
+      ASSERT_GE(H5Arename(m, now, old), 0);
+  }
+  {
+    h5::File f = h5::File::open(file("v1.h5"));
+    check_kind(f, "state");
+    const State r = read_state(f.open_group("state"));
+    EXPECT_EQ(r.material.friction, 0.2);
+    EXPECT_EQ(r.material.youngs, s.material.youngs);
+    EXPECT_EQ(r.material.damping, s.material.damping);
+    EXPECT_EQ(r.walls().friction, 0.2);
+  }
+  // Read as version 2, the same file lacks the new names.
+  {
+    h5::File w = h5::File::open(file("v1.h5"), h5::Mode::ReadWrite);
+    w.set_attr("schema_version", kSchemaVersion);
+  }
+  expect_error([&] { read_state(h5::File::open(file("v1.h5")).open_group("state")); }, {"youngs"});
 }
 
 // particles.h5's template round-trips, and one the registry would not build

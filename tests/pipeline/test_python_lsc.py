@@ -72,11 +72,31 @@ class Reader(unittest.TestCase):
             np.testing.assert_allclose(s.sphere_x[1 + k], self.x[1] + R @ off, atol=1e-14)
         np.testing.assert_allclose(s.rod_axis[1], R[:, 2], atol=1e-14)
         self.assertEqual(list(s.particles), [1])
-        self.assertEqual(s.material["rho"], 850)
+        self.assertEqual(s.material["density"], 850)  # version 1's "rho", by the scene's name
+        self.assertEqual(s.material["friction"], 0.4)
         self.assertEqual(s.material["law"], "hertz_mindlin")  # a file from before the law was stored
+        self.assertEqual(s.wall_material, s.material)  # version 1: one material
         self.assertEqual(s.time, 2.5)
         self.assertEqual(lsc.kind(self.path("s.h5")), "state")
         self.assertEqual(lsc.config(self.path("s.h5"))["material"]["friction"], 0.4)
+
+    def test_state_of_version_2_names_the_walls_material(self):
+        with h5py.File(self.path("s2.h5"), "w") as f:
+            root(f, "state")
+            f.attrs["schema_version"] = 2
+            g = f.create_group("state")
+            state_group(g, self.x, [[1, 0, 0, 0], self.q])
+            del g["material"]
+            m = g.create_group("material")
+            m.attrs["law"] = "hertz_mindlin"
+            for k, v in {"youngs": 1e7, "poisson": 0.35, "density": 850, "friction": 0.4, "damping": 6e-5}.items():
+                m.attrs[k], m.attrs[k + "_units"] = v, "1"
+            g.create_group("wall_material").attrs["friction"] = 0.9
+        s = lsc.read_state(self.path("s2.h5"))
+        self.assertEqual(s.material["friction"], 0.4)
+        self.assertEqual(s.wall_material["friction"], 0.9)
+        self.assertEqual(s.wall_material["youngs"], 1e7)
+        self.assertNotIn("youngs_units", s.material)
 
     def test_snapshots_frames_contacts_series(self):
         with h5py.File(self.path("sh.h5"), "w") as f:

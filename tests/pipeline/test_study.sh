@@ -31,7 +31,7 @@ for c in AR1_mu0.1 AR1_mu0.4; do
     for f in particles:particles filled:state sheared:snapshots fields:fields profiles:profiles; do
       file=$d/${f%%:*}.h5 kind=${f##*:}
       [ -s "$file" ] || fail "$file missing"
-      /usr/bin/python3 -c "import h5py,sys; f=h5py.File(sys.argv[1],'r'); k=f.attrs['kind']; k=k.decode() if isinstance(k,bytes) else k; sys.exit(0 if k==sys.argv[2] and f.attrs['schema_version']==1 else 1)" \
+      /usr/bin/python3 -c "import h5py,sys; f=h5py.File(sys.argv[1],'r'); k=f.attrs['kind']; k=k.decode() if isinstance(k,bytes) else k; sys.exit(0 if k==sys.argv[2] and f.attrs['schema_version']==2 else 1)" \
         "$file" "$kind" || fail "$file is not a valid '$kind' file"
     done
     [ -s "$d/summary.json" ] || fail "$d/summary.json missing"

@@ -217,6 +217,7 @@ TEST(Config, AStageRefusesExactlyWhatAnEarlierStageFixed) {
                                                                  {"cell.shear_speed", "0.02"},
                                                                  {"material.friction", "0.8"},
                                                                  {"material.law", "linear"},
+                                                                 {"wall_material.friction", "0.8"},
                                                                  {"run.skin", "0.3"},
                                                                  {"shear.end_time", "9.0"},
                                                                  {"coarsegrain.method", "lucy"},
@@ -224,7 +225,7 @@ TEST(Config, AStageRefusesExactlyWhatAnEarlierStageFixed) {
                                                                  {"profiles.position_a", "0.001"},
                                                                  {"run.threads", "3"}};
   // The first stage that may no longer change each setting (5: none).
-  const std::vector<int> refused_from{1, 1, 2, 2, 2, 3, 3, 3, 3, 3, 4, 5, 5, 5};
+  const std::vector<int> refused_from{1, 1, 2, 2, 2, 3, 3, 3, 3, 3, 3, 4, 5, 5, 5};
   const Stage stages[] = {Stage::generate, Stage::fill, Stage::shear, Stage::coarsegrain, Stage::profiles};
   for (std::size_t k = 0; k < changes.size(); ++k) {
     SceneConfig changed = default_config();
@@ -241,4 +242,69 @@ TEST(Config, AStageRefusesExactlyWhatAnEarlierStageFixed) {
       EXPECT_EQ(refused, s >= refused_from[k]) << changes[k].first << " at stage " << s;
     }
   }
+}
+
+// The walls take the particles' material but for the keys [wall_material]
+// gives: in the scene or by --set, only keys a wall may differ in and of
+// the scene's law, checked as the particles' are; a stage takes the
+// scene's section whole, and the walls' pair enters the step bound.
+TEST(Config, TheWallsTakeTheParticlesMaterialButWhatWallMaterialGives) {
+  auto usage_message = [](auto&& f) {
+    try {
+      f();
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  const SceneConfig c = parse_config("[material]\nfriction = 0.3\n[wall_material]\nfriction = 0.7\n", "t");
+  EXPECT_EQ(c.material.friction, 0.3);
+  EXPECT_EQ(c.walls().friction, 0.7);
+  EXPECT_EQ(c.walls().youngs, c.material.youngs);
+  EXPECT_TRUE(walls_differ(c.material, c.walls()));
+  EXPECT_EQ(parse_config(c.to_toml(), "round trip").to_toml(), c.to_toml());
+  EXPECT_NE(c.to_toml().find("[wall_material]\nfriction = "), std::string::npos) << c.to_toml();
+
+  SceneConfig d = default_config();
+  EXPECT_FALSE(walls_differ(d.material, d.walls()));
+  EXPECT_EQ(d.to_toml().find("wall_material"), std::string::npos);
+  set_value(d, "material.friction", "0.2");  // the walls follow
+  EXPECT_EQ(d.walls().friction, 0.2);
+  set_value(d, "wall_material.youngs", "2e7");
+  set_value(d, "wall_material.youngs", "3e7");
+  set_value(d, "wall_material.damping", "0.0");
+  EXPECT_EQ(d.walls().youngs, 3e7);
+  EXPECT_EQ(d.walls().damping, 0.0);
+  EXPECT_EQ(d.material.youngs, 10e6);
+  EXPECT_EQ(d.walls().friction, 0.2);
+
+  for (const char* bad : {"[wall_material]\ndensity = 900.0\n", "[wall_material]\nlaw = \"linear\"\n"})
+    EXPECT_NE(usage_message([&] { parse_config(bad, "s"); }).find("is not a known setting"),
+              std::string::npos)
+        << bad;
+  EXPECT_NE(usage_message([] {
+              parse_config("[wall_material]\nstiffness = 9.0\n", "s");
+            }).find("wall_material.stiffness: a parameter of material.law = \"linear\""),
+            std::string::npos);
+  EXPECT_NE(usage_message([] {
+              parse_config("[wall_material]\nfriction = -1.0\n", "s");
+            }).find("wall_material.friction"),
+            std::string::npos);
+  EXPECT_NE(
+      usage_message([&] { set_value(d, "wall_material.poisson", "0.7"); }).find("wall_material.poisson"),
+      std::string::npos);
+
+  // A stage takes the scene's [wall_material] whole: a key it drops is the particles' again.
+  const SceneConfig fill = take_stage_settings(Stage::fill, d, default_config());
+  EXPECT_FALSE(walls_differ(fill.material, fill.walls()));
+  EXPECT_NE(stage_stamp(Stage::shear, d).find("wall_material.youngs = 30000000"), std::string::npos)
+      << stage_stamp(Stage::shear, d);
+
+  // Stiffer walls bound the step at the particle on a wall sphere.
+  SceneConfig stiff = default_config();
+  const SceneStepBound before = scene_step_bound(stiff, step_radii(stiff));
+  set_value(stiff, "wall_material.youngs", "1e9");
+  const SceneStepBound after = scene_step_bound(stiff, step_radii(stiff));
+  EXPECT_LT(after.bound.dt, before.bound.dt);
+  EXPECT_EQ(after.pair, "smallest particle on a wall sphere");
 }
