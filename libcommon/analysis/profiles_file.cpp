@@ -340,7 +340,7 @@ std::string summary_json(const Profiles& p) {
   auto rod = [&](const Estimate& e) { return rods ? e : Estimate{}; };
   JsonObject j;
   j.number("aspect_ratio", p.cfg.aspect_ratio);
-  j.number("mu", p.cfg.material.friction);
+  j.number("friction", p.cfg.material.friction);
   j.number("seed", Scalar(p.cfg.seed));
   j.number("seeds", 1);
   j.list("window", {p.cfg.window_begin, p.cfg.window_end});

@@ -248,9 +248,14 @@ def read_profiles(path):
 
 
 def read_summary(path):
-    """A summary.json (one seed's or a case's) as a dict."""
+    """A summary.json (one seed's or a case's) as a dict. The friction is
+    "friction", as in the scene; summaries written before it had that name
+    call it "mu", which is read as "friction"."""
     try:
         with open(path) as fh:
-            return json.load(fh)
+            s = json.load(fh)
     except (OSError, ValueError) as e:
         raise LscFileError(f"{path}: {e}") from None
+    if isinstance(s, dict) and "mu" in s and "friction" not in s:
+        s["friction"] = s.pop("mu")
+    return s

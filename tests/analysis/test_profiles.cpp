@@ -554,7 +554,7 @@ TEST_F(ProfilesTool, ProfilesEqualHandComputedValues) {
   EXPECT_NEAR(value("theta_x_A_deg"), 20, 1e-6);
   EXPECT_NEAR(value("theta_x_A_deg_se"), 5, 1e-6);
   EXPECT_NEAR(value("theta_x_A_count"), 2, 1e-12);
-  EXPECT_NEAR(value("mu"), 0.2, 1e-12);
+  EXPECT_NEAR(value("friction"), 0.2, 1e-12);
   EXPECT_NE(summary.find("\"delta_p\": ["), std::string::npos) << summary;
   EXPECT_NE(summary.find("\"steady_from\": null"), std::string::npos) << summary;
 

@@ -98,6 +98,16 @@ class Reader(unittest.TestCase):
         self.assertEqual(s.wall_material["youngs"], 1e7)
         self.assertNotIn("youngs_units", s.material)
 
+    def test_a_summary_names_the_friction_as_the_scene_does(self):
+        with open(self.path("new.json"), "w") as fh:
+            json.dump({"aspect_ratio": 5, "friction": 0.2}, fh)
+        with open(self.path("old.json"), "w") as fh:  # written before the name was the scene's
+            json.dump({"aspect_ratio": 5, "mu": 0.2}, fh)
+        for name in ("new.json", "old.json"):
+            s = lsc.read_summary(self.path(name))
+            self.assertEqual(s["friction"], 0.2)
+            self.assertNotIn("mu", s)
+
     def test_snapshots_frames_contacts_series(self):
         with h5py.File(self.path("sh.h5"), "w") as f:
             root(f, "snapshots")

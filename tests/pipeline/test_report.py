@@ -29,7 +29,7 @@ TARGETS = report.load_targets(os.path.join(TOOLS, "..", "data", "paper_targets.t
 
 def case(ar, mu, **kw):
     """A steady per-case summary with every key lsc-report reads."""
-    s = {"aspect_ratio": ar, "mu": mu, "window": [8, 14], "window_before_steady": 0, "steady_from": 2.0,
+    s = {"aspect_ratio": ar, "friction": mu, "window": [8, 14], "window_before_steady": 0, "steady_from": 2.0,
          "delta_p": [10.0, 10.0, 10.0], "delta_p_se": [1.0, 1.0, 1.0], "delta_phi": 0.01, "delta_phi_se": 0.001,
          "theta_x_A_deg": 22.0, "theta_x_A_deg_se": 0.5, "theta_x_A_count": 30,
          "theta_x_B_change_deg": 0.5, "theta_x_B_change_deg_se": 0.5,
@@ -174,7 +174,7 @@ class Claims(unittest.TestCase):
 
 class Seeds(unittest.TestCase):
     def test_combination(self):
-        a = {"aspect_ratio": 5, "mu": 0.4, "window": [8, 14], "seed": 1, "p_A": 100.0, "p_A_se": 3.0,
+        a = {"aspect_ratio": 5, "friction": 0.4, "window": [8, 14], "seed": 1, "p_A": 100.0, "p_A_se": 3.0,
              "delta_p": [1.0, 2.0, 3.0], "delta_p_se": [1.0, 1.0, 1.0], "steady_from": 2.0, "window_before_steady": 0}
         b = dict(a, seed=2, p_A=110.0, p_A_se=4.0, delta_p=[3.0, 2.0, None], steady_from=None)
         c = summary.combine_summaries([a, b])
@@ -192,7 +192,7 @@ class Seeds(unittest.TestCase):
         self.assertEqual(c["delta_p"][2], 3.0)  # one finite seed
         self.assertIsNone(c["steady_from"])  # one seed not steady
         with self.assertRaises(ValueError):
-            summary.combine_summaries([a, dict(a, mu=0.8)])
+            summary.combine_summaries([a, dict(a, friction=0.8)])
         # Seeds stopped at their own steady times keep their own windows.
         w = summary.combine_summaries([a, dict(a, window=[9, 15])])
         self.assertEqual(w["window"], [8, 15])
@@ -202,7 +202,7 @@ class Seeds(unittest.TestCase):
         # Two fills whose P_A and P_B move together: each fill's own ratio is
         # 0.2 (lsc-profiles takes it per snapshot pair); the combination is of
         # those, so the fills agree (spread 0, floor from their own errors).
-        a = {"aspect_ratio": 1, "mu": 0.2, "window": [1, 2], "p_A": 120.0, "p_A_se": 1.0, "p_B": 100.0,
+        a = {"aspect_ratio": 1, "friction": 0.2, "window": [1, 2], "p_A": 120.0, "p_A_se": 1.0, "p_B": 100.0,
              "p_B_se": 1.0, "p_ratio_excess": 0.2, "p_ratio_excess_se": 0.01}
         b = dict(a, p_A=60.0, p_B=50.0, p_ratio_excess_se=0.02)
         c = summary.combine_summaries([a, b])
@@ -213,7 +213,7 @@ class Seeds(unittest.TestCase):
         self.assertEqual(c["p_A_dof"], 1)
 
     def test_one_seed_is_copied(self):
-        a = {"aspect_ratio": 1, "mu": 0.1, "window": [1, 2], "p_A": 7.0, "p_A_se": 0.5}
+        a = {"aspect_ratio": 1, "friction": 0.1, "window": [1, 2], "p_A": 7.0, "p_A_se": 0.5}
         c = summary.combine_summaries([a])
         self.assertEqual((c["p_A"], c["p_A_se"]), (7.0, 0.5))
 
@@ -221,7 +221,7 @@ class Seeds(unittest.TestCase):
         import contextlib, io, json, tempfile
         with tempfile.TemporaryDirectory() as d:
             seed = os.path.join(d, "summary.json")
-            text = json.dumps({"aspect_ratio": 1, "mu": 0.1, "window": [1, 2], "p_A": 7.0})
+            text = json.dumps({"aspect_ratio": 1, "friction": 0.1, "window": [1, 2], "p_A": 7.0})
             with open(seed, "w") as fh:
                 fh.write(text)
             err = io.StringIO()
@@ -234,7 +234,7 @@ class Seeds(unittest.TestCase):
                 self.assertEqual(fh.read(), text)  # untouched
 
     def test_the_same_fill_twice_and_broken_values_are_refused(self):
-        a = {"aspect_ratio": 1, "mu": 0.1, "window": [1, 2], "seed": 1, "p_A": 7.0, "p_A_se": 0.5,
+        a = {"aspect_ratio": 1, "friction": 0.1, "window": [1, 2], "seed": 1, "p_A": 7.0, "p_A_se": 0.5,
              "theta_x_A_deg": None, "theta_x_A_deg_se": None, "delta_p": [1.0, None], "delta_p_se": [0.1, None]}
         b = dict(a, seed=2, p_A=8.0)
         summary.check_fills([a, b], ["a", "b"])  # a quantity null in every fill: one spheres do not have
@@ -257,7 +257,7 @@ class Seeds(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             seed, out = os.path.join(d, "summary_seed1.json"), os.path.join(d, "summary.json")
             with open(seed, "w") as fh:
-                json.dump({"aspect_ratio": 1, "mu": 0.1, "window": [1, 2], "seed": 1, "p_A": 7.0, "p_A_se": 1.0}, fh)
+                json.dump({"aspect_ratio": 1, "friction": 0.1, "window": [1, 2], "seed": 1, "p_A": 7.0, "p_A_se": 1.0}, fh)
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
                 self.assertEqual(summary.main(["lsc-summary", seed, seed, "-o", out]), 1)
@@ -282,7 +282,7 @@ class Compare(unittest.TestCase):
         self.assertIn("| band width W (snapshot fits) [mm] | 20.0 ± 1.0 |", table)
 
     def test_different_cases_and_missing_errors_are_refused(self):
-        with self.assertRaisesRegex(ValueError, "different cases: mu"):
+        with self.assertRaisesRegex(ValueError, "different cases: friction"):
             compare.compare(case(5, 0.4), case(5, 0.8))
         with self.assertRaisesRegex(ValueError, "p_B: .*not finite"):
             compare.compare(case(5, 0.4), case(5, 0.4, p_B=float("nan")))

@@ -48,7 +48,7 @@ assert abs(c["p_A"] - (s1["p_A"] + s2["p_A"]) / 2) <= 1e-9 * abs(c["p_A"])
 # The between-seed term alone is |m1 - m2| / 2; the total is at least that.
 assert abs(c["p_A_se_between"] - abs(s1["p_A"] - s2["p_A"]) / 2) <= 1e-9 * abs(c["p_A"])
 assert c["p_A_se"] >= c["p_A_se_between"]
-for k in ("delta_p", "delta_p_se", "phi_A", "phi_B_se", "band_width", "window", "steady_from", "mu", "aspect_ratio"):
+for k in ("delta_p", "delta_p_se", "phi_A", "phi_B_se", "band_width", "window", "steady_from", "friction", "aspect_ratio"):
     assert k in c, k
 PY
   n=$(ls "$runs/$c/figures"/*.png | wc -l)
