@@ -34,7 +34,8 @@ int run(int argc, char** argv) {
   if (!in) throw Error(data + ": cannot open");
   const State s = read_lammps_data(in, data, make_cell(c));
   // The scene records what the state is: its cell length along the
-  // periodic x (checked), its particle count and shape (taken).
+  // periodic x (checked), its particle count (taken) and shape (the
+  // scene's, a chain's length taken from the data; every particle checked).
   // The walls and the split are placed by y (wall_side) and the floor at
   // z = 0: the box must be the scene's cell, as lsc-dump writes it.
   const Domain want = make_cell(c).domain;
@@ -47,15 +48,10 @@ int run(int argc, char** argv) {
                        std::to_string(want.hi[a]) +
                        "] m (y centred on the split, the floor's sphere centres at z = 0); set cell.size and "
                        "cell.wall_diameter, or move the packing");
-  c.count = 0;
-  for (std::size_t b = 0; b < s.num_bodies(); ++b)
-    if (!s.bodies.kinematic[b]) {
-      if (c.count > 0 && s.bodies.count[b] != c.aspect_ratio)
-        throw Error(data + ": particles of different numbers of spheres; one aspect ratio per state");
-      c.aspect_ratio = s.bodies.count[b];
-      c.shape = "chain";
-      ++c.count;
-    }
+  c.count = static_cast<int>(particle_count(s));
+  if (c.shape == "chain" && c.count > 0)
+    c.aspect_ratio = s.bodies.count[first_particle(s)];  // n from the data
+  check_particles_are(s, c.particle(), data);
   const Scalar overlap = max_relative_overlap(s);
   if (overlap > c.max_overlap)
     throw Error(data + ": overlapping particles (largest overlap " + std::to_string(overlap) +

@@ -28,7 +28,21 @@ struct ParticleTemplate {
   Scalar smallest_radius(Scalar d_eq) const;
   // More than one sphere: the body has an axis (theta_x, the rods' series).
   bool elongated() const { return offsets.size() > 1; }
+  // Whether the spheres of a body (offsets in its frame, radii) are this
+  // template's at some equivalent diameter, in order, to `rtol` of the
+  // template length.
+  bool describes(const std::vector<Vec3>& off, const std::vector<Scalar>& rad, Scalar rtol = 1e-9) const;
 };
+
+// The capsule about body z that holds a placed particle (place()): `half`
+// from the centre to the farthest sphere's end along z, `radius` the
+// farthest reach across z; a body turned to axis a then reaches
+// |a_k| (half - radius) + radius along world axis k. (A chain: half its
+// length and its spheres' radius.)
+struct BodyExtent {
+  Scalar half, radius;
+};
+BodyExtent body_extent(const std::vector<Vec3>& off, const std::vector<Scalar>& rad);
 
 // The registry. "chain": n >= 1 touching equal spheres on a line with the
 // volume of one sphere of diameter d_eq, so of diameter d_eq / n^(1/3),
@@ -38,6 +52,14 @@ struct ParticleTemplate {
 ParticleTemplate particle_template(const std::string& shape, int n);
 // The names the registry knows, for messages and --help.
 const char* particle_shapes();
+
+// The dynamic bodies (particles) of a state: how many, and the index of
+// the first (num_bodies() when there is none).
+std::size_t particle_count(const State& s);
+std::size_t first_particle(const State& s);
+// Error starting with `source` naming the first particle of s whose spheres
+// are not the template t (describes), unless every one is.
+void check_particles_are(const State& s, const ParticleTemplate& t, const std::string& source);
 
 // The body axis in the world frame of a body turned by q (every template
 // lies along body z).

@@ -133,30 +133,30 @@ std::size_t place_particles(State& s, const SceneConfig& c, const std::vector<Sc
   const ParticleTemplate shape = c.particle();
   for (Scalar d : diameters) {
     shape.place(d, off, rad);
-    rmax = std::max(rmax, rad[0]);
+    rmax = std::max(rmax, *std::max_element(rad.begin(), rad.end()));
   }
   PlacementHash hash(s, L[0], 2 * rmax, max_height);
 
   // Random sequential addition in a layer that rises as it fills: try
-  // positions in [z_lo, z_lo + band], raise z_lo after repeated failures.
-  const Scalar band = 3 * c.mean_diameter * shape.n;
+  // positions in [z_lo, z_lo + band], raise z_lo after repeated failures
+  // (a band of three mean diameters per sphere of a particle).
+  const Scalar band = 3 * c.mean_diameter * static_cast<Scalar>(shape.offsets.size());
   Scalar z_lo = zmin;
   for (std::size_t n = first; n < diameters.size(); ++n) {
     shape.place(diameters[n], off, rad);
-    // (A chain: its half length along the axis; the radius across it.)
-    const Scalar half = std::abs(off.back()[2]) + rad[0];
+    const auto [half, across] = body_extent(off, rad);
     int failures = 0;
     for (;;) {
       const Quat q = random_rotation(rng);
       const Vec3 axis = body_axis(q);
       // Keep the whole body between the side walls and above the bottom.
-      const Scalar ey = std::abs(axis[1]) * (half - rad[0]) + rad[0];
-      const Scalar ez = std::abs(axis[2]) * (half - rad[0]) + rad[0];
+      const Scalar ey = std::abs(axis[1]) * (half - across) + across;
+      const Scalar ez = std::abs(axis[2]) * (half - across) + across;
       if (ymax - ey <= -ymax + ey) throw Error("fill: the cell is too narrow for the particles");
       // Candidate heights in [z_lo + ez, z_lo + ez + band], below the top.
       const Scalar top = std::min(z_lo + ez + band, max_height - ez);
       if (top < z_lo + ez) {
-        if (z_lo + 2 * rad[0] > max_height) return n - first;  // full up to the top
+        if (z_lo + 2 * across > max_height) return n - first;  // full up to the top
         if (++failures > 50) {                                 // too steep for what is left: try higher up
           z_lo += 0.25 * c.mean_diameter;
           failures = 0;

@@ -57,3 +57,56 @@ TEST(ParticleTemplate, TheBodyAxisIsBodyZTurned) {
   const Quat q(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitY()));
   EXPECT_NEAR((body_axis(q) - Vec3::UnitX()).norm(), 0, 1e-15);
 }
+
+// A template describes a body of its spheres at any size, and no other; the
+// extent of a chain is half its length along z and its radius across, and
+// an off-axis sphere widens the capsule by its distance from the axis.
+TEST(ParticleTemplate, ItDescribesItsOwnBodiesAndBoundsThemByACapsule) {
+  const ParticleTemplate t = particle_template("chain", 3);
+  std::vector<Vec3> off;
+  std::vector<double> rad;
+  t.place(5e-3, off, rad);
+  EXPECT_TRUE(t.describes(off, rad));
+  std::vector<Vec3> big;
+  std::vector<double> big_rad;
+  t.place(9e-3, big, big_rad);
+  EXPECT_TRUE(t.describes(big, big_rad));
+  EXPECT_FALSE(particle_template("chain", 2).describes(off, rad));
+  std::vector<Vec3> bent = off;
+  bent[2].x() += 1e-4;
+  EXPECT_FALSE(t.describes(bent, rad));
+  std::vector<double> fat = rad;
+  fat[1] *= 1.01;
+  EXPECT_FALSE(t.describes(off, fat));
+
+  const BodyExtent e = body_extent(off, rad);
+  EXPECT_DOUBLE_EQ(e.half, 3 * rad[0]);  // from the centre to the tip
+  EXPECT_DOUBLE_EQ(e.radius, rad[0]);
+  const BodyExtent w = body_extent(bent, rad);
+  EXPECT_DOUBLE_EQ(w.radius, rad[2] + 1e-4);
+}
+
+// check_particles_are names the first particle that is not the template
+// and passes a state of its bodies (walls are not particles).
+TEST(ParticleTemplate, AStateOfOtherParticlesIsRefusedNamingTheBody) {
+  State s;
+  add_wall_sphere(s, Vec3::Zero(), 1e-3, Vec3::Zero());
+  std::vector<Vec3> off;
+  std::vector<double> rad;
+  particle_template("chain", 3).place(5e-3, off, rad);
+  add_body(s, Vec3(0, 0, 0.01), Quat::Identity(), off, rad, 850);
+  add_body(s, Vec3(0, 0, 0.02), Quat::Identity(), off, rad, 850);
+  EXPECT_EQ(particle_count(s), 2u);
+  EXPECT_EQ(first_particle(s), 1u);
+  EXPECT_NO_THROW(check_particles_are(s, particle_template("chain", 3), "in.data"));
+  particle_template("chain", 2).place(5e-3, off, rad);
+  add_body(s, Vec3(0, 0, 0.03), Quat::Identity(), off, rad, 850);
+  try {
+    check_particles_are(s, particle_template("chain", 3), "in.data");
+    ADD_FAILURE() << "a chain of 2 among chains of 3 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("in.data: body 3 (2 spheres) is not a chain of 3"),
+              std::string::npos)
+        << e.what();
+  }
+}
