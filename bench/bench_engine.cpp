@@ -32,8 +32,10 @@ const FilledBed& bed(const char* env) {
 // (slab_order; -1: as in the file, y order since lsc-fill writes it). In z
 // order (close to the fills before, which also put all walls first) each
 // thread owns a layer and far more contacts join the two threads' bodies
-// (SPEC bed: 9.5 % against 2.2 %; the old fill order 13.7 %).
-void run_bed(benchmark::State& st, const char* env, Effects fx, bool guarded = false, int order = -1) {
+// (SPEC bed: 9.5 % against 2.2 %; the old fill order 13.7 %). `mixed`:
+// the mixed-precision pair kernel (run.precision = "mixed").
+void run_bed(benchmark::State& st, const char* env, Effects fx, bool guarded = false, int order = -1,
+             bool mixed = false) {
   const FilledBed& b = bed(env);
   omp_set_num_threads(static_cast<int>(st.range(0)));
   State s = b.state;
@@ -45,6 +47,7 @@ void run_bed(benchmark::State& st, const char* env, Effects fx, bool guarded = f
   const Scalar dt = b.config.aspect_ratio == 1 ? 2e-5 : scene_time_step(b.config, s);
   Simulation sim(s, dt, scene_skin(b.config, s));  // run.skin = 0.2 <d>
   if (guarded) sim.set_guards(scene_guards(b.config));
+  sim.set_mixed_precision(mixed);
   sim.run(200);  // warm up
   sim.timers = {};
   const int64_t steps = 500;
@@ -80,6 +83,11 @@ BENCHMARK_CAPTURE(run_bed, spheres_full_guarded, "LSC_BENCH_SPHERES", kFull, tru
     ->Arg(1)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, spheres_full_mixed, "LSC_BENCH_SPHERES", kFull, false, -1, true)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(run_bed, spheres_frictionless, "LSC_BENCH_SPHERES", kFrictionless)
     ->Arg(1)
     ->Arg(2)
@@ -96,6 +104,11 @@ BENCHMARK_CAPTURE(run_bed, rods_full, "LSC_BENCH_RODS", kFull)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(run_bed, rods_full_zorder, "LSC_BENCH_RODS", kFull, false, 2)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(run_bed, rods_full_mixed, "LSC_BENCH_RODS", kFull, false, -1, true)
     ->Arg(1)
     ->Arg(2)
     ->UseRealTime()

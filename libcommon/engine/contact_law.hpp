@@ -9,19 +9,27 @@
 
 namespace lsc {
 
+// The pair kernel's vectors: of its real type T, double, or float in the
+// mixed-precision kernel (Simulation::set_mixed_precision).
+template <class T>
+using V3 = Eigen::Matrix<T, 3, 1>;
+
 // a where `c`, else b, component by component (a select, not a branch).
-[[gnu::always_inline]] inline Vec3 select(bool c, const Vec3& a, const Vec3& b) {
+template <class T>
+[[gnu::always_inline]] inline V3<T> select(bool c, const V3<T>& a, const V3<T>& b) {
   return {c ? a.x() : b.x(), c ? a.y() : b.y(), c ? a.z() : b.z()};
 }
 
 // What the force loop needs to know about one pair.
-struct ContactGeometry {
-  Vec3 n;             // unit normal, from j to i
-  Scalar xi;          // overlap R_i + R_j - |r_i - r_j| > 0; 0 for a listed pair not touching
-  Scalar r_star;      // R_i R_j / (R_i + R_j)
-  Vec3 v_rel;         // velocity of i relative to j at the contact point
-  Scalar m_star = 0;  // m_i m_j / (m_i + m_j) of the bodies (m_i for a wall); only where Law::kNeedsMass
+template <class T>
+struct ContactGeometryT {
+  V3<T> n;       // unit normal, from j to i
+  T xi;          // overlap R_i + R_j - |r_i - r_j| > 0; 0 for a listed pair not touching
+  T r_star;      // R_i R_j / (R_i + R_j)
+  V3<T> v_rel;   // velocity of i relative to j at the contact point
+  T m_star = 0;  // m_i m_j / (m_i + m_j) of the bodies (m_i for a wall); only where Law::kNeedsMass
 };
+using ContactGeometry = ContactGeometryT<Scalar>;
 
 // The incremental tangential spring with damping and a Coulomb cap, shared by
 // the laws: the stored spring is kept in the current tangent plane
@@ -30,23 +38,24 @@ struct ContactGeometry {
 // force spring - c_t v_t capped at mu F_n (`cap`), and the spring reset on
 // sliding consistently with the cap (Luding 2008, eq. 17). Written with
 // selects, not branches, so that the loop over pairs vectorises.
-[[gnu::always_inline]] inline Vec3 tangential_force(const Vec3& n, const Vec3& vt, Scalar kt_dt, Scalar c_t,
-                                                    Scalar cap, Vec3& spring) {
-  const Scalar len2 = spring.squaredNorm();
+template <class T>
+[[gnu::always_inline]] inline V3<T> tangential_force(const V3<T>& n, const V3<T>& vt, T kt_dt, T c_t, T cap,
+                                                     V3<T>& spring) {
+  const T len2 = spring.squaredNorm();
   spring -= spring.dot(n) * n;
-  const Scalar proj2 = spring.squaredNorm();
+  const T proj2 = spring.squaredNorm();
   // (Divisions by a safe denominator, so that no lane divides by zero and
   // they vectorise without masks.)
-  const Scalar rescale = std::sqrt(len2 / (proj2 > 0 ? proj2 : Scalar(1)));
-  spring *= proj2 > 0 ? rescale : Scalar(1);
+  const T rescale = std::sqrt(len2 / (proj2 > 0 ? proj2 : T(1)));
+  spring *= proj2 > 0 ? rescale : T(1);
   spring -= kt_dt * vt;
-  const Vec3 damp = -c_t * vt;
-  Vec3 ft = spring + damp;
-  const Scalar ft2 = ft.squaredNorm();
+  const V3<T> damp = -c_t * vt;
+  V3<T> ft = spring + damp;
+  const T ft2 = ft.squaredNorm();
   const bool slide = ft2 > cap * cap;
-  const Scalar shrink = cap / std::sqrt(slide ? ft2 : Scalar(1));
-  ft *= slide ? shrink : Scalar(1);
-  spring = select(slide, ft - damp, spring);
+  const T shrink = cap / std::sqrt(slide ? ft2 : T(1));
+  ft *= slide ? shrink : T(1);
+  spring = select(slide, V3<T>(ft - damp), spring);
   return ft;
 }
 
@@ -55,28 +64,29 @@ struct ContactGeometry {
 // and keeps the result only where they touch). `spring` is the stored Mindlin
 // spring of the pair: projected onto the current tangent plane and rescaled
 // to its length, incremented, and reset on sliding here. Friction=false ignores and leaves it at zero.
-template <bool Friction, bool Damping>
-[[gnu::always_inline]] inline Vec3 contact_force(const PairMaterial& m, const ContactGeometry& c, Scalar dt,
-                                                 Vec3& spring) {
+template <bool Friction, bool Damping, class T>
+[[gnu::always_inline]] inline V3<T> contact_force(const PairMaterial& m, const ContactGeometryT<T>& c, T dt,
+                                                  V3<T>& spring) {
   // One square root: k sqrt(xi) = 4/3 E* sqrt(R* xi), as k is linear in sqrt(R*).
-  const Scalar sqrt_rxi = std::sqrt(c.r_star * c.xi);
-  const Scalar k_sqrt_xi = hertz_stiffness(m.e_star, sqrt_rxi);
-  const Scalar vn = c.v_rel.dot(c.n);  // = -d(xi)/dt
+  const T sqrt_rxi = std::sqrt(c.r_star * c.xi);
+  const T k_sqrt_xi = hertz_stiffness(T(m.e_star), sqrt_rxi);
+  const T vn = c.v_rel.dot(c.n);  // = -d(xi)/dt
   // Damped Hertz force F_n = k xi^(3/2) + 3/2 A_n k sqrt(xi) dxi/dt
   //                        = k sqrt(xi) (xi + 3/2 A_n dxi/dt): paper Eq. (1),
   // Brilliantov, Spahn, Hertzsch & Poeschel 1996 (PRE 53, 5382).
-  Scalar fn = c.xi;
-  if constexpr (Damping) fn -= 1.5 * m.a_n * vn;
+  T fn = c.xi;
+  if constexpr (Damping) fn -= T(1.5) * T(m.a_n) * vn;
   fn *= k_sqrt_xi;
-  fn = fn > 0 ? fn : Scalar(0);  // no attraction (as fmax: inline, not a libm call)
-  Vec3 f = fn * c.n;
+  fn = fn > 0 ? fn : T(0);  // no attraction (as fmax: inline, not a libm call)
+  V3<T> f = fn * c.n;
   if constexpr (Friction) {
     // Tangential force, paper Eq. (4): the incremental Mindlin no-slip
     // spring ∫ 8 G* sqrt(R* xi) ds (Mindlin 1949; Di Renzo & Di Maio 2004)
     // plus the damping A_t sqrt(R* xi) v_t (Parteli & Poeschel 2016), capped
     // by Coulomb, |F_t| <= mu F_n.
-    const Vec3 vt = c.v_rel - vn * c.n;
-    f += tangential_force(c.n, vt, 8 * m.g_star * sqrt_rxi * dt, m.a_t * sqrt_rxi, m.mu * fn, spring);
+    const V3<T> vt = c.v_rel - vn * c.n;
+    f += tangential_force(c.n, vt, T(8) * T(m.g_star) * sqrt_rxi * dt, T(m.a_t) * sqrt_rxi, T(m.mu) * fn,
+                          spring);
   }
   return f;
 }
@@ -96,8 +106,8 @@ struct HertzMindlin {
            c ? x.m.a_t : y.m.a_t, c ? x.m.mu : y.m.mu};
     return r;
   }
-  template <bool Friction, bool Damping>
-  [[gnu::always_inline]] Vec3 force(const ContactGeometry& c, Scalar dt, Vec3& spring) const {
+  template <bool Friction, bool Damping, class T>
+  [[gnu::always_inline]] V3<T> force(const ContactGeometryT<T>& c, T dt, V3<T>& spring) const {
     return contact_force<Friction, Damping>(m, c, dt, spring);
   }
   // The elastic Hertz potential 2/5 k xi^(5/2) (paper Eq. (1) without damping).
@@ -145,19 +155,19 @@ struct LinearSpringDashpot {
     r.mu = c ? x.mu : y.mu;
     return r;
   }
-  template <bool Friction, bool Damping>
-  [[gnu::always_inline]] Vec3 force(const ContactGeometry& c, Scalar dt, Vec3& spring) const {
-    const Scalar vn = c.v_rel.dot(c.n);  // = -d(xi)/dt
-    Scalar fn = k_n * c.xi;
-    Scalar gamma = 0;
+  template <bool Friction, bool Damping, class T>
+  [[gnu::always_inline]] V3<T> force(const ContactGeometryT<T>& c, T dt, V3<T>& spring) const {
+    const T vn = c.v_rel.dot(c.n);  // = -d(xi)/dt
+    T fn = T(k_n) * c.xi;
+    T gamma = 0;
     if constexpr (Damping) {
-      gamma = 2 * beta * std::sqrt(c.m_star * k_n);
+      gamma = T(2) * T(beta) * std::sqrt(c.m_star * T(k_n));
       fn -= gamma * vn;
     }
-    fn = fn > 0 ? fn : Scalar(0);
-    Vec3 f = fn * c.n;
+    fn = fn > 0 ? fn : T(0);
+    V3<T> f = fn * c.n;
     if constexpr (Friction)
-      f += tangential_force(c.n, c.v_rel - vn * c.n, k_t * dt, 0.5 * gamma, mu * fn, spring);
+      f += tangential_force(c.n, V3<T>(c.v_rel - vn * c.n), T(k_t) * dt, T(0.5) * gamma, T(mu) * fn, spring);
     return f;
   }
   Scalar energy(Scalar, Scalar xi) const { return 0.5 * k_n * xi * xi; }

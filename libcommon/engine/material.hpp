@@ -57,7 +57,11 @@ inline PairMaterial mix(const Material& a, const Material& b) {
 
 // The Hertz stiffness k = 4/3 E* sqrt(R*) (paper Eq. (2)), from sqrt(R*):
 // the one definition, used by the force, the step bound and the contact time.
-inline Scalar hertz_stiffness(Scalar e_star, Scalar sqrt_r_star) { return 4.0 / 3.0 * e_star * sqrt_r_star; }
+// (T: the real type of the pair kernel, Simulation::set_mixed_precision.)
+template <class T>
+inline T hertz_stiffness(T e_star, T sqrt_r_star) {
+  return T(4.0 / 3.0) * e_star * sqrt_r_star;
+}
 
 // Duration of an elastic Hertz impact of reduced mass m* and radius R* at
 // normal speed v: t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5) (Hertz 1882).

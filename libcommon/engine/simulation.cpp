@@ -49,6 +49,7 @@ template <class K>
 [[gnu::noinline]] void pair_forces(const PairArrays& a, const typename K::Law law,
                                    const typename K::Law wall_law, Scalar dt, int32_t p0, int32_t p1) {
   constexpr bool Friction = K::friction, Rigid = K::rigid;
+  using T = typename K::Real;  // the pair's geometry and forces; positions, springs and sums stay double
   const Vec3 *X = a.x, *V = a.v, *W = a.w, *shift = a.shift;
   const int32_t *body = a.body, *irow = a.irow, *col = a.col;
   const Scalar *R = a.r, *IM = a.inv_mass;
@@ -58,40 +59,43 @@ template <class K>
 #endif
   for (int32_t p = p0; p < p1; ++p) {
     const int32_t i = irow[p], j = col[p];
-    const Vec3 d = load(X, i) - load(X, j) - load(shift, p);
-    const Scalar rsum = R[i] + R[j];
-    const Scalar d2 = d.squaredNorm();
+    // (The difference in double: the pair's geometry relative to it.)
+    const V3<T> d = (load(X, i) - load(X, j) - load(shift, p)).template cast<T>();
+    const T ri = T(R[i]), rj = T(R[j]);
+    const T rsum = ri + rj;
+    const T d2 = d.squaredNorm();
     const bool touch = d2 < rsum * rsum;
-    const Scalar dist = std::sqrt(d2);
-    ContactGeometry c;
-    c.n = d * (1 / dist);
-    c.xi = touch ? rsum - dist : Scalar(0);
-    c.r_star = R[i] * R[j] / rsum;
-    c.v_rel = load(V, i) - load(V, j);
+    const T dist = std::sqrt(d2);
+    ContactGeometryT<T> c;
+    c.n = d * (T(1) / dist);
+    c.xi = touch ? rsum - dist : T(0);
+    c.r_star = ri * rj / rsum;
+    c.v_rel = (load(V, i) - load(V, j)).template cast<T>();
     if constexpr (K::Law::kNeedsMass) {
       const Scalar inv = IM[Rigid ? body[i] : i] + IM[Rigid ? body[j] : j];  // 0 for walls
-      c.m_star = 1 / (inv > 0 ? inv : Scalar(1));
+      c.m_star = T(1 / (inv > 0 ? inv : Scalar(1)));
     }
     // Lever arms from the centres to the contact point: l_i = R_i - xi/2.
-    const Scalar li = R[i] - 0.5 * c.xi, lj = R[j] - 0.5 * c.xi;
+    const T li = ri - T(0.5) * c.xi, lj = rj - T(0.5) * c.xi;
     if constexpr (Friction) {
       const int32_t bi = Rigid ? body[i] : i;
       const int32_t bj = Rigid ? body[j] : j;
-      c.v_rel -= (li * load(W, bi) + lj * load(W, bj)).cross(c.n);  // + w_i x a_i - w_j x a_j
+      c.v_rel -= (li * load(W, bi).template cast<T>() + lj * load(W, bj).template cast<T>()).cross(c.n);
     }
     typename K::Law pl = law;
     if constexpr (K::walls) {  // a wall sphere has no inverse mass
       const bool wall = IM[Rigid ? body[i] : i] == 0 || IM[Rigid ? body[j] : j] == 0;
       pl = K::Law::pick(wall, wall_law, law);
     }
-    Vec3 sp = load(spring, p);
-    const Vec3 f = select(touch, pl.template force<Friction, K::damping>(c, dt, sp), Vec3::Zero());
-    store(PF, p, f);
+    V3<T> sp = load(spring, p).template cast<T>();
+    const V3<T> f =
+        select(touch, pl.template force<Friction, K::damping>(c, T(dt), sp), V3<T>::Zero().eval());
+    store(PF, p, f.template cast<Scalar>());
     if constexpr (Friction) {
-      store(spring, p, select(touch, sp, Vec3::Zero()));
-      const Vec3 t = c.n.cross(f);  // torque about centre i: a_i x f = -l_i n x f
-      store(PTI, p, -li * t);
-      store(PTJ, p, -lj * t);
+      store(spring, p, select(touch, sp, V3<T>::Zero().eval()).template cast<Scalar>());
+      const V3<T> t = c.n.cross(f);  // torque about centre i: a_i x f = -l_i n x f
+      store(PTI, p, (-li * t).template cast<Scalar>());
+      store(PTJ, p, (-lj * t).template cast<Scalar>());
     }
   }
 }
@@ -102,9 +106,10 @@ constexpr Index kPairBlock = 16;
 // One compiled kernel: a contact law (contact_law.hpp) and the effects the
 // state calls for (effects_of; Rigid: bodies of several spheres; Walls: the
 // walls' own law).
-template <class L, bool Friction, bool Damping, bool Rigid, bool Walls>
+template <class L, bool Friction, bool Damping, bool Rigid, bool Walls, bool Mixed>
 struct Kernel {
   using Law = L;
+  using Real = std::conditional_t<Mixed, float, Scalar>;  // of the pair loop (set_mixed_precision)
   static constexpr bool friction = Friction, damping = Damping, rigid = Rigid, walls = Walls;
 };
 // The likely cause named by the guards of a blow-up.
@@ -553,9 +558,11 @@ void Simulation::run(int64_t steps) {
   std::visit(
       [&](const auto& law) {
         using Law = std::decay_t<decltype(law)>;
-        with_flags([&](auto friction, auto damping, auto rigid,
-                       auto walls) { run_kernel<Kernel<Law, friction, damping, rigid, walls>>(steps); },
-                   fx_.friction, fx_.damping, rigid_, fx_.walls);
+        with_flags(
+            [&](auto friction, auto damping, auto rigid, auto walls, auto mixed) {
+              run_kernel<Kernel<Law, friction, damping, rigid, walls, mixed>>(steps);
+            },
+            fx_.friction, fx_.damping, rigid_, fx_.walls, mixed_);
       },
       law_);
 }

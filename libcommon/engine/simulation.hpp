@@ -115,6 +115,11 @@ class Simulation {
   // forces, v(n+1/2) + dt/2 a(n) (true, the default), or the half-step
   // velocity v(n+1/2) itself (false; what LAMMPS and LIGGGHTS use).
   void set_predicted_velocities(bool on) { predict_ = on; }
+  // The pair loop in float (run.precision = "mixed"): each pair's geometry
+  // (relative to the pair, from positions in double), forces and springs'
+  // increments in float; positions, velocities, the stored springs and
+  // every sum stay double. Off (double throughout) by default.
+  void set_mixed_precision(bool on) { mixed_ = on; }
 
   // Run guards (checked inside run()); off by default.
   void set_guards(const Guards& g) { guards_ = g; }
@@ -173,6 +178,7 @@ class Simulation {
   using LawVariant = std::variant<HertzMindlin, LinearSpringDashpot>;
   static LawVariant make_law(const Material& a, const Material& b);
   LawVariant law_, wall_law_;
+  bool mixed_ = false;
   bool rigid_;
   NeighborList nl_;
   std::vector<int32_t> dynamic_, kinematic_;

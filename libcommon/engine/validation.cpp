@@ -65,6 +65,7 @@ CollisionResult simulate_collision(const CollisionSetup& c) {
   s.gravity = Vec3::Zero();
   Simulation sim(s, dt, 0.5 * R);
   sim.set_predicted_velocities(c.predicted_velocities);
+  sim.set_mixed_precision(c.mixed_precision);
 
   CollisionResult out{};
   out.dt = dt;

@@ -12,6 +12,7 @@ struct CollisionSetup {
   bool friction = false;
   Scalar dt = 0;                     // 0: the engine's default time step
   bool predicted_velocities = true;  // Simulation::set_predicted_velocities
+  bool mixed_precision = false;      // Simulation::set_mixed_precision
 };
 
 struct CollisionResult {

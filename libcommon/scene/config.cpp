@@ -76,6 +76,7 @@ std::vector<Field> fields(SceneConfig& c) {
       {"run", "reference_speed", &c.step_rule.reference_speed, S},
       {"run", "steps_per_contact", &c.step_rule.steps_per_contact, S},
       {"run", "damping_velocity", &c.damping_velocity, S},
+      {"run", "precision", &c.precision, S},
       {"run", "skin", &c.skin, S},
       {"run", "threads", &c.threads, kNeverFixed},
       {"run", "thermo_interval", &c.thermo_interval, S},
@@ -493,6 +494,8 @@ void SceneConfig::validate(bool step_bound, bool relations) const {
   require(std::isfinite(step_rule.steps_per_contact) && step_rule.steps_per_contact >= 5,
           "run.steps_per_contact", "must be >= 5 (the step must resolve a contact)",
           step_rule.steps_per_contact);
+  if (precision != "double" && precision != "mixed")
+    throw UsageError("run.precision = \"" + precision + "\": must be \"double\" or \"mixed\"");
   if (damping_velocity != "predicted" && damping_velocity != "half_step")
     throw UsageError("run.damping_velocity = \"" + damping_velocity +
                      "\": must be \"predicted\" or \"half_step\"");

@@ -49,6 +49,10 @@ struct SceneConfig {
   // Velocities the damping and friction forces see at a step's end:
   // "predicted" or "half_step" (Simulation::set_predicted_velocities).
   std::string damping_velocity = "predicted";
+  // The pair loop's arithmetic: "double", or "mixed" (each pair's geometry
+  // and forces in float, positions, springs and sums in double:
+  // Simulation::set_mixed_precision; docs/performance.md measures it).
+  std::string precision = "double";
   Scalar skin = 0.2;
   int threads = 0;
   Scalar thermo_interval = 0.1;  // simulated time between lines of the thermo log [s]

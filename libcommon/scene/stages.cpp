@@ -117,6 +117,7 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
     sim.set_guards(scene_guards(c));
     sim.set_interrupt(&stop_requested);  // a stop signal ends even a long interval at once
     sim.set_predicted_velocities(c.damping_velocity == "predicted");
+    sim.set_mixed_precision(c.precision == "mixed");
     const Scalar pour_end = s.time + pour_time;
     for (;;) {
       sim.run(chunk);
@@ -349,6 +350,7 @@ void run_segment(State& state, const SceneConfig& c, const ShearOptions& o, cons
     sim.set_guards(scene_guards(c));
     sim.set_interrupt(&stop_requested);  // a stop signal ends even a long interval at once
     sim.set_predicted_velocities(c.damping_velocity == "predicted");
+    sim.set_mixed_precision(c.precision == "mixed");
     times.engine += omp_get_wtime() - t0;
     SnapshotWriter w(file.file(), state);
     if (state.step == p.first_step && o.extend.empty()) {  // (a continuation's first snapshot is its start)

@@ -87,6 +87,25 @@ INSTANTIATE_TEST_SUITE_P(Range, NormalLaw,
                                             ::testing::Values(0.0, 1e-5, 6e-5, 2e-4),
                                             ::testing::Values(0.1, 2.0, 5.0)));
 
+// The mixed-precision kernel (pair forces in float) against the same ODE at
+// the same step, over the range of the double test: float's rounding of
+// the overlap moves neither the restitution nor the contact time beyond
+// the step's own error, for both laws.
+TEST(NormalLaw, TheMixedPrecisionKernelResolvesTheImpactAsDoubleDoes) {
+  for (double r : {1e-3, 5e-3})
+    for (double an : {0.0, 6e-5})
+      for (double v : {0.1, 5.0}) {
+        CollisionSetup c = setup(r, an, v);
+        const OdeResult ode = integrate_normal_ode(effective_mass(c), stiffness(c), an, v);
+        c.dt = ode.contact_time / 2000;
+        c.mixed_precision = true;
+        const CollisionResult sim = simulate_collision(c);
+        EXPECT_NEAR(sim.restitution, ode.restitution, 2e-4) << "R=" << r << " An=" << an << " v=" << v;
+        EXPECT_NEAR(sim.contact_time / ode.contact_time, 1.0, 2e-4)
+            << "R=" << r << " An=" << an << " v=" << v;
+      }
+}
+
 TEST(NormalLaw, SpecCaseRestitution) {
   // SPEC: A_n = 6e-5 s, R = 2.5 mm, E = 10 MPa, 2 m/s between two free spheres.
   CollisionSetup c = setup(2.5e-3, 6e-5, 2.0);

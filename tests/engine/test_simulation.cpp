@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <limits>
 #include <map>
 
 #include "libcommon/engine/contact_law.hpp"
@@ -86,37 +87,40 @@ TEST(Simulation, ResultsDoNotDependOnSkin) {
 
 // Pair forces are summed per sphere in a fixed order and each thread's
 // bodies depend on those bodies alone: bitwise identical for any thread count, for
-// spheres and for rods.
+// spheres and for rods, in double and in the mixed-precision kernel.
 TEST(Simulation, ResultsDoNotDependOnThreadCount) {
   const int before = omp_get_max_threads();
-  for (int ar : {1, 4}) {
-    auto run_on = [&](int threads) {
-      State s = dense_frictional_gas(ar);
-      omp_set_num_threads(threads);
-      Simulation sim(s, 2e-7, 0.2e-3);
-      sim.run(5000);
-      sim.store_history();
-      const std::size_t contacts = sim.contacts().size();
-      return std::make_pair(s, contacts);
-    };
-    const auto [a, contacts] = run_on(1);
-    // The compared state has contacts with live tangential springs.
-    ASSERT_GT(a.num_spheres(), 512u);
-    ASSERT_GT(contacts, 10u);
-    ASSERT_GT(a.history.i.size(), 10u);
-    for (int threads : {2, 3}) {
-      const State b = run_on(threads).first;
-      for (std::size_t k = 0; k < a.num_bodies(); ++k) {
-        EXPECT_EQ(a.bodies.x[k], b.bodies.x[k]) << "AR " << ar << ", " << threads << " threads, body " << k;
-        EXPECT_EQ(a.bodies.w[k], b.bodies.w[k]) << "AR " << ar << ", " << threads << " threads, body " << k;
-        EXPECT_EQ(a.bodies.q[k].coeffs(), b.bodies.q[k].coeffs()) << "AR " << ar << ", body " << k;
+  for (int ar : {1, 4})
+    for (bool mixed : {false, true}) {
+      auto run_on = [&](int threads) {
+        State s = dense_frictional_gas(ar);
+        omp_set_num_threads(threads);
+        Simulation sim(s, 2e-7, 0.2e-3);
+        sim.set_mixed_precision(mixed);
+        sim.run(5000);
+        sim.store_history();
+        const std::size_t contacts = sim.contacts().size();
+        return std::make_pair(s, contacts);
+      };
+      const auto [a, contacts] = run_on(1);
+      // The compared state has contacts with live tangential springs.
+      ASSERT_GT(a.num_spheres(), 512u);
+      ASSERT_GT(contacts, 10u);
+      ASSERT_GT(a.history.i.size(), 10u);
+      for (int threads : {2, 3}) {
+        const State b = run_on(threads).first;
+        for (std::size_t k = 0; k < a.num_bodies(); ++k) {
+          EXPECT_EQ(a.bodies.x[k], b.bodies.x[k])
+              << "AR " << ar << ", " << threads << " threads, body " << k << (mixed ? ", mixed" : "");
+          EXPECT_EQ(a.bodies.w[k], b.bodies.w[k]) << "AR " << ar << ", " << threads << " threads, body " << k;
+          EXPECT_EQ(a.bodies.q[k].coeffs(), b.bodies.q[k].coeffs()) << "AR " << ar << ", body " << k;
+        }
+        ASSERT_EQ(a.history.i, b.history.i);
+        ASSERT_EQ(a.history.j, b.history.j);
+        for (std::size_t k = 0; k < a.history.i.size(); ++k)
+          EXPECT_EQ(a.history.spring[k], b.history.spring[k]);
       }
-      ASSERT_EQ(a.history.i, b.history.i);
-      ASSERT_EQ(a.history.j, b.history.j);
-      for (std::size_t k = 0; k < a.history.i.size(); ++k)
-        EXPECT_EQ(a.history.spring[k], b.history.spring[k]);
     }
-  }
   omp_set_num_threads(before);
 }
 
@@ -204,6 +208,78 @@ TEST(Simulation, APairThatSeparatesKeepsNoSpringAndNoForce) {
 // none), including periodic images and the wall floor. (A spring along the
 // normal is left out: its projection is rounding noise, which the law
 // rescales to the spring's length, so its direction is not reproducible.)
+namespace {
+// The contacts of a sheared frictional gas with springs of every kind (as
+// loaded, tilted out of the tangent plane, far beyond the Coulomb cap, and
+// none), the springs set, and the forces the pair loop gives them (mixed:
+// in the mixed-precision kernel).
+struct LoadedContacts {
+  State s;
+  std::map<std::pair<int32_t, int32_t>, Vec3> spring0;
+  std::vector<Contact> contacts;
+  std::size_t pairs = 0;
+};
+LoadedContacts loaded_contacts(bool mixed) {
+  LoadedContacts out;
+  State& s = out.s;
+  s = dense_frictional_gas();
+  {
+    Simulation sim(s, 2e-7, 0.2e-3);
+    sim.run(5000);
+    sim.store_history();
+  }
+  for (std::size_t k = 0; k < s.history.i.size(); ++k) {
+    const int32_t i = s.history.i[k], j = s.history.j[k];
+    Vec3& sp = s.history.spring[k];
+    const Vec3 n = minimum_image(s.spheres.x[i] - s.spheres.x[j], s.domain).normalized();
+    if (k % 4 == 1) sp += sp.norm() * n;  // tilted out of the tangent plane by 45°
+    if (k % 4 == 2) sp *= 1e3;
+    if (k % 4 == 3) sp.setZero();
+    out.spring0[{i, j}] = sp;
+  }
+  Simulation sim(s, 2e-7, 0.2e-3);
+  sim.set_mixed_precision(mixed);
+  sim.run(0);  // the forces of the current state, with the springs above
+  out.contacts = sim.contacts();
+  out.pairs = sim.neighbors().num_pairs();
+  return out;
+}
+}  // namespace
+
+// The mixed-precision kernel gives each pair the force of the law in
+// double to float's rounding: relative 1e-5, plus the rounding of the
+// overlap, eps_float (R_i + R_j) / xi, which the Hertz force carries 3/2-fold
+// (and the friction cap with it), of the force's terms (the elastic and the
+// damping one, which nearly cancel in a contact coming apart). It is not
+// the double kernel (some force differs).
+TEST(Simulation, TheMixedPrecisionPairLoopIsTheLawToFloatRounding) {
+  const LoadedContacts d = loaded_contacts(false), m = loaded_contacts(true);
+  ASSERT_EQ(d.contacts.size(), m.contacts.size());
+  ASSERT_GT(d.contacts.size(), 32u);
+  double worst = 0, differs = 0;
+  for (std::size_t k = 0; k < d.contacts.size(); ++k) {
+    const Contact &a = d.contacts[k], &b = m.contacts[k];
+    ASSERT_EQ(a.si, b.si);
+    ASSERT_EQ(a.sj, b.sj);
+    const Scalar ri = d.s.spheres.r[a.si], rj = d.s.spheres.r[a.sj];
+    const Scalar xi = ri + rj - (d.s.spheres.x[a.si] - d.s.spheres.x[a.sj] - a.shift).norm();
+    const Scalar eps = std::numeric_limits<float>::epsilon();
+    const Vec3 n = (d.s.spheres.x[a.si] - d.s.spheres.x[a.sj] - a.shift).normalized();
+    const Material& mt = d.s.material;
+    const Scalar kh =
+        4.0 / 3.0 * mt.youngs / (2 * (1 - mt.poisson * mt.poisson)) * std::sqrt(ri * rj / (ri + rj));
+    const Scalar vn = (d.s.bodies.v[a.bi] - d.s.bodies.v[a.bj]).dot(n);
+    const Scalar terms = kh * std::sqrt(xi) * (xi + 1.5 * mt.damping * std::abs(vn));
+    const Scalar tol = (1e-5 + 10 * eps * (ri + rj) / xi) * (a.force.norm() + (1 + mt.friction) * terms);
+    const Scalar err = (a.force - b.force).norm();
+    EXPECT_LE(err, tol) << "pair " << a.si << "-" << a.sj << ", xi / (R_i + R_j) = " << xi / (ri + rj);
+    worst = std::max(worst, err / tol);
+    differs = std::max(differs, err / a.force.norm());
+  }
+  EXPECT_GT(differs, 1e-12);  // the float kernel ran
+  RecordProperty("worst_error_over_tolerance", std::to_string(worst));
+}
+
 TEST(Simulation, PairLoopMatchesTheContactLawPairByPair) {
   State s = dense_frictional_gas();
   {
