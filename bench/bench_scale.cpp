@@ -87,6 +87,8 @@ void scale(benchmark::State& st) {
   if (order && std::string(order) == "morton") permute_bodies(s, morton_order(s, 2 * c.mean_diameter));
   omp_set_num_threads(static_cast<int>(st.range(1)));
   Simulation sim(s, scene_time_step(c, s), scene_skin(c, s));
+  const char* precision = std::getenv("LSC_BENCH_SCALE_PRECISION");  // "mixed": run.precision = "mixed"
+  sim.set_mixed_precision(precision && std::string(precision) == "mixed");
   sim.run(20);  // warm up
   const int64_t steps = 50;
   sim.timers = {};

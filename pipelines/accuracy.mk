@@ -107,7 +107,22 @@ rodstep.points := $(foreach n,10 15 20 40,rodstep/spc$(n))
 $(foreach n,10 15 20 40,$(eval rodstep/spc$(n).ars := 5)$(eval rodstep/spc$(n).seeds := 1 2)\
   $(eval rodstep/spc$(n).set := $(RODSTEP_SET))$(eval rodstep/spc$(n).shear := --set run.steps_per_contact=$(n)))
 
-ACC_SWEEPS := stiffness size dt cg columns integrator dt_rods
+# Precision: the mixed-precision pair kernel (run.precision = "mixed")
+# against double at equal strain, on the same fills (only the shear
+# differs): spheres against base, rods at 20 steps per contact.
+precision.reference := base
+precision.points := base precision/mixed
+precision/mixed.ars := 1
+precision/mixed.seeds := 1 2 3
+precision/mixed.shear := --set run.precision=mixed
+precision_rods.reference := precision_rods/double
+precision_rods.points := precision_rods/double precision_rods/mixed
+$(foreach p,double mixed,$(eval precision_rods/$(p).ars := 5)$(eval precision_rods/$(p).seeds := 1 2 3)\
+  $(eval precision_rods/$(p).set := $(ROD_SHORT)))
+precision_rods/double.shear := --set run.steps_per_contact=20
+precision_rods/mixed.shear := --set run.steps_per_contact=20 --set run.precision=mixed
+
+ACC_SWEEPS := stiffness size dt cg columns integrator dt_rods precision precision_rods
 # Each point once, in the order of the sweeps.
 acc_uniq = $(if $(1),$(firstword $(1)) $(call acc_uniq,$(filter-out $(firstword $(1)),$(1))))
 ACC_POINTS := $(call acc_uniq,$(foreach w,$(ACC_SWEEPS),$($(w).points)))

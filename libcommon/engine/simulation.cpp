@@ -12,7 +12,8 @@
 
 namespace lsc {
 
-// The arrays the pair loop reads and writes.
+// The arrays the pair loop reads and writes (its outputs of type T).
+template <class T>
 struct PairArrays {
   const Vec3 *x, *v, *w;  // sphere positions and velocities, body angular velocities
   const int32_t* body;
@@ -20,22 +21,25 @@ struct PairArrays {
   const Scalar* inv_mass;     // per body, 0 for walls
   const int32_t *irow, *col;  // the pair's spheres i, j
   const Vec3* shift;
-  Vec3* spring;
-  Vec3 *f, *ti, *tj;  // per pair: force on i, torques on i and j
+  V3<T>* spring;      // the pairs' Mindlin springs (float: a copy, Simulation::keep_springs)
+  V3<T>*f, *ti, *tj;  // per pair: force on i, torques on i and j
 };
 
 namespace {
 using Index = std::ptrdiff_t;
-// Element k of an array of Vec3, loaded and stored by its scalars at
+// Element k of an array of 3-vectors, loaded and stored by its scalars at
 // 3k, 3k+1, 3k+2: the form the vectoriser follows (gathers for the
 // spheres' data, strided accesses for the pairs').
 static_assert(sizeof(Vec3) == 3 * sizeof(Scalar), "Vec3 arrays are read as flat scalars");
-[[gnu::always_inline]] inline Vec3 load(const Vec3* a, int32_t k) {
-  const Scalar* s = a->data();
+static_assert(sizeof(V3<float>) == 3 * sizeof(float), "float vector arrays are read as flat scalars");
+template <class T>
+[[gnu::always_inline]] inline V3<T> load(const V3<T>* a, int32_t k) {
+  const T* s = a->data();
   return {s[3 * k], s[3 * k + 1], s[3 * k + 2]};
 }
-[[gnu::always_inline]] inline void store(Vec3* a, int32_t k, const Vec3& v) {
-  Scalar* s = a->data();
+template <class T>
+[[gnu::always_inline]] inline void store(V3<T>* a, int32_t k, const V3<T>& v) {
+  T* s = a->data();
   s[3 * k] = v.x();
   s[3 * k + 1] = v.y();
   s[3 * k + 2] = v.z();
@@ -46,14 +50,14 @@ static_assert(sizeof(Vec3) == 3 * sizeof(Scalar), "Vec3 arrays are read as flat 
 // inlined: one compiled loop for the first forces of a run and its steps,
 // so that the two give the same bits (contracted multiply-adds included).
 template <class K>
-[[gnu::noinline]] void pair_forces(const PairArrays& a, const typename K::Law law,
+[[gnu::noinline]] void pair_forces(const PairArrays<typename K::Real>& a, const typename K::Law law,
                                    const typename K::Law wall_law, Scalar dt, int32_t p0, int32_t p1) {
   constexpr bool Friction = K::friction, Rigid = K::rigid;
-  using T = typename K::Real;  // the pair's geometry and forces; positions, springs and sums stay double
+  using T = typename K::Real;  // the pair's geometry, forces and springs; positions and sums stay double
   const Vec3 *X = a.x, *V = a.v, *W = a.w, *shift = a.shift;
   const int32_t *body = a.body, *irow = a.irow, *col = a.col;
   const Scalar *R = a.r, *IM = a.inv_mass;
-  Vec3 *spring = a.spring, *PF = a.f, *PTI = a.ti, *PTJ = a.tj;
+  V3<T>*spring = a.spring, *PF = a.f, *PTI = a.ti, *PTJ = a.tj;
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC ivdep
 #endif
@@ -87,15 +91,15 @@ template <class K>
       const bool wall = IM[Rigid ? body[i] : i] == 0 || IM[Rigid ? body[j] : j] == 0;
       pl = K::Law::pick(wall, wall_law, law);
     }
-    V3<T> sp = load(spring, p).template cast<T>();
+    V3<T> sp = load(spring, p);
     const V3<T> f =
         select(touch, pl.template force<Friction, K::damping>(c, T(dt), sp), V3<T>::Zero().eval());
-    store(PF, p, f.template cast<Scalar>());
+    store(PF, p, f);
     if constexpr (Friction) {
-      store(spring, p, select(touch, sp, V3<T>::Zero().eval()).template cast<Scalar>());
+      store(spring, p, select(touch, sp, V3<T>::Zero().eval()));
       const V3<T> t = c.n.cross(f);  // torque about centre i: a_i x f = -l_i n x f
-      store(PTI, p, (-li * t).template cast<Scalar>());
-      store(PTJ, p, (-lj * t).template cast<Scalar>());
+      store(PTI, p, V3<T>(-li * t));
+      store(PTJ, p, V3<T>(-lj * t));
     }
   }
 }
@@ -253,12 +257,37 @@ Simulation::Index Simulation::sphere_begin(Index k) const {
   return k < static_cast<Index>(s_.bodies.size()) ? s_.bodies.first[k] : static_cast<Index>(s_.num_spheres());
 }
 
-PairArrays Simulation::pair_arrays() {
+template <>
+Simulation::PairOutputs<Scalar>& Simulation::pair_outputs<Scalar>() {
+  return po_;
+}
+template <>
+Simulation::PairOutputs<float>& Simulation::pair_outputs<float>() {
+  return po32_;
+}
+
+template <class T>
+void Simulation::keep_springs() {
+  if constexpr (!std::is_same_v<T, Scalar>)
+    for (std::size_t p = 0; p < spring32_.size(); ++p) nl_.spring[p] = spring32_[p].cast<Scalar>();
+}
+
+template <class T>
+PairArrays<T> Simulation::pair_arrays() {
   const std::size_t np = nl_.num_pairs();
-  pf_.resize(np);
+  PairOutputs<T>& o = pair_outputs<T>();
+  o.f.resize(np);
   if (fx_.friction) {
-    pti_.resize(np);
-    ptj_.resize(np);
+    o.ti.resize(np);
+    o.tj.resize(np);
+  }
+  V3<T>* spring;
+  if constexpr (std::is_same_v<T, Scalar>) {
+    spring = nl_.spring.data();
+  } else {  // the list's springs, in float for the loop
+    spring32_.resize(np);
+    for (std::size_t p = 0; p < np; ++p) spring32_[p] = nl_.spring[p].cast<float>();
+    spring = spring32_.data();
   }
   return {rigid_ ? s_.spheres.x.data() : s_.bodies.x.data(),
           rigid_ ? sv_.data() : vp_.data(),
@@ -269,17 +298,17 @@ PairArrays Simulation::pair_arrays() {
           nl_.irow.data(),
           nl_.col.data(),
           nl_.shift.data(),
-          nl_.spring.data(),
-          pf_.data(),
-          pti_.data(),
-          ptj_.data()};
+          spring,
+          o.f.data(),
+          o.ti.data(),
+          o.tj.data()};
 }
 
 // The forces of the current positions (before a run's first step).
 template <class K>
 void Simulation::compute_forces() {
   const double t0 = omp_get_wtime();
-  const PairArrays pa = pair_arrays();
+  const auto pa = pair_arrays<typename K::Real>();
 #pragma omp parallel if (threaded())
   {
     const auto [k0, k1] = thread_bodies();
@@ -287,8 +316,9 @@ void Simulation::compute_forces() {
     pair_forces<K>(pa, std::get<typename K::Law>(law_), std::get<typename K::Law>(wall_law_), dt_,
                    static_cast<int32_t>(p0), static_cast<int32_t>(p1));
 #pragma omp barrier
-    sum_forces<K::friction, K::rigid>(k0, k1);
+    sum_forces<K::friction, K::rigid, typename K::Real>(k0, k1);
   }
+  keep_springs<typename K::Real>();
   timers.force += omp_get_wtime() - t0;
 }
 
@@ -298,20 +328,21 @@ void Simulation::compute_forces() {
 // torque about the centre of mass. Never inlined, like pair_forces and
 // first_half, which also run both before a run's steps and inside them: one
 // compiled copy, so that a run in pieces gives the bits of one run.
-template <bool Friction, bool Rigid>
+template <bool Friction, bool Rigid, class T>
 [[gnu::noinline]] void Simulation::sum_forces(Index k0, Index k1) {
   const NeighborList& nl = nl_;
-  const Vec3 *PF = pf_.data(), *PTI = pti_.data(), *PTJ = ptj_.data();
+  const PairOutputs<T>& o = pair_outputs<T>();
+  const V3<T>*PF = o.f.data(), *PTI = o.ti.data(), *PTJ = o.tj.data();
   for (Index i = sphere_begin(k0); i < sphere_begin(k1); ++i) {
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();  // summed in double
     for (int32_t p = nl.row[i]; p < nl.row[i + 1]; ++p) {
-      f += PF[p];
-      if constexpr (Friction) t += PTI[p];
+      f += PF[p].template cast<Scalar>();
+      if constexpr (Friction) t += PTI[p].template cast<Scalar>();
     }
     for (int32_t q = nl.trow[i]; q < nl.trow[i + 1]; ++q) {
       const int32_t p = nl.tpair[q];
-      f -= PF[p];
-      if constexpr (Friction) t += PTJ[p];
+      f -= PF[p].template cast<Scalar>();
+      if constexpr (Friction) t += PTJ[p].template cast<Scalar>();
     }
     sf_[i] = f;
     if constexpr (Friction) st_[i] = t;
@@ -492,7 +523,7 @@ void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::e
   constexpr bool Friction = K::friction, Rigid = K::rigid;
   const typename K::Law& law = std::get<typename K::Law>(law_);
   const typename K::Law& wall_law = std::get<typename K::Law>(wall_law_);
-  const PairArrays pa = pair_arrays();
+  const auto pa = pair_arrays<typename K::Real>();
   const int64_t first = done, step_at_first = s_.step;
   const int64_t guard_every = guards_.interval;
   int* moved = moved_.data();
@@ -506,7 +537,7 @@ void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::e
       const double t0 = master ? omp_get_wtime() : 0;
       pair_forces<K>(pa, law, wall_law, dt_, static_cast<int32_t>(p0), static_cast<int32_t>(p1));
 #pragma omp barrier
-      sum_forces<Friction, Rigid>(k0, k1);
+      sum_forces<Friction, Rigid, typename K::Real>(k0, k1);
       const double t1 = master ? omp_get_wtime() : 0;
       second_half<Friction, Rigid>(k0, k1);
       if (master) {
@@ -550,6 +581,7 @@ void Simulation::run_segment(int64_t& done, int64_t steps, bool& rebuild, std::e
       }
     }
   }
+  keep_springs<typename K::Real>();  // (after an error too: the list holds the springs)
 }
 
 void Simulation::run(int64_t steps) {
@@ -577,10 +609,12 @@ std::vector<Contact> Simulation::contacts() const {
       const Vec3 d = x[i] - x[j] - nl_.shift[p];
       const Scalar dist = d.norm();
       const Scalar xi = r[i] + r[j] - dist;
-      if (xi <= 0 || p >= static_cast<int32_t>(pf_.size())) continue;
+      const std::size_t np = mixed_ ? po32_.f.size() : po_.f.size();  // (the kernel that ran last)
+      if (xi <= 0 || p >= static_cast<int32_t>(np)) continue;
       const Vec3 n = d / dist;
+      const Vec3 f = mixed_ ? Vec3(po32_.f[p].cast<Scalar>()) : po_.f[p];
       out.push_back({static_cast<int32_t>(i), j, s_.spheres.body[i], s_.spheres.body[j],
-                     x[i] - (r[i] - 0.5 * xi) * n, pf_[p], nl_.shift[p]});
+                     x[i] - (r[i] - 0.5 * xi) * n, f, nl_.shift[p]});
     }
   return out;
 }

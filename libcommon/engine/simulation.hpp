@@ -65,7 +65,8 @@ struct GuardError : Error {
   using Error::Error;
 };
 
-struct PairArrays;  // the pair loop's arrays (simulation.cpp)
+template <class T>
+struct PairArrays;  // the pair loop's arrays (simulation.cpp), its outputs of type T
 
 // Wall seconds by part of the step, as the first thread sees them (a wait
 // at a barrier counts to the part before it).
@@ -148,7 +149,7 @@ class Simulation {
   // second half kick.
   template <bool Friction, bool Rigid>
   bool first_half(Index k0, Index k1);
-  template <bool Friction, bool Rigid>
+  template <bool Friction, bool Rigid, class T>
   void sum_forces(Index k0, Index k1);
   template <bool Friction, bool Rigid>
   void second_half(Index k0, Index k1);
@@ -158,8 +159,19 @@ class Simulation {
   std::pair<Index, Index> thread_pairs(Index k0, Index k1) const;
   Index sphere_begin(Index k) const;
   bool threaded() const;  // enough spheres for the step's loops to run on all threads
-  // The pair loop's arrays, its outputs sized to the list.
-  PairArrays pair_arrays();
+  // The pair loop's arrays, its outputs (of type T) sized to the list.
+  template <class T>
+  PairArrays<T> pair_arrays();
+  template <class T>
+  struct PairOutputs {
+    std::vector<V3<T>> f, ti, tj;  // per pair: force on i, torques on i and j about their centres
+  };
+  template <class T>
+  PairOutputs<T>& pair_outputs();  // po_ or po32_
+  // The float kernel's springs (spring32_, copied from the list by
+  // pair_arrays) back into the list, which keeps them across rebuilds.
+  template <class T>
+  void keep_springs();
   void rebuild_neighbors();
   void wrap_bodies();
   // Rigid scenes: sphere x and v of body k from the body and rot_.
@@ -182,8 +194,11 @@ class Simulation {
   bool rigid_;
   NeighborList nl_;
   std::vector<int32_t> dynamic_, kinematic_;
-  // Per pair: force on i, torques on i and j about their centres.
-  std::vector<Vec3> pf_, pti_, ptj_;
+  // The pair loop's outputs; in float in the mixed kernel (half the bytes
+  // the loop writes and the sums read).
+  PairOutputs<Scalar> po_;
+  PairOutputs<float> po32_;
+  std::vector<V3<float>> spring32_;
   // Per body: 1 / mass and 1 / principal moments of inertia, taken at
   // construction like the material (a changed mass needs a new Simulation).
   std::vector<Scalar> inv_mass_;
