@@ -42,6 +42,7 @@ void run_bed(benchmark::State& st, const char* env, Effects fx, bool guarded = f
   if (order >= 0) permute_bodies(s, slab_order(s, order));
   if (!fx.friction) s.material.friction = 0;
   if (!fx.damping) s.material.damping = 0;
+  s.wall_material.reset();  // the walls follow (a file's walls equal to the particles' read as none)
   // dt = 2e-5 s for spheres as in the LIGGGHTS reference run; rods use the
   // default rule of their smaller spheres.
   const Scalar dt = b.config.aspect_ratio == 1 ? 2e-5 : scene_time_step(b.config, s);

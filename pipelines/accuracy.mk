@@ -107,6 +107,15 @@ rodstep.points := $(foreach n,10 15 20 40,rodstep/spc$(n))
 $(foreach n,10 15 20 40,$(eval rodstep/spc$(n).ars := 5)$(eval rodstep/spc$(n).seeds := 1 2)\
   $(eval rodstep/spc$(n).set := $(RODSTEP_SET))$(eval rodstep/spc$(n).shear := --set run.steps_per_contact=$(n)))
 
+# Spheres at 10 and 15 steps per contact, three fills each, against 80:
+# where the spheres' default lies on the Pareto front of cost and error.
+dt/spc15.ars := 1
+dt/spc15.seeds := 1 2 3
+dt/spc15.shear := --set run.steps_per_contact=15
+dt/spc10.seeds := 1 2 3
+dt_spheres.reference := dt/spc80
+dt_spheres.points := dt/spc10 dt/spc15 base dt/spc80
+
 # Precision: the mixed-precision pair kernel (run.precision = "mixed")
 # against double at equal strain, on the same fills (only the shear
 # differs): spheres against base, rods at 20 steps per contact.
@@ -122,7 +131,7 @@ $(foreach p,double mixed,$(eval precision_rods/$(p).ars := 5)$(eval precision_ro
 precision_rods/double.shear := --set run.steps_per_contact=20
 precision_rods/mixed.shear := --set run.steps_per_contact=20 --set run.precision=mixed
 
-ACC_SWEEPS := stiffness size dt cg columns integrator dt_rods precision precision_rods
+ACC_SWEEPS := stiffness size dt dt_spheres cg columns integrator dt_rods precision precision_rods
 # Each point once, in the order of the sweeps.
 acc_uniq = $(if $(1),$(firstword $(1)) $(call acc_uniq,$(filter-out $(firstword $(1)),$(1))))
 ACC_POINTS := $(call acc_uniq,$(foreach w,$(ACC_SWEEPS),$($(w).points)))

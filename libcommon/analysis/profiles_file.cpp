@@ -341,6 +341,8 @@ std::string summary_json(const Profiles& p) {
   JsonObject j;
   j.number("aspect_ratio", p.cfg.aspect_ratio);
   j.number("friction", p.cfg.material.friction);
+  // The walls' material where the scene gives it ([wall_material]): part of the case.
+  for (const auto& [key, value] : p.cfg.wall_material) j.number("wall_material." + key, value);
   j.number("seed", Scalar(p.cfg.seed));
   j.number("seeds", 1);
   j.list("window", {p.cfg.window_begin, p.cfg.window_end});

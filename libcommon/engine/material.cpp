@@ -76,6 +76,11 @@ const MaterialKey& material_key(const std::string& name) {
   throw Error("\"" + name + "\" is not a material parameter");
 }
 
+std::optional<Material> walls_if_different(const Material& p, const Material& w) {
+  if (!walls_differ(p, w)) return std::nullopt;
+  return w;
+}
+
 bool walls_differ(const Material& p, const Material& w) {
   for (const MaterialKey& k : material_keys())
     if (k.wall && (!k.law || *k.law == p.law) && p.*k.member != w.*k.member) return true;

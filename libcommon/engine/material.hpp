@@ -29,6 +29,9 @@ const MaterialKey& material_key(const std::string& name);  // Error for a name n
 // Whether a walls' material `w` differs from the particles' `p` in any key
 // of p's law that the walls may set.
 bool walls_differ(const Material& p, const Material& w);
+// w where the walls differ from the particles' p, else none
+// (State::wall_material: walls() is then p).
+std::optional<Material> walls_if_different(const Material& p, const Material& w);
 
 // Effective constants of a pair of materials.
 struct PairMaterial {
@@ -42,7 +45,7 @@ struct PairMaterial {
 // A sphere of material a against one of material b: E* (paper Eq. (3)),
 // G* (Eq. (5); Eq. (6) for identical materials) from both; A_n and mu are
 // properties of the contact and b's: a particle on a wall takes the walls'
-// (State::wall_material). A_t from them.
+// (State::wall_material). A_t from them. Not symmetric: the particle first.
 inline PairMaterial mix(const Material& a, const Material& b) {
   const Scalar ga = a.youngs / (2 * (1 + a.poisson));
   const Scalar gb = b.youngs / (2 * (1 + b.poisson));

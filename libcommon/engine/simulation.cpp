@@ -118,8 +118,8 @@ struct Kernel {
 };
 // The likely cause named by the guards of a blow-up.
 constexpr const char* kStepCause =
-    "the time step is too large for the contact (run.dt), or material.damping or material.youngs is too "
-    "large for it (linear law: material.stiffness, or a small material.restitution)";
+    "the time step is too large for the contact (run.dt), or material.damping or material.youngs (or "
+    "wall_material's) is too large for it (linear law: material.stiffness, or a small material.restitution)";
 }  // namespace
 
 Effects effects_of(const State& s) {
@@ -276,6 +276,7 @@ template <class T>
 PairArrays<T> Simulation::pair_arrays() {
   const std::size_t np = nl_.num_pairs();
   PairOutputs<T>& o = pair_outputs<T>();
+  forces_in_float_ = !std::is_same_v<T, Scalar>;  // (contacts() reads the last kernel's)
   o.f.resize(np);
   if (fx_.friction) {
     o.ti.resize(np);
@@ -609,10 +610,10 @@ std::vector<Contact> Simulation::contacts() const {
       const Vec3 d = x[i] - x[j] - nl_.shift[p];
       const Scalar dist = d.norm();
       const Scalar xi = r[i] + r[j] - dist;
-      const std::size_t np = mixed_ ? po32_.f.size() : po_.f.size();  // (the kernel that ran last)
+      const std::size_t np = forces_in_float_ ? po32_.f.size() : po_.f.size();
       if (xi <= 0 || p >= static_cast<int32_t>(np)) continue;
       const Vec3 n = d / dist;
-      const Vec3 f = mixed_ ? Vec3(po32_.f[p].cast<Scalar>()) : po_.f[p];
+      const Vec3 f = forces_in_float_ ? Vec3(po32_.f[p].cast<Scalar>()) : po_.f[p];
       out.push_back({static_cast<int32_t>(i), j, s_.spheres.body[i], s_.spheres.body[j],
                      x[i] - (r[i] - 0.5 * xi) * n, f, nl_.shift[p]});
     }

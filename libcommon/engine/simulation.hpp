@@ -117,9 +117,10 @@ class Simulation {
   // velocity v(n+1/2) itself (false; what LAMMPS and LIGGGHTS use).
   void set_predicted_velocities(bool on) { predict_ = on; }
   // The pair loop in float (run.precision = "mixed"): each pair's geometry
-  // (relative to the pair, from positions in double), forces and springs'
-  // increments in float; positions, velocities, the stored springs and
-  // every sum stay double. Off (double throughout) by default.
+  // (relative to the pair, from positions in double), forces, torques and
+  // Mindlin springs in float (the list keeps the springs, float-rounded);
+  // positions, velocities and every sum stay double. Off (double
+  // throughout) by default.
   void set_mixed_precision(bool on) { mixed_ = on; }
 
   // Run guards (checked inside run()); off by default.
@@ -199,6 +200,7 @@ class Simulation {
   PairOutputs<Scalar> po_;
   PairOutputs<float> po32_;
   std::vector<V3<float>> spring32_;
+  bool forces_in_float_ = false;  // the last pair loop wrote po32_
   // Per body: 1 / mass and 1 / principal moments of inertia, taken at
   // construction like the material (a changed mass needs a new Simulation).
   std::vector<Scalar> inv_mass_;

@@ -222,6 +222,7 @@ State read_lammps_data(std::istream& in, const std::string& origin, const State&
   const DataFile f = parse_data(in, origin);
   State s;
   s.material = base.material;
+  s.wall_material = base.wall_material;
   s.gravity = base.gravity;
   s.domain.periodic = base.domain.periodic;
   s.domain.lo = f.lo;

@@ -289,8 +289,12 @@ void read_scene(const h5::Group& g, State& s) {
   const bool v1 = file_version(g) == 1;
   read_material(mat, m, v1, false);
   // Version 1 had one material for particles and walls.
-  s.wall_material = m;
-  if (!v1) read_material(g.open_group("wall_material"), *s.wall_material, false, true);
+  s.wall_material.reset();
+  if (!v1) {
+    Material w = m;
+    read_material(g.open_group("wall_material"), w, false, true);
+    s.wall_material = walls_if_different(m, w);
+  }
 }
 
 void read_bodies(const h5::Group& bg, Bodies& b) {

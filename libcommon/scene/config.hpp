@@ -49,8 +49,8 @@ struct SceneConfig {
   // Velocities the damping and friction forces see at a step's end:
   // "predicted" or "half_step" (Simulation::set_predicted_velocities).
   std::string damping_velocity = "predicted";
-  // The pair loop's arithmetic: "double", or "mixed" (each pair's geometry
-  // and forces in float, positions, springs and sums in double:
+  // The pair loop's arithmetic: "double", or "mixed" (each pair's geometry,
+  // forces and springs in float, positions and sums in double:
   // Simulation::set_mixed_precision; docs/performance.md measures it).
   std::string precision = "double";
   Scalar skin = 0.2;

@@ -24,7 +24,7 @@ std::vector<Scalar> generate_diameters(const SceneConfig& c) {
 State make_cell(const SceneConfig& c) {
   State s;
   s.material = c.material;
-  s.wall_material = c.walls();
+  s.wall_material = walls_if_different(c.material, c.walls());
   s.gravity = Vec3(0, 0, -c.gravity);
   const Scalar dp = c.wall_diameter;
   const Vec3 L = c.cell_length();
@@ -209,7 +209,7 @@ void apply_physics(State& s, const SceneConfig& c) {
       s.bodies.inertia[k] *= scale;
     }
   s.material = c.material;
-  s.wall_material = c.walls();
+  s.wall_material = walls_if_different(c.material, c.walls());
   s.gravity = Vec3(0, 0, -c.gravity);
 }
 

@@ -55,6 +55,7 @@ std::string run_header(const std::string& program, const std::string& output, co
                              w.damping, w.friction)
                : fmt::format(" (walls: k_n = {:g} N/m, e = {:g}, mu = {:g})", w.stiffness, w.restitution,
                              w.friction);
+  if (c.precision == "mixed") law += ", the pair loop in float (run.precision = \"mixed\")";
   return fmt::format(
       "{} {}: {} of {}, {} particles ({} spheres), {} wall spheres, mu = {:g}, {}, "
       "dt = {:.4g} s (bound {:.4g} s), {} threads, t = {:g} -> {:g} s",
@@ -69,6 +70,7 @@ std::string step_accuracy_line(const SceneConfig& c, Scalar dt, Scalar radius) {
   pair.material = c.material;
   pair.speed = c.step_rule.reference_speed;
   pair.predicted_velocities = c.damping_velocity == "predicted";
+  pair.mixed_precision = c.precision == "mixed";
   try {
     pair.dt = dt;
     const CollisionResult at = simulate_collision(pair);

@@ -280,6 +280,39 @@ TEST(Simulation, TheMixedPrecisionPairLoopIsTheLawToFloatRounding) {
   RecordProperty("worst_error_over_tolerance", std::to_string(worst));
 }
 
+// contacts() reports the forces of the kernel that ran last, also after
+// the precision changes between runs of one Simulation.
+TEST(Simulation, ContactsFollowThePrecisionOfTheLastRun) {
+  State s = dense_frictional_gas();
+  Simulation sim(s, 2e-7, 0.2e-3);
+  sim.run(2000);
+  sim.run(0);
+  const std::vector<Contact> d = sim.contacts();
+  ASSERT_GT(d.size(), 32u);
+  sim.set_mixed_precision(true);
+  EXPECT_EQ(sim.contacts().size(), d.size());  // still the double run's
+  sim.run(0);
+  const std::vector<Contact> m = sim.contacts();
+  ASSERT_EQ(m.size(), d.size());
+  for (std::size_t k = 0; k < d.size(); ++k)
+    EXPECT_LE((m[k].force - d[k].force).norm(), 1e-3 * d[k].force.norm());
+  sim.run(500);  // (a rebuild may come in between)
+  sim.set_mixed_precision(false);
+  sim.store_history();
+  State copy = s;
+  sim.run(0);
+  const std::vector<Contact> back = sim.contacts();
+  ASSERT_FALSE(back.empty());
+  Simulation fresh(copy, 2e-7, 0.2e-3);  // the same state and springs, in double
+  fresh.run(0);
+  const std::vector<Contact> want = fresh.contacts();
+  ASSERT_EQ(back.size(), want.size());
+  // (Not bit for bit: a new Simulation predicts the damping's velocities
+  // afresh; an older list's forces would be another pair's.)
+  for (std::size_t k = 0; k < back.size(); ++k)
+    EXPECT_LE((back[k].force - want[k].force).norm(), 0.05 * want[k].force.norm()) << k;
+}
+
 TEST(Simulation, PairLoopMatchesTheContactLawPairByPair) {
   State s = dense_frictional_gas();
   {

@@ -540,6 +540,13 @@ TEST_F(Schema, TheWallsMaterialRoundTripsInItsGroup) {
   EXPECT_EQ(r.walls().youngs, 2e7);
   EXPECT_EQ(r.walls().poisson, s.material.poisson);
   EXPECT_EQ(r.material.friction, s.material.friction);
+  // Walls written equal to the particles read back as none (walls() follows).
+  s.wall_material = s.material;
+  {
+    h5::File e = h5::File::create(file("same.h5"));
+    write_state(e.create_group("state"), s);
+  }
+  EXPECT_FALSE(read_state(h5::File::open(file("same.h5")).open_group("state")).wall_material.has_value());
 }
 
 // A file of schema version 1 (the frozen study's tools) is read: its
