@@ -84,6 +84,7 @@ template <class K>
     if constexpr (Friction) {
       const int32_t bi = Rigid ? body[i] : i;
       const int32_t bj = Rigid ? body[j] : j;
+      // + w_i x a_i - w_j x a_j
       c.v_rel -= (li * load(W, bi).template cast<T>() + lj * load(W, bj).template cast<T>()).cross(c.n);
     }
     typename K::Law pl = law;
