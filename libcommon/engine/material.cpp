@@ -56,6 +56,7 @@ StepBound step_bound(const Material& a, const Material& b, Scalar m_star, Scalar
   return with_law(a, b, [&](const auto& law) { return law.step_bound(m_star, r_star, xi); });
 }
 
+// (python/lsc/__init__.py, _V1_MATERIAL_NAMES, repeats the legacy column.)
 const std::vector<MaterialKey>& material_keys() {
   constexpr auto hm = ContactLaw::hertz_mindlin, lin = ContactLaw::linear;
   static const std::vector<MaterialKey> keys = {
