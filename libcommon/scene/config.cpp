@@ -430,16 +430,15 @@ SceneStepBound scene_step_bound(const SceneConfig& c, const StepRadii& r) {
   const Scalar r_min = r.smallest, r_max = r.largest, r_wall = r.wall;
   auto mass = [&](Scalar r) { return c.material.density * 4.0 / 3.0 * kPi * r * r * r; };
   SceneStepBound worst{{std::numeric_limits<Scalar>::infinity(), 0, 0, false}, "", c.max_overlap};
-  auto check = [&](const std::string& name, Scalar ri, Scalar rj, Scalar m_star) {
-    const StepBound b = step_bound(c.material, m_star, ri * rj / (ri + rj), c.max_overlap * std::min(ri, rj));
+  // (j of material mj: the particles', or the walls' own.)
+  auto check = [&](const std::string& name, Scalar ri, Scalar rj, Scalar m_star, const Material& mj) {
+    const StepBound b =
+        step_bound(c.material, mj, m_star, ri * rj / (ri + rj), c.max_overlap * std::min(ri, rj));
     if (b.dt < worst.bound.dt) worst = {b, name, c.max_overlap};
   };
-  check("smallest particle pair", r_min, r_min, mass(r_min) / 2);
-  check("largest particle pair", r_max, r_max, mass(r_max) / 2);
-  // Walls: infinite mass, and their own material.
-  const StepBound w = step_bound(c.material, c.walls(), mass(r_min), r_min * r_wall / (r_min + r_wall),
-                                 c.max_overlap * std::min(r_min, r_wall));
-  if (w.dt < worst.bound.dt) worst = {w, "smallest particle on a wall sphere", c.max_overlap};
+  check("smallest particle pair", r_min, r_min, mass(r_min) / 2, c.material);
+  check("largest particle pair", r_max, r_max, mass(r_max) / 2, c.material);
+  check("smallest particle on a wall sphere", r_min, r_wall, mass(r_min), c.walls());  // walls: infinite mass
   return worst;
 }
 

@@ -314,29 +314,14 @@ TEST(Simulation, ContactsFollowThePrecisionOfTheLastRun) {
 }
 
 TEST(Simulation, PairLoopMatchesTheContactLawPairByPair) {
-  State s = dense_frictional_gas();
-  {
-    Simulation sim(s, 2e-7, 0.2e-3);
-    sim.run(5000);
-    sim.store_history();
-  }
+  const LoadedContacts loaded = loaded_contacts(false);
+  const State& s = loaded.s;
+  const auto& spring0 = loaded.spring0;
+  const std::vector<Contact>& contacts = loaded.contacts;
   ASSERT_GT(s.history.i.size(), 32u);
-  std::map<std::pair<int32_t, int32_t>, Vec3> spring0;
-  for (std::size_t k = 0; k < s.history.i.size(); ++k) {
-    const int32_t i = s.history.i[k], j = s.history.j[k];
-    Vec3& sp = s.history.spring[k];
-    const Vec3 n = minimum_image(s.spheres.x[i] - s.spheres.x[j], s.domain).normalized();
-    if (k % 4 == 1) sp += sp.norm() * n;  // tilted out of the tangent plane by 45°
-    if (k % 4 == 2) sp *= 1e3;
-    if (k % 4 == 3) sp.setZero();
-    spring0[{i, j}] = sp;
-  }
-  const Scalar dt = 2e-7;
-  Simulation sim(s, dt, 0.2e-3);
-  sim.run(0);  // the forces of the current state, with the springs above
-  const std::vector<Contact> contacts = sim.contacts();
+  const Scalar dt = 2e-7;  // loaded_contacts' step
   ASSERT_GT(contacts.size(), 32u);
-  ASSERT_GT(sim.neighbors().num_pairs(), 500u);  // the vector loop's main part runs
+  ASSERT_GT(loaded.pairs, 500u);  // the vector loop's main part runs
   const PairMaterial pm = mix(s.material, s.material);
   const auto& x = s.spheres.x;
   const auto& r = s.spheres.r;

@@ -14,6 +14,19 @@
 
 using namespace lsc;
 
+namespace {
+// The UsageError message f throws, or "(accepted)".
+template <class F>
+std::string usage_message(F&& f) {
+  try {
+    f();
+  } catch (const UsageError& e) {
+    return std::string(e.what());
+  }
+  return std::string("(accepted)");
+}
+}  // namespace
+
 // The file documents the defaults: a setting missing there (stop_steady_strain,
 // column_width were) cannot be found by reading it.
 TEST(Config, TheSceneFileListsEverySettingAtItsBuiltInValue) {
@@ -144,14 +157,6 @@ TEST(Config, EachContactLawTakesOnlyItsOwnMaterialKeys) {
   EXPECT_EQ(hertz.find("stiffness"), std::string::npos);
   EXPECT_NE(hertz.find("law = 'hertz_mindlin'"), std::string::npos);
 
-  auto usage_message = [](auto&& f) {
-    try {
-      f();
-    } catch (const UsageError& e) {
-      return std::string(e.what());
-    }
-    return std::string("(accepted)");
-  };
   // The other law's keys are refused, naming the key and both laws.
   const std::string mixed =
       usage_message([] { parse_config("[material]\nlaw = \"linear\"\nyoungs = 1e6\n", "s.toml"); });
@@ -249,14 +254,6 @@ TEST(Config, AStageRefusesExactlyWhatAnEarlierStageFixed) {
 // the scene's law, checked as the particles' are; a stage takes the
 // scene's section whole, and the walls' pair enters the step bound.
 TEST(Config, TheWallsTakeTheParticlesMaterialButWhatWallMaterialGives) {
-  auto usage_message = [](auto&& f) {
-    try {
-      f();
-    } catch (const UsageError& e) {
-      return std::string(e.what());
-    }
-    return std::string("(accepted)");
-  };
   const SceneConfig c = parse_config("[material]\nfriction = 0.3\n[wall_material]\nfriction = 0.7\n", "t");
   EXPECT_EQ(c.material.friction, 0.3);
   EXPECT_EQ(c.walls().friction, 0.7);
