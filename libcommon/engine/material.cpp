@@ -47,7 +47,10 @@ Scalar impact_overlap(const Material& m, Scalar m_star, Scalar r_star, Scalar v)
   return with_law(m, [&](const auto& law) { return law.impact_overlap(m_star, r_star, v); });
 }
 Scalar contact_time(const Material& m, Scalar m_star, Scalar r_star, Scalar v) {
-  return with_law(m, [&](const auto& law) { return law.contact_time(m_star, r_star, v); });
+  return contact_time(m, m, m_star, r_star, v);
+}
+Scalar contact_time(const Material& a, const Material& b, Scalar m_star, Scalar r_star, Scalar v) {
+  return with_law(a, b, [&](const auto& law) { return law.contact_time(m_star, r_star, v); });
 }
 StepBound step_bound(const Material& m, Scalar m_star, Scalar r_star, Scalar xi) {
   return step_bound(m, m, m_star, r_star, xi);

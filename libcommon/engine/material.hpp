@@ -110,9 +110,10 @@ ContactLaw parse_law(const std::string& name, const std::string& where);
 // by the material's law (contact_law.hpp): the largest overlap and the
 // duration of an elastic head-on impact at normal speed v, and the step
 // bound at overlap xi.
-// (step_bound of a and b: a sphere of a against one of b, as mix.)
+// (contact_time and step_bound of a and b: a sphere of a against one of b, as mix.)
 Scalar impact_overlap(const Material& m, Scalar m_star, Scalar r_star, Scalar v);
 Scalar contact_time(const Material& m, Scalar m_star, Scalar r_star, Scalar v);
+Scalar contact_time(const Material& a, const Material& b, Scalar m_star, Scalar r_star, Scalar v);
 StepBound step_bound(const Material& m, Scalar m_star, Scalar r_star, Scalar xi);
 StepBound step_bound(const Material& a, const Material& b, Scalar m_star, Scalar r_star, Scalar xi);
 

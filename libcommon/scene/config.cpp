@@ -563,9 +563,23 @@ void check_window_in_run(const SceneConfig& c) {
           c.window_begin);
 }
 
+namespace {
+// The default rule: the shorter contact time at run.reference_speed of the
+// smallest particle sphere on another (default_time_step) and on the
+// largest wall sphere (the walls' material, infinite mass; a larger sphere
+// makes the shorter impact), over run.steps_per_contact.
+Scalar default_step(const SceneConfig& c, const StepRadii& r) {
+  const Scalar mass = c.material.density * 4.0 / 3.0 * kPi * std::pow(r.smallest, 3);
+  const Scalar r_star = r.smallest * r.wall / (r.smallest + r.wall);
+  const Scalar wall = contact_time(c.material, c.walls(), mass, r_star, c.step_rule.reference_speed);
+  return std::min(default_time_step(r.smallest, c.material, c.step_rule),
+                  wall / c.step_rule.steps_per_contact);
+}
+}  // namespace
+
 TimeStepPlan plan_time_step(const SceneConfig& c, const StepRadii& r) {
   const SceneStepBound b = scene_step_bound(c, r);
-  const Scalar dt = c.dt, rule = default_time_step(r.smallest, c.material, c.step_rule);
+  const Scalar dt = c.dt, rule = default_step(c, r);
   if (dt > b.bound.dt)
     throw UsageError(
         fmt::format("run.dt = {:.4g} s exceeds the stability bound {}; lower run.dt", dt, b.describe()));

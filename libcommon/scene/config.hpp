@@ -139,8 +139,9 @@ SceneStepBound scene_step_bound(const SceneConfig& c, const StepRadii& r);
 inline SceneStepBound scene_step_bound(const SceneConfig& c) { return scene_step_bound(c, step_radii(c)); }
 
 // The time step, planned in this one place: run.dt, or with 0 the default
-// rule (default_time_step: the law's contact time of two of the smallest
-// spheres at run.reference_speed over run.steps_per_contact), with the
+// rule (the law's contact time at run.reference_speed of the smallest
+// particle sphere on another, default_time_step, or on a wall sphere of the
+// walls' material, whichever is shorter, over run.steps_per_contact), with the
 // bound at the same radii; throws UsageError naming the setting when the
 // step exceeds the bound.
 struct TimeStepPlan {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -296,12 +297,30 @@ TEST(Config, TheWallsTakeTheParticlesMaterialButWhatWallMaterialGives) {
   EXPECT_FALSE(walls_differ(fill.material, fill.walls()));
   EXPECT_NE(stage_stamp(Stage::shear, d).find("wall_material.youngs = 30000000"), std::string::npos)
       << stage_stamp(Stage::shear, d);
+}
 
-  // Stiffer walls bound the step at the particle on a wall sphere.
+// Stiffer walls bound the step at the particle on a wall sphere, and set
+// the default step where their impact is the shorter one.
+TEST(Config, StifferWallsBoundTheStepAndShortenTheDefault) {
   SceneConfig stiff = default_config();
   const SceneStepBound before = scene_step_bound(stiff, step_radii(stiff));
   set_value(stiff, "wall_material.youngs", "1e9");
   const SceneStepBound after = scene_step_bound(stiff, step_radii(stiff));
   EXPECT_LT(after.bound.dt, before.bound.dt);
   EXPECT_EQ(after.pair, "smallest particle on a wall sphere");
+
+  // ... and its default step: the Hertz time of the smallest particle's impact
+  // on a wall sphere (E* of both, paper Eq. 3; the wall of infinite mass;
+  // Hertz: t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5)), computed here directly.
+  const StepRadii r = step_radii(stiff);
+  const Material p = stiff.material, w = stiff.walls();
+  const Scalar e_star = 1 / ((1 - p.poisson * p.poisson) / p.youngs + (1 - w.poisson * w.poisson) / w.youngs);
+  const Scalar m = p.density * 4.0 / 3.0 * kPi * std::pow(r.smallest, 3), v = stiff.step_rule.reference_speed;
+  const Scalar r_star = r.smallest * r.wall / (r.smallest + r.wall);
+  const Scalar t_wall = 2.868 * std::pow(m * m / (r_star * e_star * e_star * v), 0.2);
+  const Scalar dt = plan_time_step(stiff, r).dt;
+  EXPECT_NEAR(dt, t_wall / stiff.step_rule.steps_per_contact, 1e-3 * dt);
+  EXPECT_LT(dt, plan_time_step(default_config(), r).dt);
+  // Walls of the particles' material leave the particles' rule.
+  EXPECT_EQ(plan_time_step(default_config(), r).dt, default_time_step(r.smallest, p, stiff.step_rule));
 }
