@@ -60,6 +60,25 @@ ran "$runs/make$n.log" fill shear coarsegrain profiles
 # The thread count decides nothing.
 mk -q SHEAR_SET="--set shear.output_interval=0.025" THREADS=2 || fail "THREADS makes the study out of date"
 
+# A shape's own flags (SET_AR<n>, SHEAR_SET_AR<n>) reach its cases only.
+mk -q SHEAR_SET="--set shear.output_interval=0.025" SHEAR_SET_AR5="--set shear.output_interval=0.05" ||
+  fail "SHEAR_SET_AR5 makes an AR 1 case out of date"
+step SHEAR_SET="--set shear.output_interval=0.025" SHEAR_SET_AR1="--set shear.output_interval=0.05"
+ran "$runs/make$n.log" shear coarsegrain profiles
+grep -q "lsc-shear .*output_interval=0.025 .*output_interval=0.05" "$runs/make$n.log" ||
+  { cat "$runs/make$n.log"; fail "SHEAR_SET_AR1 does not follow SHEAR_SET"; }
+step SHEAR_SET="--set shear.output_interval=0.025" SHEAR_SET_AR1="--set shear.output_interval=0.05" \
+  SET_AR1="--set fill.max_time=4"
+ran "$runs/make$n.log" fill shear coarsegrain profiles
+step SHEAR_SET="--set shear.output_interval=0.025"
+ran "$runs/make$n.log" fill shear coarsegrain profiles
+# make spec gives the rods (only) their 10 steps per contact and quarter-radius overlap.
+make -n -f Makefile.runs --no-print-directory spec BUILD="$build" RUNS_SPEC="$runs/spec" > "$runs/spec.log" 2>&1 ||
+  { cat "$runs/spec.log"; fail "make -n spec failed"; }
+[[ $(grep "lsc-shear .*/AR5_mu" "$runs/spec.log" | grep -c "max_overlap=0.25 .*steps_per_contact=10") == 5 ]] ||
+  { grep lsc-shear "$runs/spec.log"; fail "make spec: not every AR 5 shear takes 10 steps per contact"; }
+! grep "lsc-shear .*/AR1_mu" "$runs/spec.log" | grep -q "steps_per_contact" || fail "make spec: AR 1 took the rods' step"
+
 # Outputs without stamps (made before them) are adopted, not remade.
 rm "$out"/*.settings
 step SHEAR_SET="--set shear.output_interval=0.025"
