@@ -116,18 +116,21 @@ dt/spc10.seeds := 1 2 3
 dt_spheres.reference := dt/spc80
 dt_spheres.points := dt/spc10 dt/spc15 base dt/spc80
 
-# Precision: the mixed-precision pair kernel (run.precision = "mixed")
-# against double at equal strain, on the same fills (only the shear
-# differs): spheres against base, rods at 20 steps per contact.
-precision.reference := base
-precision.points := base precision/mixed
-precision/mixed.ars := 1
-precision/mixed.seeds := 1 2 3
+# Precision: the mixed-precision pair kernel (run.precision = "mixed", the
+# default) against double at equal strain, spheres (six fills): on the
+# same fills (double; only the shear differs), and mixed in every stage
+# (the fill too). Rods at 20 steps per contact (three fills), on the same fills.
+precision.reference := precision/double
+precision.points := precision/double precision/mixed precision/mixed_fill
+$(foreach p,double mixed mixed_fill,$(eval precision/$(p).ars := 1)$(eval precision/$(p).seeds := 1 2 3 4 5 6))
+precision/double.set := --set run.precision=double
+precision/mixed.set := --set run.precision=double
 precision/mixed.shear := --set run.precision=mixed
+precision/mixed_fill.set := --set run.precision=mixed
 precision_rods.reference := precision_rods/double
 precision_rods.points := precision_rods/double precision_rods/mixed
 $(foreach p,double mixed,$(eval precision_rods/$(p).ars := 5)$(eval precision_rods/$(p).seeds := 1 2 3)\
-  $(eval precision_rods/$(p).set := $(ROD_SHORT)))
+  $(eval precision_rods/$(p).set := $(ROD_SHORT) --set run.precision=double))
 precision_rods/double.shear := --set run.steps_per_contact=20
 precision_rods/mixed.shear := --set run.steps_per_contact=20 --set run.precision=mixed
 

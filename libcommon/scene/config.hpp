@@ -52,7 +52,7 @@ struct SceneConfig {
   // The pair loop's arithmetic: "double", or "mixed" (each pair's geometry,
   // forces and springs in float, positions and sums in double:
   // Simulation::set_mixed_precision; docs/performance.md measures it).
-  std::string precision = "double";
+  std::string precision = "mixed";
   Scalar skin = 0.2;
   int threads = 0;
   Scalar thermo_interval = 0.1;  // simulated time between lines of the thermo log [s]
