@@ -286,9 +286,15 @@ bool starts_with_any(const std::string& key, const std::vector<std::string>& pre
 }
 
 // "section.key" -> "value" lines of to_toml, in order.
+// A scene's settings, "section.key" and its TOML value; a [wall_material]
+// key equal to the particles' value is left out (the walls are the
+// particles' there), so that spelling it out changes no stamp.
 std::vector<std::pair<std::string, std::string>> settings(const SceneConfig& c) {
+  SceneConfig same = c;
+  std::erase_if(same.wall_material,
+                [&](const auto& kv) { return c.material.*material_key(kv.first).member == kv.second; });
   std::vector<std::pair<std::string, std::string>> out;
-  std::istringstream in(c.to_toml());
+  std::istringstream in(same.to_toml());
   std::string line, section;
   while (std::getline(in, line)) {
     if (line.size() > 2 && line.front() == '[') section = line.substr(1, line.size() - 2);

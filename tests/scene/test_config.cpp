@@ -297,6 +297,11 @@ TEST(Config, TheWallsTakeTheParticlesMaterialButWhatWallMaterialGives) {
   EXPECT_FALSE(walls_differ(fill.material, fill.walls()));
   EXPECT_NE(stage_stamp(Stage::shear, d).find("wall_material.youngs = 30000000"), std::string::npos)
       << stage_stamp(Stage::shear, d);
+  // A wall key spelled out at the particles' value is no difference and no stamp.
+  const SceneConfig same = parse_config("[material]\nfriction = 0.3\n[wall_material]\nfriction = 0.3\n", "t");
+  EXPECT_EQ(stage_stamp(Stage::shear, same),
+            stage_stamp(Stage::shear, parse_config("[material]\nfriction = 0.3\n", "t")));
+  EXPECT_TRUE(config_differences(same, parse_config("[material]\nfriction = 0.3\n", "t")).empty());
 }
 
 // Stiffer walls bound the step at the particle on a wall sphere, and set
