@@ -15,7 +15,8 @@ inflight.json (time reached, the end time the run was making for, the
 tools' commit from BIN/COMMIT, date, host). The running shear is not
 touched. The snapshots between t = 0 and the checkpoint are not kept: a
 continued fill lacks them (its time series have a gap there; its window
-is whole when the checkpoint lies before the window's start).
+is whole when the checkpoint lies before the window's start; a window
+"run" starts at the steady state, which may lie before the checkpoint).
 
 restore: copies every DEST/<case>/seed<s>/inflight.* into RUNS where that
 fill has no sheared.h5 yet; Makefile.runs then continues it from there
@@ -108,12 +109,15 @@ def save(runs, dest, bin_dir):
             out = os.path.join(tmp, "sheared.h5")
             # --finish wants a window inside the time reached; the run's own
             # window goes back in when the fill is continued (inflight.json).
+            # A window "run" (from the steady state on) needs no change.
             settings = tomllib.loads(cfg)
             window = settings["coarsegrain"]["window"]
             min_strain = settings["shear"].get("min_strain_before_window", 0.0)  # (newer tools only)
             cmd = [os.path.join(bin_dir, "lsc-shear"), "-i", os.path.join(fill, "filled.h5"), "-o", out, "--config",
-                   scene, "--resume", "--finish", "-q", "--set", f"coarsegrain.window=[0,{window[1]!r}]"]
-            if min_strain:  # a window from 0 must be allowed here
+                   scene, "--resume", "--finish", "-q"]
+            if window != "run":
+                cmd += ["--set", f"coarsegrain.window=[0,{window[1]!r}]"]
+            if min_strain and window != "run":  # a window from 0 must be allowed here
                 cmd += ["--set", "shear.min_strain_before_window=0"]
             subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
             target = os.path.join(dest, rel)
@@ -157,8 +161,9 @@ def flags(fill):
         d = json.load(fh)
     w = d["window"]
     extra = (f" --set shear.min_strain_before_window={d['min_strain_before_window']!r}"
-             if d.get("min_strain_before_window") else "")
-    print(f"--end-time {d['end_time']!r} --set coarsegrain.window=[{w[0]!r},{w[1]!r}]{extra}")
+             if d.get("min_strain_before_window") and w != "run" else "")
+    window = "run" if w == "run" else f"[{w[0]!r},{w[1]!r}]"
+    print(f"--end-time {d['end_time']!r} --set coarsegrain.window={window}{extra}")
     return 0
 
 

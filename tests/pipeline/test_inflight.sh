@@ -80,4 +80,21 @@ echo "{" > "$tmp/c/$fill/inflight.json"
 if mk "$tmp/c" "$tmp/c/$fill/sheared.h5" > "$tmp/c.log" 2>&1; then fail "make ran with an unreadable inflight.json"; fi
 grep -q "cannot read the carried run" "$tmp/c.log" || { cat "$tmp/c.log"; fail "no message for an unreadable inflight.json"; }
 [ ! -e "$tmp/c/$fill/sheared.h5" ] || fail "a shear ran from an unreadable inflight.json"
+# A run whose window is "run" (from its steady state on) is carried with
+# that window, and continued with it.
+runwin=(SET="--set shear.end_time=0.45 --set coarsegrain.window=run")
+mk "$tmp/d" "$tmp/d/$fill/filled.h5" "${runwin[@]}" > "$tmp/d.log" 2>&1 || { cat "$tmp/d.log"; fail "fill (d)"; }
+set -m
+mk "$tmp/d" "$tmp/d/$fill/sheared.h5" "${runwin[@]}" >> "$tmp/d.log" 2>&1 &
+job=$!
+for _ in $(seq 600); do [ -f "$tmp/d/$fill/sheared.h5.partial/seg_00000.h5" ] && break; sleep 0.05; done
+kill -TERM -- -"$job" 2>/dev/null || true
+wait "$job" 2>/dev/null || true
+set +m
+for _ in $(seq 200); do pgrep -f "lsc-shear.*$tmp/d/" > /dev/null || break; sleep 0.05; done
+[ ! -f "$tmp/d/$fill/sheared.h5" ] || fail "the run (d) finished before it could be stopped"
+$py scripts/inflight.py save "$tmp/d" "$tmp/carry_d" --bin "$tmp/bin" > "$tmp/save_d.log" 2>&1 \
+  || { cat "$tmp/save_d.log"; fail "save of a run with window = \"run\""; }
+[ "$($py scripts/inflight.py flags "$tmp/carry_d/$fill")" = "--end-time 0.45 --set coarsegrain.window=run" ] ||
+  fail "flags of a run with window = \"run\": $($py scripts/inflight.py flags "$tmp/carry_d/$fill")"
 echo "inflight: ok"
