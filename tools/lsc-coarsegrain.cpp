@@ -59,7 +59,7 @@ int run(int argc, char** argv) {
   // Only the coarse-graining (and the profiles' settings, carried on) may
   // differ from the run's scene; the rest is what the run used.
   SceneConfig cfg = flags.resolve(Stage::coarsegrain, prov.config_toml, input + ": /config", false);
-  refuse_fixed(parse_config(prov.config_toml, input + ": /config"), cfg, Stage::coarsegrain, input,
+  refuse_fixed(parse_stored_config(prov.config_toml, input + ": /config"), cfg, Stage::coarsegrain, input,
                "only coarsegrain.*, profiles.* and run.threads apply to coarse-graining");
   check_window_in_run(cfg);  // the run's end time as stored
   const SnapshotReader reader(in);

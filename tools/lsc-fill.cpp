@@ -31,7 +31,7 @@ int run(int argc, char** argv) {
   const OutputClaim claim(output, {input, flags.config_path});
   install_stop_signals();
   const h5::File in = open_checked(input, "particles");
-  const SceneConfig stored = parse_config(read_provenance(in).config_toml, input + ":/config");
+  const SceneConfig stored = parse_stored_config(read_provenance(in).config_toml, input + ":/config");
   const SceneConfig c = flags.resolve(Stage::fill, stored.to_toml(), input + ":/config");
   refuse_fixed(stored, c, Stage::fill, input, "generate new particles (lsc-generate) instead");
   const h5::Group pg = in.open_group("particles");

@@ -100,8 +100,8 @@ int run(int argc, char** argv) {
   // Only the profiles' settings (and the window) may differ from the scene
   // of the fields file; the rest is what the run and the coarse-graining used.
   SceneConfig cfg = flags.resolve(Stage::profiles, prov.config_toml, fields_path + ": /config", false);
-  refuse_fixed(parse_config(prov.config_toml, fields_path + ": /config"), cfg, Stage::profiles, fields_path,
-               "only profiles.*, coarsegrain.window and run.threads apply to the profiles");
+  refuse_fixed(parse_stored_config(prov.config_toml, fields_path + ": /config"), cfg, Stage::profiles,
+               fields_path, "only profiles.*, coarsegrain.window and run.threads apply to the profiles");
   check_window_in_run(cfg);  // the run's end time as stored
   if (cfg.window_from_run) resolve_window(cfg, sf, SnapshotReader(sf), snaps_path);
   ProfilesOptions opt;

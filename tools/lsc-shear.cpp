@@ -50,7 +50,7 @@ int run(int argc, char** argv) {
   const h5::File in = open_checked(source, sheared ? "snapshots" : "state");
   const std::string stored_toml = read_provenance(in).config_toml;
   const SceneConfig c = flags.resolve(Stage::shear, stored_toml, source + ":/config");
-  refuse_fixed(parse_config(stored_toml, source + ":/config"), c, Stage::shear, source,
+  refuse_fixed(parse_stored_config(stored_toml, source + ":/config"), c, Stage::shear, source,
                "make a new case (lsc-generate, lsc-fill) instead");
   if (sheared && !in.exists("final")) throw Error(source + ": no /final state to go on from");
   State initial = read_state(in.open_group(sheared ? "final" : "state"));

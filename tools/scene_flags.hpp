@@ -67,9 +67,9 @@ struct SceneFlags {
   SceneConfig resolve(Stage s, const std::string& stored = "", const std::string& origin = "",
                       bool integrates = true) const {
     SceneConfig c = stored.empty() ? (config_path.empty() ? default_config() : load_config(config_path))
-                    : config_path.empty()
-                        ? parse_config(stored, origin)
-                        : take_stage_settings(s, parse_config(stored, origin), load_config(config_path));
+                    : config_path.empty() ? parse_stored_config(stored, origin)
+                                          : take_stage_settings(s, parse_stored_config(stored, origin),
+                                                                load_config(config_path));
     for (const std::string& kv : sets) {
       const auto eq = kv.find('=');
       if (eq == std::string::npos) throw UsageError("--set " + kv + ": expected section.key=value");

@@ -430,7 +430,7 @@ std::vector<Estimate> read_estimates(const h5::Group& g, const std::string& name
 Profiles read_profiles_series(const h5::Group& f, const std::string& path) {
   Profiles p;
   try {
-    p.cfg = parse_config(f.read_string("config"), path + ": /config");
+    p.cfg = parse_stored_config(f.read_string("config"), path + ": /config");
     p.y_centres = f.open_group("grid").read_f64("y_centres");
     const h5::Group ts = f.open_group("time_series");
     p.time = ts.read_f64("time");

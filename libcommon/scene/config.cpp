@@ -202,6 +202,13 @@ SceneConfig parse_config(const std::string& text, const std::string& origin) {
   return c;
 }
 
+SceneConfig parse_stored_config(const std::string& text, const std::string& origin) {
+  SceneConfig c = parse_config(text, origin);
+  const toml::table root = toml::parse(text, origin);
+  if (!root["run"]["precision"]) c.precision = "double";  // files made before ece907c ran in double
+  return c;
+}
+
 SceneConfig load_config(const std::string& path) {
   if (!std::filesystem::is_regular_file(path))
     throw UsageError(path + ": not a scene file (" +
@@ -286,15 +293,9 @@ bool starts_with_any(const std::string& key, const std::vector<std::string>& pre
 }
 
 // "section.key" -> "value" lines of to_toml, in order.
-// A scene's settings, "section.key" and its TOML value; a [wall_material]
-// key equal to the particles' value is left out (the walls are the
-// particles' there), so that spelling it out changes no stamp.
 std::vector<std::pair<std::string, std::string>> settings(const SceneConfig& c) {
-  SceneConfig same = c;
-  std::erase_if(same.wall_material,
-                [&](const auto& kv) { return c.material.*material_key(kv.first).member == kv.second; });
   std::vector<std::pair<std::string, std::string>> out;
-  std::istringstream in(same.to_toml());
+  std::istringstream in(c.to_toml());
   std::string line, section;
   while (std::getline(in, line)) {
     if (line.size() > 2 && line.front() == '[') section = line.substr(1, line.size() - 2);
@@ -306,10 +307,21 @@ std::vector<std::pair<std::string, std::string>> settings(const SceneConfig& c) 
   }
   return out;
 }
+
+// settings() of what runs: a [wall_material] key equal to the particles'
+// value is left out (the walls are the particles' there), so that spelling
+// it out makes no difference and no stamp. (Only here: a stage taking the
+// scene's settings keeps it, so that a later --mu leaves the walls' value.)
+std::vector<std::pair<std::string, std::string>> physical_settings(const SceneConfig& c) {
+  SceneConfig same = c;
+  std::erase_if(same.wall_material,
+                [&](const auto& kv) { return c.material.*material_key(kv.first).member == kv.second; });
+  return settings(same);
+}
 }  // namespace
 
 std::vector<std::string> config_differences(const SceneConfig& a, const SceneConfig& b) {
-  const auto sa = settings(a), sb = settings(b);
+  const auto sa = physical_settings(a), sb = physical_settings(b);
   // By key: the scenes of two contact laws have different material keys.
   auto value_in = [](const auto& list, const std::string& key) -> std::string {
     for (const auto& [k, v] : list)
@@ -377,7 +389,7 @@ std::string stage_stamp(Stage s, const SceneConfig& c) {
                               [](const std::string& k) { return k == "coarsegrain." || k == "profiles."; }),
                keys.end());
   std::string out;
-  for (const auto& [key, value] : settings(c))
+  for (const auto& [key, value] : physical_settings(c))
     if (starts_with_any(key, keys) && key != "run.threads") out += key + " = " + value + "\n";
   return out;
 }

@@ -231,7 +231,8 @@ State shear_start(const State& initial, const SceneConfig& c, const ShearOptions
   if (!o.extend.empty()) {
     const h5::File prev = open_checked(o.extend, "snapshots");
     if (!prev.exists("final")) throw Error(o.extend + ": no /final state to extend from");
-    refuse_changes(parse_config(read_provenance(prev).config_toml, o.extend + ":/config"), c, {""}, o.extend,
+    refuse_changes(parse_stored_config(read_provenance(prev).config_toml, o.extend + ":/config"), c, {""},
+                   o.extend,
                    "an extension continues the same physics (other settings: a new stage, lsc-shear -i " +
                        o.extend + " -o <new file>)",
                    kExtensionMayChange);
@@ -258,7 +259,8 @@ struct ShearPlan {
 
 // The settings that changed from the file a run continues, for its provenance.
 std::string changes_from(const std::string& file, const SceneConfig& c) {
-  const SceneConfig before = parse_config(read_provenance(open_checked(file, "snapshots")).config_toml, file);
+  const SceneConfig before =
+      parse_stored_config(read_provenance(open_checked(file, "snapshots")).config_toml, file);
   std::string out;
   for (const std::string& d : config_differences(before, c))
     if (d.rfind("run.threads", 0) != 0) out += (out.empty() ? "" : "; ") + d;
@@ -315,7 +317,7 @@ int resume_segments(const std::string& partial, const SceneConfig& c, const Shea
     remove_stale_temporaries(segment_path(partial, seg));  // left by a killed run
     if (seg > 0) {
       const h5::File first = open_checked(segment_path(partial, 0), "snapshots");
-      refuse_changes(parse_config(read_provenance(first).config_toml, partial + ":/config"), c, {""},
+      refuse_changes(parse_stored_config(read_provenance(first).config_toml, partial + ":/config"), c, {""},
                      "the checkpoints in " + partial,
                      "resume with the same settings (a longer run: --extend the finished "
                      "sheared.h5; other settings: start afresh without --resume)",

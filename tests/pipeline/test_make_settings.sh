@@ -77,7 +77,8 @@ make -n -f Makefile.runs --no-print-directory spec BUILD="$build" RUNS_SPEC="$ru
   { cat "$runs/spec.log"; fail "make -n spec failed"; }
 [[ $(grep "lsc-shear .*/AR5_mu" "$runs/spec.log" | grep -c "max_overlap=0.25 .*steps_per_contact=10") == 5 ]] ||
   { grep lsc-shear "$runs/spec.log"; fail "make spec: not every AR 5 shear takes 10 steps per contact"; }
-! grep "lsc-shear .*/AR1_mu" "$runs/spec.log" | grep -q "steps_per_contact" || fail "make spec: AR 1 took the rods' step"
+! grep -E "lsc-[a-z]+ .*/AR1_mu" "$runs/spec.log" | grep -qE "steps_per_contact|max_overlap" ||
+  fail "make spec: an AR 1 stage took the rods' flags"
 
 # Outputs without stamps (made before them) are adopted, not remade.
 rm "$out"/*.settings

@@ -302,6 +302,10 @@ TEST(Config, TheWallsTakeTheParticlesMaterialButWhatWallMaterialGives) {
   EXPECT_EQ(stage_stamp(Stage::shear, same),
             stage_stamp(Stage::shear, parse_config("[material]\nfriction = 0.3\n", "t")));
   EXPECT_TRUE(config_differences(same, parse_config("[material]\nfriction = 0.3\n", "t")).empty());
+  // ... but a stage keeps it: a later --mu (set after the scene) leaves the walls' value.
+  SceneConfig shear = take_stage_settings(Stage::shear, default_config(), same);
+  set_value(shear, "material.friction", "0.1");
+  EXPECT_EQ(shear.walls().friction, 0.3);
 }
 
 // Stiffer walls bound the step at the particle on a wall sphere, and set
@@ -328,4 +332,19 @@ TEST(Config, StifferWallsBoundTheStepAndShortenTheDefault) {
   EXPECT_LT(dt, plan_time_step(default_config(), r).dt);
   // Walls of the particles' material leave the particles' rule.
   EXPECT_EQ(plan_time_step(default_config(), r).dt, default_time_step(r.smallest, p, stiff.step_rule));
+}
+
+// A file made before run.precision existed ran in double: its stored
+// configuration lacks the key and reads as "double", where a scene file
+// without it takes today's default.
+TEST(Config, AStoredConfigWithoutPrecisionRanInDouble) {
+  const std::string text = default_config().to_toml();
+  std::string old;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("precision = ", 0) != 0) old += line + "\n";
+  ASSERT_NE(old, text);
+  EXPECT_EQ(parse_stored_config(old, "old file").precision, "double");
+  EXPECT_EQ(parse_config(old, "scene").precision, "mixed");
+  EXPECT_EQ(parse_stored_config(text, "new file").precision, "mixed");
 }
