@@ -171,9 +171,9 @@ Scalar min_sphere_radius(const SceneConfig& c);
 // the time-step bound, which only the stages that integrate check.
 // `origin` names the source in messages.
 SceneConfig parse_config(const std::string& toml_text, const std::string& origin);
-// A configuration stored in a file (its /config: to_toml, every key). A
-// key it lacks is newer than the file and takes the value the programs had
-// when it was made, not today's default (run.precision: "double").
+// A configuration stored in a file (its /config: to_toml, every key).
+// run.precision, where it lacks the key (a file made before the setting),
+// is "double", what the programs ran then, not today's default.
 SceneConfig parse_stored_config(const std::string& toml_text, const std::string& origin);
 SceneConfig load_config(const std::string& path);
 // Sets one value by its dotted key ("material.friction") from TOML value

@@ -79,6 +79,12 @@ make -n -f Makefile.runs --no-print-directory spec BUILD="$build" RUNS_SPEC="$ru
   { grep lsc-shear "$runs/spec.log"; fail "make spec: not every AR 5 shear takes 10 steps per contact"; }
 ! grep -E "lsc-[a-z]+ .*/AR1_mu" "$runs/spec.log" | grep -qE "steps_per_contact|max_overlap" ||
   fail "make spec: an AR 1 stage took the rods' flags"
+# A user's SET_AR5 adds to the rods' flags, its analysis words reach the analysis stages.
+make -n -f Makefile.runs --no-print-directory spec BUILD="$build" RUNS_SPEC="$runs/spec2" \
+  SET_AR5="--set coarsegrain.cell_size=0.003" > "$runs/spec2.log" 2>&1 || { cat "$runs/spec2.log"; fail "make -n spec (2)"; }
+[[ $(grep "lsc-fill .*/AR5_mu" "$runs/spec2.log" | grep -c "max_overlap=0.25 --set coarsegrain.cell_size=0.003") == 5 &&
+   $(grep "lsc-coarsegrain .*/AR5_mu" "$runs/spec2.log" | grep -c "cell_size=0.003") == 5 ]] ||
+  { grep -E "lsc-(fill|coarsegrain)" "$runs/spec2.log"; fail "make spec: SET_AR5 not added to the rods' flags"; }
 
 # Outputs without stamps (made before them) are adopted, not remade.
 rm "$out"/*.settings

@@ -6,8 +6,12 @@ every quantity that each fill's summary_seed<s>.json gives with a
 standard error (X and X_se: the fill's own time series and B's two
 sides), z = (x_2 - x_1) / sqrt(se_1^2 + se_2^2) of each later fill
 against fill 1. If the per-fill errors held the whole spread between
-fills, |z| < 1.96 would hold for 95 % of them. Prints a Markdown table
-(per quantity, its z in each case) and the coverage.
+fills, |z| < 1.96 would hold for about 95 % of them (less for B's values,
+whose two-sided error has few degrees of freedom; the values of one bed
+move together, so they are not independent). The filled bed's values
+(*_start) and changes from it (*_change) are shown but not counted: their
+errors hold no time series (the filled bed is one snapshot). Prints a
+Markdown table (per quantity, its z in each case) and the coverage.
 """
 import glob
 import json
@@ -50,7 +54,8 @@ def main(study):
                 table.setdefault(k, {})[col] = z
     if not cols:
         sys.exit(f"fill_coverage.py: {study}: no case with two fills")
-    zs = [z for row in table.values() for z in row.values()]
+    counted = lambda k: not (k.endswith("_start") or k.endswith("_change"))
+    zs = [z for k, row in table.items() if counted(k) for z in row.values()]
     inside = sum(abs(z) < 1.96 for z in zs)
     print(f"# Do one fill's error bars predict the next fill? ({study})\n")
     print("z = (x_n − x_1) / √(se_1² + se_2²) of each later fill against fill 1, with each fill's own")
@@ -60,9 +65,9 @@ def main(study):
     for k in sorted(table):
         cells = [table[k].get(c) for c in cols]
         text = ["–" if z is None else (f"**{z:+.2f}**" if abs(z) > 1.96 else f"{z:+.2f}") for z in cells]
-        print(f"| {k} | " + " | ".join(text) + " |")
-    print(f"\nCoverage of the per-fill 95 % intervals: {inside} of {len(zs)} ({100 * inside / len(zs):.0f} %), "
-          "where 95 % would hold if they held the spread between fills.")
+        print(f"| {k}{'' if counted(k) else ' (not counted)'} | " + " | ".join(text) + " |")
+    print(f"\nCoverage: {inside} of {len(zs)} comparisons ({100 * inside / len(zs):.0f} %) within |z| < 1.96, "
+          "where about 95 % would be if the per-fill errors held the spread between fills.")
 
 
 if __name__ == "__main__":
