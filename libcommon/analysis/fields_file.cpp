@@ -139,8 +139,24 @@ void resolve_window(SceneConfig& cfg, const h5::File& snapshots, const SnapshotR
 
 std::string describe_window(const std::vector<Scalar>& times, const std::vector<int64_t>& in_window) {
   if (in_window.empty()) return "none of " + std::to_string(times.size());
-  return fmt::format("#{}-#{} of {} (t = {:.6g}-{:.6g} s)", in_window.front(), in_window.back(), times.size(),
-                     times[in_window.front()], times[in_window.back()]);
+  std::string out = fmt::format("#{}-#{} of {} (t = {:.6g}-{:.6g} s)", in_window.front(), in_window.back(),
+                                times.size(), times[in_window.front()], times[in_window.back()]);
+  // A gap (a fill carried from another machine keeps no snapshots before
+  // its checkpoint): the longest step between the window's snapshots, where
+  // it exceeds 1.5 of the median.
+  std::vector<Scalar> steps;
+  for (std::size_t k = 1; k < in_window.size(); ++k)
+    steps.push_back(times[in_window[k]] - times[in_window[k - 1]]);
+  if (steps.size() < 2) return out;
+  const auto longest = std::max_element(steps.begin(), steps.end());
+  std::vector<Scalar> sorted = steps;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  if (*longest > 1.5 * sorted[sorted.size() / 2]) {
+    const std::size_t k = static_cast<std::size_t>(longest - steps.begin());
+    out += fmt::format(", with no snapshots between t = {:.6g} and {:.6g} s", times[in_window[k]],
+                       times[in_window[k + 1]]);
+  }
+  return out;
 }
 
 FieldsSetup setup_fields(const SnapshotReader& reader, const SceneConfig& cfg, const std::string& input) {

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "libcommon/analysis/coarsegrain.hpp"
+#include "libcommon/analysis/fields_file.hpp"
 #include "libcommon/base/cli.hpp"
 #include "libcommon/engine/material.hpp"
 #include "libcommon/engine/neighbor.hpp"
@@ -968,4 +969,14 @@ TEST(FieldDescriptors, EveryFieldIsDocumentedWithItsShapeAndUnits) {
     members.push_back(d.values);
   }
   EXPECT_EQ(members.size(), 6u);
+}
+
+// The window's description names a gap in its snapshots (a fill carried
+// from another machine has none between t = 0 and its checkpoint).
+TEST(FieldsFile, DescribeWindowNamesAGapInTheSnapshots) {
+  const std::vector<Scalar> even = {0, 10, 10.5, 11, 11.5, 12};
+  EXPECT_EQ(describe_window(even, {2, 3, 4, 5}), "#2-#5 of 6 (t = 10.5-12 s)");
+  const std::vector<Scalar> gap = {0, 0.5, 1, 5, 5.5, 6};
+  EXPECT_EQ(describe_window(gap, {0, 1, 2, 3, 4, 5}),
+            "#0-#5 of 6 (t = 0-6 s), with no snapshots between t = 1 and 5 s");
 }
