@@ -28,9 +28,8 @@ struct FieldsSetup {
 // was found. Otherwise nothing.
 void resolve_window(SceneConfig& cfg, const h5::File& snapshots, const SnapshotReader& reader,
                     const std::string& where);
-// The snapshots of the window, for the log: "#i-#j of n (t = a-b s)",
-// and the longest gap between the
-// window's snapshots where one exceeds 1.5 of their median step.
+// The snapshots of the window, for the log: "#i-#j of n (t = a-b s)", and
+// the longest gap between them where one exceeds 1.5 of their median step.
 std::string describe_window(const std::vector<Scalar>& times, const std::vector<int64_t>& in_window);
 
 // Throws lsc::Error, starting with `input` (the series' file), when the
