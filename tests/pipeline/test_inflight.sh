@@ -22,19 +22,27 @@ mk() {  # mk RUNS TARGET...
     SEEDS=1 THREADS=1 SET="--set shear.end_time=0.45 --set coarsegrain.window=[0.2,0.45]" "$@"
 }
 
+# stop_after_checkpoint RUNS LOG [MAKE ARGS...]: the fill's shear, stopped
+# (its process group) once its first checkpoint is written.
+stop_after_checkpoint() {
+  local runs=$1 log=$2 job
+  shift 2
+  set -m
+  mk "$runs" "$runs/$fill/sheared.h5" "$@" >> "$log" 2>&1 &
+  job=$!
+  for _ in $(seq 600); do [ -f "$runs/$fill/sheared.h5.partial/seg_00000.h5" ] && break; sleep 0.05; done
+  kill -TERM -- -"$job" 2>/dev/null || true
+  wait "$job" 2>/dev/null || true
+  set +m
+  for _ in $(seq 200); do pgrep -f "lsc-shear.*$runs/" > /dev/null || break; sleep 0.05; done
+}
+
 # The reference: uninterrupted.
 mk "$tmp/ref" "$tmp/ref/$fill/sheared.h5" > "$tmp/ref.log" 2>&1 || { cat "$tmp/ref.log"; fail "reference run"; }
 
 # The first machine: stopped after its first checkpoint (of three).
 mk "$tmp/a" "$tmp/a/$fill/filled.h5" > "$tmp/a.log" 2>&1 || { cat "$tmp/a.log"; fail "fill"; }
-set -m
-mk "$tmp/a" "$tmp/a/$fill/sheared.h5" >> "$tmp/a.log" 2>&1 &
-job=$!
-for _ in $(seq 600); do [ -f "$tmp/a/$fill/sheared.h5.partial/seg_00000.h5" ] && break; sleep 0.05; done
-kill -TERM -- -"$job" 2>/dev/null || true
-wait "$job" 2>/dev/null || true
-set +m
-for _ in $(seq 200); do pgrep -f "lsc-shear.*$tmp/a/" > /dev/null || break; sleep 0.05; done
+stop_after_checkpoint "$tmp/a" "$tmp/a.log"
 [ -f "$tmp/a/$fill/sheared.h5.partial/seg_00000.h5" ] || fail "no checkpoint to carry"
 [ ! -f "$tmp/a/$fill/sheared.h5" ] || fail "the run finished before it could be stopped"
 before=$(ls "$tmp/a/$fill/sheared.h5.partial")
@@ -84,14 +92,7 @@ grep -q "cannot read the carried run" "$tmp/c.log" || { cat "$tmp/c.log"; fail "
 # that window, and continued with it.
 runwin=(SET="--set shear.end_time=0.45 --set coarsegrain.window=run")
 mk "$tmp/d" "$tmp/d/$fill/filled.h5" "${runwin[@]}" > "$tmp/d.log" 2>&1 || { cat "$tmp/d.log"; fail "fill (d)"; }
-set -m
-mk "$tmp/d" "$tmp/d/$fill/sheared.h5" "${runwin[@]}" >> "$tmp/d.log" 2>&1 &
-job=$!
-for _ in $(seq 600); do [ -f "$tmp/d/$fill/sheared.h5.partial/seg_00000.h5" ] && break; sleep 0.05; done
-kill -TERM -- -"$job" 2>/dev/null || true
-wait "$job" 2>/dev/null || true
-set +m
-for _ in $(seq 200); do pgrep -f "lsc-shear.*$tmp/d/" > /dev/null || break; sleep 0.05; done
+stop_after_checkpoint "$tmp/d" "$tmp/d.log" "${runwin[@]}"
 [ ! -f "$tmp/d/$fill/sheared.h5" ] || fail "the run (d) finished before it could be stopped"
 $py scripts/inflight.py save "$tmp/d" "$tmp/carry_d" --bin "$tmp/bin" > "$tmp/save_d.log" 2>&1 \
   || { cat "$tmp/save_d.log"; fail "save of a run with window = \"run\""; }

@@ -14,18 +14,12 @@ errors hold no time series (the filled bed is one snapshot). Prints a
 Markdown table (per quantity, its z in each case) and the coverage.
 """
 import glob
-import json
 import math
 import os
 import sys
 
-
-def fills(case):
-    out = []
-    for path in sorted(glob.glob(os.path.join(case, "summary_seed*.json"))):
-        with open(path) as fh:
-            out.append(json.load(fh))
-    return out
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "paper"))
+from leave_one_out import fills_of  # noqa: E402  (the fills' summaries of a case, collect.sh's layout)
 
 
 def z_values(a, b):
@@ -46,7 +40,7 @@ def z_values(a, b):
 def main(study):
     cols, table = [], {}
     for case in sorted(glob.glob(os.path.join(study, "AR*_mu*"))):
-        fs = fills(case)
+        fs = fills_of(case)
         for n, f in enumerate(fs[1:], start=2):
             col = f"{os.path.basename(case)} fill {n}"
             cols.append(col)
