@@ -183,6 +183,17 @@ Scalar column_mean(const std::vector<Scalar>& f, int nz, const Column& col, RowR
   return weight > 0 ? sum / weight : kProfilesNaN;
 }
 
+MeanSpread tile_spread(const std::vector<Scalar>& y_edges, const std::vector<Scalar>& profile,
+                       const SceneConfig& cfg) {
+  if (profile.empty() || profile.size() + 1 != y_edges.size()) return {};
+  const Scalar width = cfg.column_width;
+  const int k_max = int(std::floor((cfg.position_b - cfg.position_a - width) / width + 1e-9));
+  std::vector<Scalar> tiles;
+  for (int k = -k_max; k <= k_max; ++k)
+    tiles.push_back(column_mean(profile, 1, make_column(y_edges, cfg.position_a + k * width, width), {0, 1}));
+  return mean_spread(tiles);
+}
+
 void PositionSeries::push(const PositionSample& s) {
   pressure.push_back(s.pressure);
   phi.push_back(s.phi);
@@ -383,9 +394,15 @@ void paired_statistics(Profiles& p) {
       p.delta_P_wide[j] = window_of(minus(p.A.slice_pressure[j], p.W.slice_pressure[j]),
                                     p.Wm.slice_pressure[j], p.Wp.slice_pressure[j], w);
   }
+  // sigma_zz at A in the filled bed (one snapshot: the tiles' spread is
+  // its error) and the window's change from it.
+  const MeanSpread tiles = tile_spread(p.y_edges, p.sigma_zz_start, p.cfg);
+  const Scalar start_sd = tiles.sem * std::sqrt(Scalar(tiles.n));  // NaN without the profile
+  p.sigma_zz_A_start = Estimate{p.A.stress[0][2], start_sd, 0, start_sd, kNaN, tiles.n};
   std::vector<Scalar> zz = p.A.stress_component(2);
   for (Scalar& v : zz) v -= p.A.stress[0][2];
   p.sigma_zz_A_change = window_of(zz, w);
+  if (std::isfinite(start_sd)) p.sigma_zz_A_change = with_space(p.sigma_zz_A_change, start_sd);
 }
 
 // The end surface at A minus the mean of B's two sides (nearest grid y).
@@ -476,6 +493,7 @@ void scan_snapshots(const ProfilesData& d, Profiles& p, WindowRows& rows) {
       p.pressure_start = prof_p;
       p.phi_start = prof_phi;
       p.surface_start = h;
+      p.sigma_zz_start = layer_profile(f.S, ny, nz, p.bed.middle, 9, 8);
       p.field_pressure_start = f.P;
     }
     if (std::find(p.window.begin(), p.window.end(), int64_t(k)) == p.window.end()) continue;

@@ -133,6 +133,16 @@ Column make_column(const std::vector<Scalar>& y_edges, Scalar centre, Scalar wid
 Scalar column_mean(const std::vector<Scalar>& f, int nz, const Column& col, RowRange rows, int stride = 1,
                    int comp = 0);
 
+// The spread between columns of one width that tile the bed between B's
+// columns: centres position_a + k width for |k width| <= position_b -
+// position_a - width (clear of B), each the overlap-weighted mean of a
+// profile <f>_z(y) on the grid y_edges. In the filled bed (before any
+// shear) every tile is another sample of what the column at A holds, so
+// the tiles' sample standard deviation (MeanSpread::sem * sqrt(n)) is the
+// error of A's value at t = 0 as a prediction of another fill's.
+MeanSpread tile_spread(const std::vector<Scalar>& y_edges, const std::vector<Scalar>& profile,
+                       const SceneConfig& cfg);
+
 // One position's values in one snapshot, over the middle layer: pressure,
 // packing fraction, the normal stresses, theta_x [deg] of the rods whose
 // centre lies in the column (and their number), and the pressure of each
@@ -259,8 +269,11 @@ struct Profiles {
   // error from the linearised series); the lateral stress ratio K =
   // (sigma_xx + sigma_yy) / (2 sigma_zz) per snapshot at A and B and K_A -
   // K_B; the drops P_j - P_{j+1} between adjacent slices at A and B;
-  // sigma_zz at A in the window minus its value in the filled bed.
+  // sigma_zz at A in the window minus its value in the filled bed, the
+  // latter's error from the tiles of the filled bed (tile_spread; none for
+  // a profiles file written before /profiles_y/sigma_zz_start).
   Estimate p_excess_mid, p_ratio_excess, k_A, k_B, k_A_minus_B, sigma_zz_A_change;
+  Estimate sigma_zz_A_start;
   // The same differences in the filled bed (snapshot 0, with B's mirror
   // term): what the fill had, against what the shear made.
   Estimate p_excess_mid_start, k_A_minus_B_start, delta_phi_start;
@@ -276,7 +289,7 @@ struct Profiles {
 
   // middle-layer profiles vs y; P0 = pressure at B at t = 0
   Scalar P0 = 0;
-  std::vector<Scalar> pressure_start, phi_start, surface_start;
+  std::vector<Scalar> pressure_start, phi_start, surface_start, sigma_zz_start;
   std::vector<Estimate> pressure_end, pressure_ratio_end, phi_end, surface_end;
 
   // the band fit of the window-averaged fields (fields.h5's /average/band)

@@ -210,6 +210,7 @@ void write_y_profiles(const h5::Group& f, const Profiles& p) {
     yp.write(std::string(name) + "_start", *start, units);
     write_estimates(yp, std::string(name) + "_end", *end, units);
   }
+  yp.write("sigma_zz_start", p.sigma_zz_start, "Pa");
 }
 
 void write_band_field_voronoi(const h5::Group& f, const Profiles& p) {
@@ -389,7 +390,7 @@ std::string summary_json(const Profiles& p) {
   j.estimate("p_excess_mid_start", p.p_excess_mid_start);
   j.estimate("k_A_minus_B_start", p.k_A_minus_B_start);
   j.estimate("delta_phi_start", p.delta_phi_start);
-  j.number("sigma_zz_A_start", p.A.stress.empty() ? kProfilesNaN : p.A.stress[0][2]);
+  j.estimate("sigma_zz_A_start", p.sigma_zz_A_start);
   j.estimate("sigma_zz_A_change", p.sigma_zz_A_change);
   j.estimate("surface_drop_A", p.surface_drop_A);
   j.estimate("p_B_wide", p.p_W);
@@ -432,6 +433,7 @@ Profiles read_profiles_series(const h5::Group& f, const std::string& path) {
   try {
     p.cfg = parse_stored_config(f.read_string("config"), path + ": /config");
     p.y_centres = f.open_group("grid").read_f64("y_centres");
+    p.y_edges = f.open_group("grid").read_f64("y_edges");
     const h5::Group ts = f.open_group("time_series");
     p.time = ts.read_f64("time");
     p.bed_height = ts.read_f64("bed_height");
@@ -452,6 +454,7 @@ Profiles read_profiles_series(const h5::Group& f, const std::string& path) {
     const h5::Group yp = f.open_group("profiles_y");
     p.P0 = yp.attr_double("P0");
     p.surface_end = read_estimates(yp, "surface_end");
+    if (yp.exists("sigma_zz_start")) p.sigma_zz_start = yp.read_f64("sigma_zz_start");  // since 2026-12-24
     p.band_mean_width.mean = f.open_group("band").attr_double("mean_width");
     const h5::Group st = f.open_group("steady");
     p.steady.steady_from = st.attr_double("steady_from");
@@ -461,7 +464,9 @@ Profiles read_profiles_series(const h5::Group& f, const std::string& path) {
   const std::size_t n = p.time.size();
   for (int64_t k : p.window)
     if (k < 0 || std::size_t(k) >= n) throw Error(path + ": /window/snapshots: index outside the series");
-  if (p.A.pressure.size() != n || p.B.pressure.size() != n || p.surface_end.size() != p.y_centres.size())
+  if (p.A.pressure.size() != n || p.B.pressure.size() != n || p.surface_end.size() != p.y_centres.size() ||
+      p.y_edges.size() != p.y_centres.size() + 1 ||
+      (!p.sigma_zz_start.empty() && p.sigma_zz_start.size() != p.y_centres.size()))
     throw Error(path + ": the time series and the grid disagree in length");
   return p;
 }

@@ -102,6 +102,29 @@ TEST(Profiles, LayersColumnsAndRows) {
   EXPECT_NEAR(column_mean(f, nz, two, {0, 1}, 2, 0), (0.5 * 0 + 0.75 * 10) / 1.25, 1e-12);
 }
 
+TEST(Profiles, TileSpreadIsTheSampleStdOfTheTilesBetweenB) {
+  std::vector<Scalar> ye, prof;
+  for (int i = 0; i <= 20; ++i) ye.push_back(-0.1 + 0.01 * i);
+  for (int i = 0; i < 20; ++i) prof.push_back(100 + (i * i) % 7);
+  SceneConfig cfg;
+  cfg.position_a = 0;
+  cfg.position_b = 0.08;
+  cfg.column_width = 0.02;
+  // Tiles of two cells at y = -0.06 .. 0.06 (clear of B's 0.07 .. 0.09):
+  // cells 3-4, 5-6, ..., 15-16.
+  std::vector<Scalar> t;
+  for (int c = 3; c <= 15; c += 2) t.push_back(0.5 * (prof[c] + prof[c + 1]));
+  Scalar m = 0, ss = 0;
+  for (Scalar v : t) m += v / Scalar(t.size());
+  for (Scalar v : t) ss += (v - m) * (v - m);
+  const MeanSpread s = tile_spread(ye, prof, cfg);
+  EXPECT_EQ(s.n, 7);
+  EXPECT_NEAR(s.mean, m, 1e-12);
+  EXPECT_NEAR(s.sem * std::sqrt(7.0), std::sqrt(ss / 6), 1e-12);
+  // No profile (a file written before it): no tiles.
+  EXPECT_EQ(tile_spread(ye, {}, cfg).n, 0);
+}
+
 TEST(Profiles, SurfaceProfileIsTheHalfBulkHeightPerColumn) {
   std::vector<Scalar> z;
   for (int i = 0; i < 10; ++i) z.push_back(0.01 * i + 0.005);
@@ -230,6 +253,13 @@ TEST(Profiles, ComputeProfilesIsAFunctionOfArrays) {
   EXPECT_NEAR(p.pressure_ratio_end[2].mean, 140.0 / 152, 1e-12);
   EXPECT_NEAR(p.pressure_ratio_end[0].mean, 1.0, 1e-12);
   EXPECT_FALSE(p.have_voronoi);
+  // sigma_zz = P: the tiles between B's columns are the cells iy = 1, 2, 3,
+  // middle-layer means 143, 140, 143 (sample std sqrt(3)); A is the 140.
+  EXPECT_NEAR(p.sigma_zz_A_start.mean, 140, 1e-9);
+  EXPECT_NEAR(p.sigma_zz_A_start.se, std::sqrt(3.0), 1e-9);
+  EXPECT_NEAR(p.sigma_zz_A_change.mean, 0, 1e-9);
+  EXPECT_NEAR(p.sigma_zz_A_change.se_space, std::sqrt(3.0), 1e-9);
+  EXPECT_GE(p.sigma_zz_A_change.se, std::sqrt(3.0) - 1e-9);
   // Arrays that do not fit the grid are refused, not read past their end.
   ProfilesData bad = d;
   bad.velocity.pop_back();
@@ -699,6 +729,9 @@ TEST_F(ProfilesTool, PairedQuantitiesAndASummaryFromTheProfilesFile) {
   // The filled bed (snapshot 0) has no Gaussian excess at A: 50 k Pa, k = 0.
   EXPECT_NEAR(value("p_excess_mid_start"), 0, 1e-9);
   EXPECT_GT(value("p_excess_mid"), value("p_excess_mid_start"));
+  // ... and is uniform in y: its tiles have no spread (the value is written).
+  EXPECT_NEAR(value("sigma_zz_A_start_se"), 0, 1e-9);
+  EXPECT_NEAR(value("sigma_zz_A_change_se"), value("sigma_zz_A_se"), 1e-9);
   EXPECT_NEAR(value("strain_per_second"), cfg_.shear_speed / cfg_.wall_diameter, 1e-12);
   // The wide B (0.06-0.095 m) lies in the same grid columns as B (0.06-0.1 m).
   EXPECT_NEAR(value("p_B_wide"), value("p_B"), 1e-9);
