@@ -8,10 +8,12 @@ sides), z = (x_2 - x_1) / sqrt(se_1^2 + se_2^2) of each later fill
 against fill 1. If the per-fill errors held the whole spread between
 fills, |z| < 1.96 would hold for about 95 % of them (less for B's values,
 whose two-sided error has few degrees of freedom; the values of one bed
-move together, so they are not independent). The filled bed's values
-(*_start) and changes from it (*_change) are shown but not counted: their
-errors hold no time series (the filled bed is one snapshot). Prints a
-Markdown table (per quantity, its z in each case) and the coverage.
+move together, so they are not independent). The filled bed's A - B
+contrasts (*_start but sigma_zz_A_start) are shown but not counted: one
+snapshot, their error is B's two sides alone. sigma_zz at A in the filled
+bed and the changes from it count: their errors hold the filled bed's
+spread over columns (docs/statistics.md). Prints a Markdown table (per
+quantity, its z in each case) and the coverage.
 """
 import glob
 import math
@@ -48,7 +50,7 @@ def main(study):
                 table.setdefault(k, {})[col] = z
     if not cols:
         sys.exit(f"fill_coverage.py: {study}: no case with two fills")
-    counted = lambda k: not (k.endswith("_start") or k.endswith("_change"))
+    counted = lambda k: not k.endswith("_start") or k == "sigma_zz_A_start"
     zs = [z for k, row in table.items() if counted(k) for z in row.values()]
     inside = sum(abs(z) < 1.96 for z in zs)
     print(f"# Do one fill's error bars predict the next fill? ({study})\n")
