@@ -103,9 +103,13 @@ RODSTEP_SCENE ?= $(SHARE)pipelines/paper.toml
 RODSTEP_SET := --set run.max_overlap=0.25 --set shear.min_strain_before_window=0 --set shear.stop_steady_strain=0 \
   --set shear.end_time=15 --set coarsegrain.window=[7.5,15] --set shear.checkpoint_interval=5
 rodstep.reference := rodstep/spc40
-rodstep.points := $(foreach n,10 15 20 40,rodstep/spc$(n))
+rodstep.points := $(foreach n,10 15 20 40,rodstep/spc$(n)) rodstep/spc10_fill
 $(foreach n,10 15 20 40,$(eval rodstep/spc$(n).ars := 5)$(eval rodstep/spc$(n).seeds := 1 2)\
   $(eval rodstep/spc$(n).set := $(RODSTEP_SET))$(eval rodstep/spc$(n).shear := --set run.steps_per_contact=$(n)))
+# 10 steps per contact in every stage, the fill too (three fills).
+rodstep/spc10_fill.ars := 5
+rodstep/spc10_fill.seeds := 1 2 3
+rodstep/spc10_fill.set := $(RODSTEP_SET) --set run.steps_per_contact=10
 
 # Spheres at 10 and 15 steps per contact, three fills each, against 80:
 # where the spheres' default lies on the Pareto front of cost and error.
@@ -113,8 +117,12 @@ dt/spc15.ars := 1
 dt/spc15.seeds := 1 2 3
 dt/spc15.shear := --set run.steps_per_contact=15
 dt/spc10.seeds := 1 2 3
+# ... and 15 in every stage, the fill (impacts up to ~2 m/s) too.
+dt/spc15_fill.ars := 1
+dt/spc15_fill.seeds := 1 2 3
+dt/spc15_fill.set := --set run.steps_per_contact=15
 dt_spheres.reference := dt/spc80
-dt_spheres.points := dt/spc10 dt/spc15 base dt/spc80
+dt_spheres.points := dt/spc10 dt/spc15 dt/spc15_fill base dt/spc80
 
 # Precision: the mixed-precision pair kernel (run.precision = "mixed", the
 # default) against double at equal strain, spheres (six fills): on the
