@@ -205,7 +205,12 @@ SceneConfig parse_config(const std::string& text, const std::string& origin) {
 SceneConfig parse_stored_config(const std::string& text, const std::string& origin) {
   SceneConfig c = parse_config(text, origin);
   const toml::table root = toml::parse(text, origin);
-  if (!root["run"]["precision"]) c.precision = "double";  // files made before ece907c ran in double
+  // Keys a file made before them lacks: what those files ran with.
+  if (!root["run"]["precision"]) c.precision = "double";  // before ece907c
+  if (!root["cell"]["wall_lattice"]) c.wall_lattice = "square";
+  if (!root["cell"]["split_row_density"]) c.split_row_density = 1;
+  if (!root["run"]["max_overlap"]) c.max_overlap = 0.5;
+  if (!root["run"]["steps_per_contact"]) c.step_rule.steps_per_contact = 20;
   return c;
 }
 
@@ -508,8 +513,9 @@ void SceneConfig::validate(bool step_bound, bool relations) const {
   require_nonnegative("run.gravity", gravity);
   require_nonnegative("run.dt", dt);
   require_positive("run.reference_speed", step_rule.reference_speed);
-  require(std::isfinite(step_rule.steps_per_contact) && step_rule.steps_per_contact >= 5,
-          "run.steps_per_contact", "must be >= 5 (the step must resolve a contact)",
+  require(std::isfinite(step_rule.steps_per_contact) &&
+              (step_rule.steps_per_contact == 0 || step_rule.steps_per_contact >= 5),
+          "run.steps_per_contact", "must be 0 (the shape's) or >= 5 (the step must resolve a contact)",
           step_rule.steps_per_contact);
   if (precision != "double" && precision != "mixed")
     throw UsageError("run.precision = \"" + precision + "\": must be \"double\" or \"mixed\"");
@@ -590,10 +596,15 @@ Scalar default_step(const SceneConfig& c, const StepRadii& r) {
   const Scalar mass = c.material.density * 4.0 / 3.0 * kPi * std::pow(r.smallest, 3);
   const Scalar r_star = r.smallest * r.wall / (r.smallest + r.wall);
   const Scalar wall = contact_time(c.material, c.walls(), mass, r_star, c.step_rule.reference_speed);
-  return std::min(default_time_step(r.smallest, c.material, c.step_rule),
-                  wall / c.step_rule.steps_per_contact);
+  const TimeStepRule rule{c.step_rule.reference_speed, steps_per_contact(c)};
+  return std::min(default_time_step(r.smallest, c.material, rule), wall / rule.steps_per_contact);
 }
 }  // namespace
+
+Scalar steps_per_contact(const SceneConfig& c) {
+  if (c.step_rule.steps_per_contact > 0) return c.step_rule.steps_per_contact;
+  return c.particle().elongated() ? 10.0 : 15.0;
+}
 
 TimeStepPlan plan_time_step(const SceneConfig& c, const StepRadii& r) {
   const SceneStepBound b = scene_step_bound(c, r);

@@ -17,15 +17,17 @@ struct SceneConfig {
   Vec3 size{25, 25, 20};  // in wall diameters
   Scalar shear_speed = 0.038;
   // The lattice of the bottom halves' wall spheres (make_cell): "square" or
-  // "triangular". Files written before the setting existed used "square".
-  std::string wall_lattice = "square";
+  // "triangular" (the default: on the square lattice rod spheres sink into
+  // the pockets at the split and are pinched, docs/reliability.md). Files
+  // written before the setting existed used "square" (parse_stored_config).
+  std::string wall_lattice = "triangular";
   // Spheres per lattice spacing along x in the two bottom rows beside the
   // split (make_cell): 1 keeps the lattice; more make those rows nearly
   // smooth ridges along x, so that the pockets between the two walls hardly
   // close as they slide and stay steeper than the friction angle
-  // (docs/reliability.md). Files written before the setting
-  // existed used 1.
-  int split_row_density = 1;
+  // (docs/reliability.md); the default 3. Files written before the setting
+  // existed used 1 (parse_stored_config).
+  int split_row_density = 3;
   // [particles]
   int count = 4500;
   Scalar mean_diameter = 7.6e-3;
@@ -45,7 +47,9 @@ struct SceneConfig {
   // [run]
   Scalar gravity = 9.81;
   Scalar dt = 0;
-  TimeStepRule step_rule;
+  // run.reference_speed and run.steps_per_contact; steps_per_contact = 0
+  // (the default) takes the shape's (steps_per_contact() below).
+  TimeStepRule step_rule{1.0, 0.0};
   // Velocities the damping and friction forces see at a step's end:
   // "predicted" or "half_step" (Simulation::set_predicted_velocities).
   std::string damping_velocity = "predicted";
@@ -59,12 +63,13 @@ struct SceneConfig {
   // The largest overlap the scene accepts, a fraction of the smaller radius
   // of a pair: the run guards stop a fill or shear beyond it, and the
   // time-step bound (scene_step_bound) is evaluated at it, so that a run
-  // within it is stable by the bound. At most kMaxOverlapFraction (0.5, the
-  // default, which files written before the setting existed had): the
-  // square lattice at the split pinches rods to 0.47 of a radius in
-  // transients (docs/reliability.md). A scene whose fills and shears stay
-  // far below may accept less and so allow a larger step.
-  Scalar max_overlap = 0.5;
+  // within it is stable by the bound. At most kMaxOverlapFraction (0.5,
+  // which files written before the setting existed had: parse_stored_config).
+  // The default, a quarter radius, is twice the largest overlap the SPEC
+  // and shape studies' fills and shears reached on the triangular wall
+  // (0.11 of a radius, docs/accuracy.md); the square lattice at the split
+  // pinches rods to 0.47 of a radius in transients (docs/reliability.md).
+  Scalar max_overlap = 0.25;
   // [fill]
   Scalar fill_max_time = 5.0, fill_min_time = 0.2, fill_kinetic_tolerance = 1e-5, fill_check_interval = 0.01;
   // [shear]
@@ -162,6 +167,12 @@ void check_relations(const SceneConfig& c);
 // lsc-shear --print-settings, so that Makefile.runs' stamps stop a study
 // before any stage runs; a shear by hand may stop before the scene's window.
 void check_window_in_run(const SceneConfig& c);
+// The steps per contact of the default time-step rule: run.steps_per_contact,
+// or with 0 the shape's, each on the Pareto front of cost and error of the
+// step sweeps (docs/accuracy.md, Time step): 15 for spheres, 10 for rigid
+// chains (measured at AR 5; the rule's contact time, of two lone smallest
+// spheres, is the shortest a chain's sphere can have, whose body adds mass).
+Scalar steps_per_contact(const SceneConfig& c);
 // The smallest constituent-sphere radius of the scene's particles.
 Scalar min_sphere_radius(const SceneConfig& c);
 
@@ -171,9 +182,11 @@ Scalar min_sphere_radius(const SceneConfig& c);
 // the time-step bound, which only the stages that integrate check.
 // `origin` names the source in messages.
 SceneConfig parse_config(const std::string& toml_text, const std::string& origin);
-// A configuration stored in a file (its /config: to_toml, every key).
-// run.precision, where it lacks the key (a file made before the setting),
-// is "double", what the programs ran then, not today's default.
+// A configuration stored in a file (its /config: to_toml, every key). A
+// key the file lacks (made before the setting) reads as what the programs
+// ran then, not today's default: run.precision "double", cell.wall_lattice
+// "square", cell.split_row_density 1, run.max_overlap 0.5,
+// run.steps_per_contact 20.
 SceneConfig parse_stored_config(const std::string& toml_text, const std::string& origin);
 SceneConfig load_config(const std::string& path);
 // Sets one value by its dotted key ("material.friction") from TOML value

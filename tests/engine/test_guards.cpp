@@ -113,7 +113,7 @@ TEST(StepBound, AStatesStepAndBoundComeFromItsOwnRadii) {
   EXPECT_EQ(r.largest, 4.1e-3);
   EXPECT_EQ(r.wall, c.wall_diameter / 2);
   const TimeStepPlan p = plan_time_step(c, s);
-  EXPECT_EQ(p.dt, default_time_step(3.5e-3, c.material, c.step_rule));
+  EXPECT_EQ(p.dt, default_time_step(3.5e-3, c.material, {c.step_rule.reference_speed, steps_per_contact(c)}));
   EXPECT_EQ(p.bound.bound.dt, scene_step_bound(c, r).bound.dt);
   // The settings' radii are the extremes a generated particle can have:
   // 0.8 and 1.2 of the mean radius, a stricter bound than this state's.

@@ -328,10 +328,11 @@ TEST(Config, StifferWallsBoundTheStepAndShortenTheDefault) {
   const Scalar r_star = r.smallest * r.wall / (r.smallest + r.wall);
   const Scalar t_wall = 2.868 * std::pow(m * m / (r_star * e_star * e_star * v), 0.2);
   const Scalar dt = plan_time_step(stiff, r).dt;
-  EXPECT_NEAR(dt, t_wall / stiff.step_rule.steps_per_contact, 1e-3 * dt);
+  EXPECT_NEAR(dt, t_wall / steps_per_contact(stiff), 1e-3 * dt);
   EXPECT_LT(dt, plan_time_step(default_config(), r).dt);
   // Walls of the particles' material leave the particles' rule.
-  EXPECT_EQ(plan_time_step(default_config(), r).dt, default_time_step(r.smallest, p, stiff.step_rule));
+  EXPECT_EQ(plan_time_step(default_config(), r).dt,
+            default_time_step(r.smallest, p, {v, steps_per_contact(stiff)}));
 }
 
 // A file made before run.precision existed ran in double: its stored
@@ -347,4 +348,46 @@ TEST(Config, AStoredConfigWithoutPrecisionRanInDouble) {
   EXPECT_EQ(parse_stored_config(old, "old file").precision, "double");
   EXPECT_EQ(parse_config(old, "scene").precision, "mixed");
   EXPECT_EQ(parse_stored_config(text, "new file").precision, "mixed");
+}
+
+// So did the wall, the overlap guard and the step of files made before
+// their keys: a stored configuration lacking them reads what ran then.
+TEST(Config, AStoredConfigWithoutTheWallAndStepKeysReadsTheirOldValues) {
+  const std::string text = default_config().to_toml();
+  std::string old;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("wall_lattice = ", 0) != 0 && line.rfind("split_row_density = ", 0) != 0 &&
+        line.rfind("max_overlap = ", 0) != 0 && line.rfind("steps_per_contact = ", 0) != 0)
+      old += line + "\n";
+  const SceneConfig was = parse_stored_config(old, "old file"), now = parse_stored_config(text, "new file");
+  EXPECT_EQ(was.wall_lattice, "square");
+  EXPECT_EQ(was.split_row_density, 1);
+  EXPECT_EQ(was.max_overlap, 0.5);
+  EXPECT_EQ(was.step_rule.steps_per_contact, 20);
+  EXPECT_EQ(now.wall_lattice, "triangular");
+  EXPECT_EQ(now.split_row_density, 3);
+  EXPECT_EQ(now.max_overlap, 0.25);
+  EXPECT_EQ(now.step_rule.steps_per_contact, 0);
+}
+
+// run.steps_per_contact = 0 (the default) takes the shape's: 15 for
+// spheres, 10 for chains; a value given is used for every shape.
+TEST(Config, TheDefaultStepsPerContactAreTheShapes) {
+  SceneConfig c = default_config();
+  EXPECT_EQ(steps_per_contact(c), 15);
+  set_value(c, "particles.aspect_ratio", "5");
+  EXPECT_EQ(steps_per_contact(c), 10);
+  set_value(c, "particles.aspect_ratio", "1");
+  set_value(c, "particles.shape", "\"sphere\"");
+  EXPECT_EQ(steps_per_contact(c), 15);
+  set_value(c, "run.steps_per_contact", "25");
+  EXPECT_EQ(steps_per_contact(c), 25);
+  // The rule's step follows: t_c of the smallest spheres over those steps.
+  SceneConfig rods = default_config();
+  set_value(rods, "particles.aspect_ratio", "5");
+  const StepRadii r = step_radii(rods);
+  EXPECT_NEAR(plan_time_step(rods, r).dt, default_time_step(r.smallest, rods.material, {1.0, 10.0}), 1e-15);
+  EXPECT_THROW(set_value(c, "run.steps_per_contact", "3"), UsageError);
+  EXPECT_THROW(set_value(c, "run.steps_per_contact", "-1"), UsageError);
 }

@@ -63,6 +63,7 @@ TEST(ShearCell, TriangularBottomKeepsTheSmallestRodSphereOutOfThePocketsAtTheSpl
   const Scalar r = 0.5 * c.mean_diameter * (1 - c.spread) / std::cbrt(5.0);
   const Scalar dp = c.wall_diameter;
   Scalar square_worst = 90, triangular_worst = 90;
+  c.split_row_density = 1;  // the plain lattices
   for (const char* lattice : {"square", "triangular"}) {
     c.wall_lattice = lattice;
     c.validate(false);
@@ -99,6 +100,7 @@ TEST(ShearCell, TriangularBottomIsAClosedLatticeOfWallSpheresAtZero) {
   SceneConfig c;
   c.size = Vec3(5, 25, 20);
   c.wall_lattice = "triangular";
+  c.split_row_density = 1;  // the plain lattice
   const State s = make_cell(c);
   const Scalar dp = c.wall_diameter, h = std::sqrt(3.0) / 2 * dp;
   int bottom = 0;
@@ -167,6 +169,7 @@ TEST(ShearCell, DenseRowsBesideTheSplitAddSpheresOnlyThere) {
   SceneConfig c;
   c.size = Vec3(5, 25, 20);
   c.wall_lattice = "triangular";
+  c.split_row_density = 1;
   const std::size_t plain = make_cell(c).num_spheres();
   c.split_row_density = 3;
   const State s = make_cell(c);
@@ -194,6 +197,7 @@ TEST(ShearCell, SplitRowDensityOneIsThePlainLatticeInItsOrder) {
     SceneConfig c;
     c.size = Vec3(5, 25, 20);
     c.wall_lattice = lattice;
+    c.split_row_density = 1;
     const State s = make_cell(c);
     const Scalar dp = c.wall_diameter, ywall = c.cell_length()[1] / 2, Lx = c.cell_length()[0];
     const bool tri = c.wall_lattice == "triangular";

@@ -178,10 +178,11 @@ TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
   for (std::string l; std::getline(in, l);) lines.push_back(l);
   ASSERT_EQ(lines.size(), 8u);  // the run, its step's accuracy, the columns, t = 0 ... 0.3, the wall time
   EXPECT_EQ(lines[0].rfind("lsc-shear " + out + ": chain of 1, 150 particles", 0), 0u) << lines[0];
-  for (const char* what : {"mu = 0.3", "dt = ", "(bound ", "threads", "t = 0 -> 0.3 s"})
+  for (const char* what : {"mu = 0.3", "dt = ", "(bound ", "; 15 steps per contact, the shape's default)",
+                           "threads", "t = 0 -> 0.3 s"})
     EXPECT_NE(lines[0].find(what), std::string::npos) << what << " in " << lines[0];
   // The default step is the smallest spheres' elastic contact time at the
-  // reference speed over run.steps_per_contact (20): the damped impact
+  // reference speed over the spheres' 15 steps per contact: the damped impact
   // lasts longer, and its steps are its contact time over the step.
   int steps = 0;
   double restitution = 0, tc = 0, dt = 0;
@@ -193,7 +194,7 @@ TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
       3)
       << lines[1];
   ASSERT_EQ(std::sscanf(lines[0].c_str() + lines[0].find("dt = "), "dt = %lf", &dt), 1) << lines[0];
-  EXPECT_GE(steps, 20) << lines[1];
+  EXPECT_GE(steps, 15) << lines[1];
   EXPECT_NEAR(steps, tc / dt, 1.0) << lines[1];
   EXPECT_GT(restitution, 0.0);
   EXPECT_LT(restitution, 1.0);
@@ -320,7 +321,7 @@ TEST(Shear, PhysicsOverridesTakeEffectAndAreRecorded) {
   for (const std::string flag :
        {"--set particles.aspect_ratio=5", "--set particles.count=10", "--set particles.seed=9",
         "--set cell.size=[6,7,9]", "--set cell.wall_diameter=0.009", "--set particles.spread=0.1",
-        "--set fill.min_time=0.5", "--set cell.wall_lattice=triangular", "--set cell.split_row_density=3"}) {
+        "--set fill.min_time=0.5", "--set cell.wall_lattice=square", "--set cell.split_row_density=1"}) {
     EXPECT_EQ(sh(common + " " + flag + " -o " + at("refused.h5")), kExitUsage) << flag;
     const std::string key = flag.rfind("--set ", 0) == 0 ? flag.substr(6, flag.find('=') - 6) : "particles.";
     EXPECT_NE(last_stderr().find(key), std::string::npos) << flag << ": " << last_stderr();
