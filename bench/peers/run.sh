@@ -196,8 +196,8 @@ every = [x for v in lat.values() for x in v]
 print(f"cross-core ns: one cache line from one core to the other just before each timed run "
       f"(lsc_core_latency), {min(every):.0f}-{max(every):.0f} ns in this run; threads sharing data gain "
       f"less where it is large (docs/performance.md)")
-print(f"default dt: lsc's own rule (20 steps per contact of the smallest sphere at 1 m/s); the peers at the "
-      f"step of their inputs, {dt:g} s")
+print(f"default dt: lsc's own rule (the shape's steps per contact of the smallest sphere at 1 m/s: 15 for "
+      f"spheres, 10 for rods); the peers at the step of their inputs, {dt:g} s")
 def ratio(a, b):
     return med[a] / med[b] if a in med and b in med else float("nan")
 def per_sim_s(key):  # wall seconds per simulated second at the code's own default step
