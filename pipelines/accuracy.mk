@@ -14,8 +14,10 @@
 ACC_SCENE ?= $(SHARE)pipelines/quick.toml
 ACC_MU    ?= 0.4
 
-# The quick study's configuration (20 steps per contact, E = 10 MPa, x
-# length 5 d_p): a member of every sweep below, run once.
+# The quick study's configuration (the default step, E = 10 MPa, x length
+# 5 d_p): a member of every sweep below, run once. (The committed sweeps,
+# data/accuracy/, ran it at 20 steps per contact, the default then; today's
+# default takes the shape's, 15 for spheres.)
 base.ars := 1
 base.seeds := 1 2 3
 
