@@ -104,14 +104,21 @@ struct SceneFlags {
     integer("--count", "particles.count", count);
     integer("--seed", "particles.seed", seed);
     integer("--threads", "run.threads", threads);
+    // run.steps_per_contact = 0: the shape's, written out by the stages
+    // that integrate, so that their files record the steps they ran with
+    // and they compare numbers (an analysis stage keeps its input's value).
+    if (integrates && c.step_rule.steps_per_contact == 0)
+      c.step_rule.steps_per_contact = steps_per_contact(c);
     c.validate(integrates);
     if (c.threads > 0) omp_set_num_threads(c.threads);
     return c;
   }
 
   // With --print-settings: prints stage_stamp of the scene and the overrides
-  // (no input read), then `extra` (lines for the program's own flags that
-  // change its output), and returns true: the program then exits.
+  // (no input read: a stage whose shape comes from its input is told the
+  // case's by --set particles.aspect_ratio, as Makefile.runs does, for the
+  // shape's step and its bound), then `extra` (lines for the program's own
+  // flags that change its output), and returns true: the program then exits.
   bool print_stamp(Stage s, const std::string& extra = "", bool integrates = true) const {
     if (!print_settings) return false;
     const SceneConfig c = resolve(s, "", "", integrates);

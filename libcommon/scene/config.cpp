@@ -210,7 +210,6 @@ SceneConfig parse_stored_config(const std::string& text, const std::string& orig
   if (!root["cell"]["wall_lattice"]) c.wall_lattice = "square";
   if (!root["cell"]["split_row_density"]) c.split_row_density = 1;
   if (!root["run"]["max_overlap"]) c.max_overlap = 0.5;
-  if (!root["run"]["steps_per_contact"]) c.step_rule.steps_per_contact = 20;
   return c;
 }
 
@@ -615,7 +614,7 @@ TimeStepPlan plan_time_step(const SceneConfig& c, const StepRadii& r) {
   if (dt == 0 && rule > b.bound.dt)
     throw UsageError(
         fmt::format("the default time step {:.4g} s exceeds the stability bound {}; raise "
-                    "run.steps_per_contact, or check {}",
+                    "run.steps_per_contact, lower run.max_overlap, or check {}",
                     rule, b.describe(),
                     c.material.law == ContactLaw::linear ? "material.stiffness and material.restitution"
                                                          : "material.damping and material.youngs"));

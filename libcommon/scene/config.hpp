@@ -185,8 +185,8 @@ SceneConfig parse_config(const std::string& toml_text, const std::string& origin
 // A configuration stored in a file (its /config: to_toml, every key). A
 // key the file lacks (made before the setting) reads as what the programs
 // ran then, not today's default: run.precision "double", cell.wall_lattice
-// "square", cell.split_row_density 1, run.max_overlap 0.5,
-// run.steps_per_contact 20.
+// "square", cell.split_row_density 1, run.max_overlap 0.5 (every file has
+// run.steps_per_contact: the key is as old as the stored configuration).
 SceneConfig parse_stored_config(const std::string& toml_text, const std::string& origin);
 SceneConfig load_config(const std::string& path);
 // Sets one value by its dotted key ("material.friction") from TOML value

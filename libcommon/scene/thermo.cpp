@@ -56,10 +56,7 @@ std::string run_header(const std::string& program, const std::string& output, co
                : fmt::format(" (walls: k_n = {:g} N/m, e = {:g}, mu = {:g})", w.stiffness, w.restitution,
                              w.friction);
   if (c.precision == "mixed") law += ", the pair loop in float (run.precision = \"mixed\")";
-  const std::string rule =
-      c.dt > 0 ? "run.dt"
-               : fmt::format("{:g} steps per contact{}", steps_per_contact(c),
-                             c.step_rule.steps_per_contact > 0 ? "" : ", the shape's default");
+  const std::string rule = c.dt > 0 ? "run.dt" : fmt::format("{:g} steps per contact", steps_per_contact(c));
   return fmt::format(
       "{} {}: {} of {}, {} particles ({} spheres), {} wall spheres, mu = {:g}, {}, "
       "dt = {:.4g} s (bound {:.4g} s; {}), {} threads, t = {:g} -> {:g} s",

@@ -105,4 +105,19 @@ if mk SHEAR_SET="--set shear.output_interval=0.025" SET="--set coarsegrain.windo
 fi
 grep -q "outside the run (0-0.3 s" "$runs/bad.log" || { cat "$runs/bad.log"; fail "no message naming the run's span"; }
 ran "$runs/bad.log"
+
+# The stamps know the case's shape (its default step, 10 steps per contact
+# for rods, and the step's bound): a rod shear whose bound refuses that
+# step stops make before any stage runs.
+if make -f Makefile.runs --no-print-directory BUILD="$build" SCENE=pipelines/quick.toml RUNS="$runs/q5" ARS=5 \
+  MUS=0.4 SEEDS=1 THREADS=1 SHEAR_SET="--set run.max_overlap=0.5" "$runs/q5/AR5_mu0.4/seed1/sheared.h5" \
+  > "$runs/rods.log" 2>&1; then
+  fail "a rod shear beyond its step bound was accepted"
+fi
+grep -q "exceeds the stability bound" "$runs/rods.log" || { cat "$runs/rods.log"; fail "no message naming the bound"; }
+[ ! -e "$runs/q5/AR5_mu0.4/seed1/particles.h5" ] || fail "a stage ran before the refused shear's stamp"
+make -n -f Makefile.runs --no-print-directory BUILD="$build" SCENE=pipelines/quick.toml RUNS="$runs/q5" ARS=5 \
+  MUS=0.4 SEEDS=1 "$runs/q5/AR5_mu0.4/seed1/filled.h5" > "$runs/rods2.log" 2>&1 || { cat "$runs/rods2.log"; fail "make -n fill"; }
+grep -q "run.steps_per_contact = 10" "$runs/q5/AR5_mu0.4/seed1/filled.h5.settings" ||
+  fail "the rods' fill stamp does not hold their 10 steps per contact"
 echo "1 passed, 0 failed"

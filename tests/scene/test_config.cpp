@@ -350,25 +350,23 @@ TEST(Config, AStoredConfigWithoutPrecisionRanInDouble) {
   EXPECT_EQ(parse_stored_config(text, "new file").precision, "mixed");
 }
 
-// So did the wall, the overlap guard and the step of files made before
-// their keys: a stored configuration lacking them reads what ran then.
-TEST(Config, AStoredConfigWithoutTheWallAndStepKeysReadsTheirOldValues) {
+// So did the wall and the overlap guard of files made before their keys:
+// a stored configuration lacking them reads what ran then.
+TEST(Config, AStoredConfigWithoutTheWallAndGuardKeysReadsTheirOldValues) {
   const std::string text = default_config().to_toml();
   std::string old;
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);)
     if (line.rfind("wall_lattice = ", 0) != 0 && line.rfind("split_row_density = ", 0) != 0 &&
-        line.rfind("max_overlap = ", 0) != 0 && line.rfind("steps_per_contact = ", 0) != 0)
+        line.rfind("max_overlap = ", 0) != 0)
       old += line + "\n";
   const SceneConfig was = parse_stored_config(old, "old file"), now = parse_stored_config(text, "new file");
   EXPECT_EQ(was.wall_lattice, "square");
   EXPECT_EQ(was.split_row_density, 1);
   EXPECT_EQ(was.max_overlap, 0.5);
-  EXPECT_EQ(was.step_rule.steps_per_contact, 20);
   EXPECT_EQ(now.wall_lattice, "triangular");
   EXPECT_EQ(now.split_row_density, 3);
   EXPECT_EQ(now.max_overlap, 0.25);
-  EXPECT_EQ(now.step_rule.steps_per_contact, 0);
 }
 
 // run.steps_per_contact = 0 (the default) takes the shape's: 15 for

@@ -178,8 +178,8 @@ TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
   for (std::string l; std::getline(in, l);) lines.push_back(l);
   ASSERT_EQ(lines.size(), 8u);  // the run, its step's accuracy, the columns, t = 0 ... 0.3, the wall time
   EXPECT_EQ(lines[0].rfind("lsc-shear " + out + ": chain of 1, 150 particles", 0), 0u) << lines[0];
-  for (const char* what : {"mu = 0.3", "dt = ", "(bound ", "; 15 steps per contact, the shape's default)",
-                           "threads", "t = 0 -> 0.3 s"})
+  for (const char* what :
+       {"mu = 0.3", "dt = ", "(bound ", "; 15 steps per contact)", "threads", "t = 0 -> 0.3 s"})
     EXPECT_NE(lines[0].find(what), std::string::npos) << what << " in " << lines[0];
   // The default step is the smallest spheres' elastic contact time at the
   // reference speed over the spheres' 15 steps per contact: the damped impact
@@ -204,6 +204,9 @@ TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
   const h5::File f = open_checked(out, "snapshots");
   const Series se = SnapshotReader(f).series();
   const SceneConfig c = parse_config(read_provenance(f).config_toml, out);
+  // The file records the steps per contact it ran with (the spheres' 15),
+  // not the 0 that asks for the shape's.
+  EXPECT_EQ(c.step_rule.steps_per_contact, 15);
   int on_series = 0;
   for (int k = 0; k <= 3; ++k) {
     double t = 0, strain = 0, ekin = 0;
