@@ -16,7 +16,7 @@ struct FilledBed {
 
 inline FilledBed read_sheared_bed(const std::string& path) {
   const h5::File f = open_checked(path, "state");
-  FilledBed b{read_state(f.open_group("state")), parse_config(read_provenance(f).config_toml, path)};
+  FilledBed b{read_state(f.open_group("state")), parse_stored_config(read_provenance(f).config_toml, path)};
   set_wall_velocities(b.state, b.config.shear_speed);
   return b;
 }

@@ -14,10 +14,15 @@
 ACC_SCENE ?= $(SHARE)pipelines/quick.toml
 ACC_MU    ?= 0.4
 
-# The quick study's configuration (the default step, E = 10 MPa, x length
-# 5 d_p): a member of every sweep below, run once. (The committed sweeps,
-# data/accuracy/, ran it at 20 steps per contact, the default then; today's
-# default takes the shape's, 15 for spheres.)
+# The sweeps on ACC_SCENE (and accuracy-quick's) run on the wall and step
+# they were measured with, the defaults before 2026-12-24: the square
+# lattice, 20 steps per contact, the overlap guard at half a radius (every
+# stage; a point's own flags come after and win). So a rerun reproduces
+# data/accuracy/, and each sweep moves one setting from one base.
+ACC_PIN := --set cell.wall_lattice=square --set cell.split_row_density=1 --set run.steps_per_contact=20 \
+  --set run.max_overlap=0.5
+# The quick study's configuration (E = 10 MPa, x length 5 d_p) with ACC_PIN:
+# a member of every sweep below, run once.
 base.ars := 1
 base.seeds := 1 2 3
 

@@ -186,10 +186,12 @@ Scalar column_mean(const std::vector<Scalar>& f, int nz, const Column& col, RowR
 MeanSpread tile_spread(const std::vector<Scalar>& y_edges, const std::vector<Scalar>& profile,
                        const SceneConfig& cfg) {
   if (profile.empty() || profile.size() + 1 != y_edges.size()) return {};
-  const Scalar width = cfg.column_width;
-  const int k_max = int(std::floor((cfg.position_b - cfg.position_a - width) / width + 1e-9));
+  const Scalar width = cfg.column_width, a = cfg.position_a, b = cfg.position_b;
+  // Centres a + k width, each tile clear of B's columns at -b and +b.
+  const int k_lo = -int(std::floor((b + a - width) / width + 1e-9)),
+            k_hi = int(std::floor((b - a - width) / width + 1e-9));
   std::vector<Scalar> tiles;
-  for (int k = -k_max; k <= k_max; ++k)
+  for (int k = k_lo; k <= k_hi; ++k)
     tiles.push_back(column_mean(profile, 1, make_column(y_edges, cfg.position_a + k * width, width), {0, 1}));
   return mean_spread(tiles);
 }
@@ -398,6 +400,7 @@ void paired_statistics(Profiles& p) {
   // its error) and the window's change from it.
   const MeanSpread tiles = tile_spread(p.y_edges, p.sigma_zz_start, p.cfg);
   const Scalar start_sd = tiles.sem * std::sqrt(Scalar(tiles.n));  // NaN without the profile
+  if (p.A.stress.empty()) return;                                  // no snapshot: nothing to compare with
   p.sigma_zz_A_start = Estimate{p.A.stress[0][2], start_sd, 0, start_sd, kNaN, tiles.n};
   std::vector<Scalar> zz = p.A.stress_component(2);
   for (Scalar& v : zz) v -= p.A.stress[0][2];

@@ -134,8 +134,8 @@ Scalar column_mean(const std::vector<Scalar>& f, int nz, const Column& col, RowR
                    int comp = 0);
 
 // The spread between columns of one width that tile the bed between B's
-// columns: centres position_a + k width for |k width| <= position_b -
-// position_a - width (clear of B), each the overlap-weighted mean of a
+// columns: centres position_a + k width, each tile clear of B's columns at
+// -+position_b (edges within them), each the overlap-weighted mean of a
 // profile <f>_z(y) on the grid y_edges. In the filled bed (before any
 // shear) every tile is another sample of what the column at A holds, so
 // the tiles' sample standard deviation (MeanSpread::sem * sqrt(n)) is the

@@ -123,6 +123,17 @@ TEST(Profiles, TileSpreadIsTheSampleStdOfTheTilesBetweenB) {
   EXPECT_NEAR(s.sem * std::sqrt(7.0), std::sqrt(ss / 6), 1e-12);
   // No profile (a file written before it): no tiles.
   EXPECT_EQ(tile_spread(ye, {}, cfg).n, 0);
+  // A off the centre: the tiles go from A to either B, clear of both
+  // (centres -0.05 .. 0.05 for A at -0.01: cells 4-5 .. 14-15; a tile at
+  // -0.07 would reach into B's column at -0.09 .. -0.07).
+  cfg.position_a = -0.01;
+  std::vector<Scalar> u;
+  for (int c = 4; c <= 14; c += 2) u.push_back(0.5 * (prof[c] + prof[c + 1]));
+  Scalar mu = 0;
+  for (Scalar v : u) mu += v / Scalar(u.size());
+  const MeanSpread off = tile_spread(ye, prof, cfg);
+  EXPECT_EQ(off.n, 6);
+  EXPECT_NEAR(off.mean, mu, 1e-12);
 }
 
 TEST(Profiles, SurfaceProfileIsTheHalfBulkHeightPerColumn) {
