@@ -66,9 +66,10 @@ struct SceneConfig {
   // within it is stable by the bound. At most kMaxOverlapFraction (0.5,
   // which files written before the setting existed had: parse_stored_config).
   // The default, a quarter radius, is twice the largest overlap the SPEC
-  // and shape studies' fills and shears reached on the triangular wall
-  // (0.11 of a radius, docs/accuracy.md); the square lattice at the split
-  // pinches rods to 0.47 of a radius in transients (docs/reliability.md).
+  // and shape studies' fills and shears reached on the triangular wall with
+  // dense rows beside the split (0.11 of a radius); the square lattice at
+  // the split pinches rods to 0.47 of a radius in transients (both:
+  // docs/reliability.md).
   Scalar max_overlap = 0.25;
   // [fill]
   Scalar fill_max_time = 5.0, fill_min_time = 0.2, fill_kinetic_tolerance = 1e-5, fill_check_interval = 0.01;
