@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "libcommon/base/cli.hpp"
 #include "libcommon/scene/config.hpp"
@@ -338,12 +339,22 @@ TEST(Config, StifferWallsBoundTheStepAndShortenTheDefault) {
 // A file made before run.precision existed ran in double: its stored
 // configuration lacks the key and reads as "double", where a scene file
 // without it takes today's default.
-TEST(Config, AStoredConfigWithoutPrecisionRanInDouble) {
-  const std::string text = default_config().to_toml();
-  std::string old;
+namespace {
+// `text` less its lines that set one of `keys` (a file made before them).
+std::string without_keys(const std::string& text, const std::vector<std::string>& keys) {
+  std::string out;
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);)
-    if (line.rfind("precision = ", 0) != 0) old += line + "\n";
+    if (std::none_of(keys.begin(), keys.end(),
+                     [&](const std::string& k) { return line.rfind(k + " = ", 0) == 0; }))
+      out += line + "\n";
+  return out;
+}
+}  // namespace
+
+TEST(Config, AStoredConfigWithoutPrecisionRanInDouble) {
+  const std::string text = default_config().to_toml();
+  const std::string old = without_keys(text, {"precision"});
   ASSERT_NE(old, text);
   EXPECT_EQ(parse_stored_config(old, "old file").precision, "double");
   EXPECT_EQ(parse_config(old, "scene").precision, "mixed");
@@ -354,12 +365,7 @@ TEST(Config, AStoredConfigWithoutPrecisionRanInDouble) {
 // a stored configuration lacking them reads what ran then.
 TEST(Config, AStoredConfigWithoutTheWallAndGuardKeysReadsTheirOldValues) {
   const std::string text = default_config().to_toml();
-  std::string old;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("wall_lattice = ", 0) != 0 && line.rfind("split_row_density = ", 0) != 0 &&
-        line.rfind("max_overlap = ", 0) != 0)
-      old += line + "\n";
+  const std::string old = without_keys(text, {"wall_lattice", "split_row_density", "max_overlap"});
   const SceneConfig was = parse_stored_config(old, "old file"), now = parse_stored_config(text, "new file");
   EXPECT_EQ(was.wall_lattice, "square");
   EXPECT_EQ(was.split_row_density, 1);
