@@ -2,6 +2,7 @@
 // periodic boundary and after bodies wrap.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
 #include "libcommon/engine/simulation.hpp"
@@ -28,9 +29,21 @@ TEST(NeighborList, EqualsBruteForceWithPeriodicImages) {
     const auto bf = brute_force_pairs(s, nl.skin);
     const std::set<std::pair<int32_t, int32_t>> expected(bf.begin(), bf.end());
     EXPECT_EQ(list_pairs(nl), expected);
-    // Some pairs cross a periodic boundary (non-zero image shift).
+    // Each pair's shift is whole periods on the periodic axes (to
+    // rounding) and gives the nearest image; some pairs cross a periodic
+    // boundary.
+    const Vec3 len = s.domain.length();
     int crossing = 0;
-    for (const Vec3& sh : nl.shift) crossing += sh.norm() > 0;
+    for (std::size_t i = 0; i + 1 < nl.row.size(); ++i)
+      for (int32_t p = nl.row[i]; p < nl.row[i + 1]; ++p) {
+        const Vec3 raw = s.spheres.x[i] - s.spheres.x[nl.col[p]], sh = nl.shift[p];
+        for (int a = 0; a < 3; ++a) {
+          const double k = std::round(raw[a] / len[a]);
+          EXPECT_NEAR(sh[a], s.domain.periodic[a] ? k * len[a] : 0.0, 1e-15) << "pair " << p << " axis " << a;
+        }
+        EXPECT_LT(((raw - sh) - minimum_image(raw, s.domain)).norm(), 1e-12);
+        crossing += sh.norm() > 0;
+      }
     EXPECT_GT(crossing, 0);
     // Spheres of one body never appear.
     for (std::size_t i = 0; i + 1 < nl.row.size(); ++i)
