@@ -44,7 +44,10 @@ ContactLaw parse_law(const std::string& name, const std::string& where) {
 }
 
 Scalar impact_overlap(const Material& m, Scalar m_star, Scalar r_star, Scalar v) {
-  return with_law(m, [&](const auto& law) { return law.impact_overlap(m_star, r_star, v); });
+  return impact_overlap(m, m, m_star, r_star, v);
+}
+Scalar impact_overlap(const Material& a, const Material& b, Scalar m_star, Scalar r_star, Scalar v) {
+  return with_law(a, b, [&](const auto& law) { return law.impact_overlap(m_star, r_star, v); });
 }
 Scalar contact_time(const Material& m, Scalar m_star, Scalar r_star, Scalar v) {
   return contact_time(m, m, m_star, r_star, v);

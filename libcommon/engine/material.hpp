@@ -112,6 +112,7 @@ ContactLaw parse_law(const std::string& name, const std::string& where);
 // bound at overlap xi.
 // (contact_time and step_bound of a and b: a sphere of a against one of b, as mix.)
 Scalar impact_overlap(const Material& m, Scalar m_star, Scalar r_star, Scalar v);
+Scalar impact_overlap(const Material& a, const Material& b, Scalar m_star, Scalar r_star, Scalar v);
 Scalar contact_time(const Material& m, Scalar m_star, Scalar r_star, Scalar v);
 Scalar contact_time(const Material& a, const Material& b, Scalar m_star, Scalar r_star, Scalar v);
 StepBound step_bound(const Material& m, Scalar m_star, Scalar r_star, Scalar xi);

@@ -2,6 +2,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "libcommon/base/cli.hpp"
@@ -18,22 +19,24 @@ namespace {
 // needs more than kMaxSteps steps. Returns the step limit of the run.
 int64_t check_collision(const CollisionSetup& c, Scalar dt, Scalar gap) {
   constexpr int64_t kMaxSteps = 20000000;
-  const Scalar R = c.radius;
-  const Scalar m_star = c.material.density * 4.0 / 3.0 * kPi * R * R * R / 2, r_star = R / 2;
+  const Scalar R = c.radius, Rw = c.wall ? c.wall_radius : R;
+  const Material& other = c.wall ? *c.wall : c.material;
+  const Scalar mass = c.material.density * 4.0 / 3.0 * kPi * R * R * R;
+  const Scalar m_star = c.wall ? mass : mass / 2, r_star = R * Rw / (R + Rw);
   const Scalar vn = c.speed * std::cos(c.angle_deg * kPi / 180);
-  const Scalar xi_impact = impact_overlap(c.material, m_star, r_star, vn);
-  if (xi_impact > kMaxOverlapFraction * R)
+  const Scalar xi_impact = impact_overlap(c.material, other, m_star, r_star, vn);
+  if (xi_impact > kMaxOverlapFraction * std::min(R, Rw))
     throw UsageError(
         fmt::format("--speed {:.4g} m/s: the {} overlap would reach {:.3g} R (limit {:g} R); "
                     "the contact law does not hold there",
                     c.speed, law_name(c.material.law), xi_impact / R, kMaxOverlapFraction));
-  const StepBound b = step_bound(c.material, m_star, r_star, xi_impact);
+  const StepBound b = step_bound(c.material, other, m_star, r_star, xi_impact);
   if (dt > b.dt)
     throw UsageError(fmt::format("{} {:.4g} s exceeds the stability bound {:.4g} s of this impact ({}); {}",
                                  c.dt > 0 ? "--dt" : "the default step", dt, b.dt,
                                  b.damping_limited ? "the damping rate, 1/gamma" : "1/omega",
                                  c.dt > 0 ? "lower --dt" : "the default rule ignores damping: give --dt"));
-  const Scalar tc = contact_time(c.material, m_star, r_star, vn);
+  const Scalar tc = contact_time(c.material, other, m_star, r_star, vn);
   const Scalar steps = (tc + 2 * gap / vn) / dt;
   if (steps > kMaxSteps)
     throw UsageError(fmt::format("the collision would take {:.3g} steps (limit {:.3g}); raise --dt", steps,
@@ -47,19 +50,31 @@ CollisionResult simulate_collision(const CollisionSetup& c) {
   State s;
   s.material = c.material;
   if (!c.friction) s.material.friction = 0;
-  const Scalar R = c.radius;
-  s.domain.lo = Vec3(-20 * R, -20 * R, -20 * R);
-  s.domain.hi = Vec3(20 * R, 20 * R, 20 * R);
+  const Scalar R = c.radius, Rw = c.wall ? c.wall_radius : R;
+  if (c.wall) {
+    if (!(Rw > 0)) throw UsageError("collision on a wall: the wall sphere's radius must be positive");
+    Material w = *c.wall;
+    if (!c.friction) w.friction = 0;
+    s.wall_material = walls_if_different(s.material, w);
+  }
+  s.domain.lo = Vec3::Constant(-20 * std::max(R, Rw));
+  s.domain.hi = Vec3::Constant(20 * std::max(R, Rw));
   s.domain.periodic = {false, false, false};
-  // Sphere 0 at -x moving +x, sphere 1 at +x; the impact parameter sets the
-  // angle between the relative velocity and the line of centres.
+  // Sphere 0 at -x moving +x, sphere 1 at +x (moving -x, or a fixed wall
+  // sphere); the impact parameter sets the angle between the relative
+  // velocity and the line of centres.
   const Scalar a = c.angle_deg * kPi / 180;
   const Vec3 vrel = c.speed * Vec3(std::cos(a), std::sin(a), 0);
   const Scalar gap = 1e-3 * R;
   add_body(s, Vec3(-R - gap, 0, 0), Quat::Identity(), {Vec3::Zero()}, {R}, s.material.density);
-  add_body(s, Vec3(R + gap, 0, 0), Quat::Identity(), {Vec3::Zero()}, {R}, s.material.density);
-  s.bodies.v[0] = 0.5 * vrel;
-  s.bodies.v[1] = -0.5 * vrel;
+  if (c.wall) {
+    add_wall_sphere(s, Vec3(Rw + gap, 0, 0), Rw, Vec3::Zero());
+    s.bodies.v[0] = vrel;
+  } else {
+    add_body(s, Vec3(R + gap, 0, 0), Quat::Identity(), {Vec3::Zero()}, {R}, s.material.density);
+    s.bodies.v[0] = 0.5 * vrel;
+    s.bodies.v[1] = -0.5 * vrel;
+  }
   const Scalar dt = c.dt > 0 ? c.dt : default_time_step(R, s.material);
   const int64_t limit = check_collision(c, dt, gap);
   s.gravity = Vec3::Zero();
@@ -72,11 +87,11 @@ CollisionResult simulate_collision(const CollisionSetup& c) {
   // Contact = geometric overlap xi > 0; the start and end times are
   // interpolated linearly between steps for sub-step accuracy.
   bool touched = false;
-  Scalar xi_prev = 2 * R - (s.bodies.x[1] - s.bodies.x[0]).norm();
+  Scalar xi_prev = R + Rw - (s.bodies.x[1] - s.bodies.x[0]).norm();
   Scalar t_in = 0, t_out = 0;
   for (int64_t k = 0; k < limit; ++k) {
     sim.run(1);
-    const Scalar xi = 2 * R - (s.bodies.x[1] - s.bodies.x[0]).norm();
+    const Scalar xi = R + Rw - (s.bodies.x[1] - s.bodies.x[0]).norm();
     if (xi > 0) {
       if (!touched) t_in = s.time - dt * xi / (xi - xi_prev);
       touched = true;
@@ -96,7 +111,7 @@ CollisionResult simulate_collision(const CollisionSetup& c) {
   const Vec3 n0(-1, 0, 0);
   out.restitution = -v.dot(n) / vrel.dot(n0);
   // Tangential velocity of the contact point, before and after.
-  const Vec3 vc = v - (R * s.bodies.w[0] + R * s.bodies.w[1]).cross(n);
+  const Vec3 vc = v - (R * s.bodies.w[0] + Rw * s.bodies.w[1]).cross(n);
   const Vec3 vt_after = vc - vc.dot(n) * n;
   const Vec3 vt_before = vrel - vrel.dot(n0) * n0;
   out.tangential_ratio = vt_before.norm() > 0 ? vt_after.dot(vt_before) / vt_before.squaredNorm() : 0;

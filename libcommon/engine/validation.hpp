@@ -1,5 +1,7 @@
 // Canonical validation cases run through the real engine (lsc-validate).
 #pragma once
+#include <optional>
+
 #include "libcommon/engine/simulation.hpp"
 
 namespace lsc {
@@ -13,6 +15,11 @@ struct CollisionSetup {
   Scalar dt = 0;                     // 0: the engine's default time step
   bool predicted_velocities = true;  // Simulation::set_predicted_velocities
   bool mixed_precision = false;      // Simulation::set_mixed_precision
+  // A particle on a wall: sphere 1 is then a fixed wall sphere (kinematic,
+  // as the cell's walls) of this material and radius, which sphere 0 hits
+  // at `speed` (reduced mass: sphere 0's; the pair's constants: mix(material, wall)).
+  std::optional<Material> wall;
+  Scalar wall_radius = 0;  // [m], with `wall`
 };
 
 struct CollisionResult {
@@ -25,7 +32,8 @@ struct CollisionResult {
   int64_t steps;            // steps in contact
 };
 
-// Two identical free spheres hitting with relative speed `speed`.
+// Two identical free spheres hitting with relative speed `speed`, or one
+// on a wall sphere (CollisionSetup::wall).
 CollisionResult simulate_collision(const CollisionSetup& c);
 
 }  // namespace lsc

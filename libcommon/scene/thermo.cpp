@@ -72,16 +72,27 @@ std::string step_accuracy_line(const SceneConfig& c, Scalar dt, Scalar radius) {
   pair.speed = c.step_rule.reference_speed;
   pair.predicted_velocities = c.damping_velocity == "predicted";
   pair.mixed_precision = c.precision == "mixed";
-  try {
-    pair.dt = dt;
-    const CollisionResult at = simulate_collision(pair);
-    pair.dt = dt / 16;
-    const CollisionResult fine = simulate_collision(pair);
+  // The impact at dt against dt/16: steps in contact, restitution, contact time.
+  auto measure = [&](const CollisionSetup& setup) {
+    CollisionSetup at = setup, fine = setup;
+    at.dt = dt;
+    fine.dt = dt / 16;
+    const CollisionResult a = simulate_collision(at), f = simulate_collision(fine);
     return fmt::format(
-        "# step accuracy: an impact of the smallest spheres at {:g} m/s takes {} steps; restitution {:.4f} "
-        "({:+.2f} % against dt/16), contact time {:.4g} s ({:+.2f} %)",
-        pair.speed, at.steps, at.restitution, 100 * (at.restitution / fine.restitution - 1), at.contact_time,
-        100 * (at.contact_time / fine.contact_time - 1));
+        "{} steps; restitution {:.4f} ({:+.2f} % against dt/16), contact time {:.4g} s ({:+.2f} %)", a.steps,
+        a.restitution, 100 * (a.restitution / f.restitution - 1), a.contact_time,
+        100 * (a.contact_time / f.contact_time - 1));
+  };
+  try {
+    std::string line = fmt::format("# step accuracy: an impact of the smallest spheres at {:g} m/s takes {}",
+                                   pair.speed, measure(pair));
+    if (const Material w = c.walls(); walls_differ(c.material, w)) {  // the walls' own law may set the step
+      CollisionSetup on_wall = pair;
+      on_wall.wall = w;
+      on_wall.wall_radius = c.wall_diameter / 2;
+      line += "; on a wall sphere it takes " + measure(on_wall);
+    }
+    return line;
   } catch (const std::exception& e) {
     return std::string("# step accuracy: not measured (") + e.what() + ")";
   }

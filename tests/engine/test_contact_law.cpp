@@ -118,6 +118,32 @@ TEST(NormalLaw, SpecCaseRestitution) {
   EXPECT_LT(sim.restitution, 0.45);
 }
 
+// A particle on a fixed wall sphere of another material and radius (the
+// impact the step-accuracy line adds where the walls differ): the reduced
+// mass is the particle's, E* mixes both materials (paper Eq. (3)), R* both
+// radii and A_n is the wall's (mix), all written out here.
+TEST(NormalLaw, ImpactOnAWallSphereOfAnotherMaterialMatchesTheOde) {
+  for (double ew : {1e7, 1e8})
+    for (double an : {0.0, 6e-5}) {
+      CollisionSetup c = setup(2.5e-3, 3e-5, 1.0);
+      Material w = c.material;
+      w.youngs = ew;
+      w.poisson = 0.3;
+      w.damping = an;
+      c.wall = w;
+      c.wall_radius = 4e-3;
+      const Material& p = c.material;
+      const double m = 2 * effective_mass(c);  // the particle's own mass
+      const double e_star = 1 / ((1 - p.poisson * p.poisson) / p.youngs + (1 - 0.09) / ew);
+      const double r_star = 2.5e-3 * 4e-3 / 6.5e-3;
+      const OdeResult ode = integrate_normal_ode(m, 4.0 / 3.0 * e_star * std::sqrt(r_star), an, 1.0);
+      c.dt = ode.contact_time / 2000;
+      const CollisionResult sim = simulate_collision(c);
+      EXPECT_NEAR(sim.restitution, ode.restitution, 2e-4) << "E_w=" << ew << " A_n=" << an;
+      EXPECT_NEAR(sim.contact_time / ode.contact_time, 1.0, 2e-4) << "E_w=" << ew << " A_n=" << an;
+    }
+}
+
 TEST(NormalLaw, ElasticContactTimeIsHertz) {
   for (double v : {0.05, 1.0, 4.0}) {
     CollisionSetup c = setup(2.5e-3, 0.0, v);

@@ -21,12 +21,14 @@
 #include "libcommon/base/progress.hpp"
 #include "libcommon/engine/particle_template.hpp"
 #include "libcommon/engine/rigid_body.hpp"
+#include "libcommon/engine/validation.hpp"
 #include "libcommon/io/h5.hpp"
 #include "libcommon/io/schema.hpp"
 #include "libcommon/scene/config.hpp"
 #include "libcommon/scene/shear_cell.hpp"
 #include "libcommon/scene/stages.hpp"
 #include "libcommon/scene/steady.hpp"
+#include "libcommon/scene/thermo.hpp"
 #include "tool_runs.hpp"
 
 using namespace lsc;
@@ -164,6 +166,44 @@ TEST(Shear, ParticlesTouchingEachWallMoveWithIt) {
 
 // Every physics override of lsc-shear changes what the engine integrates and
 // is what the output records; settings fixed by the fill are refused.
+// Where the walls' material differs, the step-accuracy line also measures
+// a smallest sphere on a wall sphere: the engine's own impact at that step
+// (undamped walls here, so an almost elastic one).
+TEST(Thermo, TheStepAccuracyLineMeasuresTheImpactOnWallsOfAnotherMaterial) {
+  SceneConfig c;
+  const double dt = 2e-5, r = 2.5e-3;
+  const std::string same = step_accuracy_line(c, dt, r);
+  EXPECT_EQ(same.find("wall"), std::string::npos) << same;
+  c.wall_material["youngs"] = 1e8;
+  c.wall_material["damping"] = 0;
+  const std::string line = step_accuracy_line(c, dt, r);
+  int steps = 0, wall_steps = 0;
+  double wall_e = 0;
+  ASSERT_EQ(std::sscanf(line.c_str(),
+                        "# step accuracy: an impact of the smallest spheres at 1 m/s takes %d steps", &steps),
+            1)
+      << line;
+  const auto at = line.find("; on a wall sphere it takes ");
+  ASSERT_NE(at, std::string::npos) << line;
+  ASSERT_EQ(std::sscanf(line.c_str() + at, "; on a wall sphere it takes %d steps; restitution %lf",
+                        &wall_steps, &wall_e),
+            2)
+      << line;
+  EXPECT_GT(steps, 10) << line;
+  EXPECT_GT(wall_e, 0.95) << line;
+  CollisionSetup on_wall;
+  on_wall.radius = r;
+  on_wall.material = c.material;
+  on_wall.speed = 1.0;
+  on_wall.mixed_precision = c.precision == "mixed";
+  on_wall.wall = c.walls();
+  on_wall.wall_radius = c.wall_diameter / 2;
+  on_wall.dt = dt;
+  const CollisionResult direct = simulate_collision(on_wall);
+  EXPECT_EQ(direct.steps, wall_steps);
+  EXPECT_NEAR(direct.restitution, wall_e, 1e-4);
+}
+
 TEST(Shear, WritesAThermoLogThatAgreesWithTheSeries) {
   make_filled();
   const std::string out = at("thermo.h5");
