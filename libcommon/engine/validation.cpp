@@ -27,9 +27,9 @@ int64_t check_collision(const CollisionSetup& c, Scalar dt, Scalar gap) {
   const Scalar xi_impact = impact_overlap(c.material, other, m_star, r_star, vn);
   if (xi_impact > kMaxOverlapFraction * std::min(R, Rw))
     throw UsageError(
-        fmt::format("--speed {:.4g} m/s: the {} overlap would reach {:.3g} R (limit {:g} R); "
-                    "the contact law does not hold there",
-                    c.speed, law_name(c.material.law), xi_impact / R, kMaxOverlapFraction));
+        fmt::format("--speed {:.4g} m/s: the {} overlap would reach {:.3g} R (limit {:g} R, of the smaller "
+                    "radius); the contact law does not hold there",
+                    c.speed, law_name(c.material.law), xi_impact / std::min(R, Rw), kMaxOverlapFraction));
   const StepBound b = step_bound(c.material, other, m_star, r_star, xi_impact);
   if (dt > b.dt)
     throw UsageError(fmt::format("{} {:.4g} s exceeds the stability bound {:.4g} s of this impact ({}); {}",
