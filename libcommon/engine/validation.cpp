@@ -53,6 +53,7 @@ CollisionResult simulate_collision(const CollisionSetup& c) {
   const Scalar R = c.radius, Rw = c.wall ? c.wall_radius : R;
   if (c.wall) {
     if (!(Rw > 0)) throw UsageError("collision on a wall: the wall sphere's radius must be positive");
+    if (!(c.dt > 0)) throw UsageError("collision on a wall: give the step (the default rule is a pair's)");
     Material w = *c.wall;
     if (!c.friction) w.friction = 0;
     s.wall_material = walls_if_different(s.material, w);

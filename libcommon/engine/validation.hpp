@@ -7,12 +7,12 @@
 namespace lsc {
 
 struct CollisionSetup {
-  Scalar radius = 2.5e-3;  // both spheres [m]
+  Scalar radius = 2.5e-3;  // both spheres, or the particle on a wall [m]
   Material material;       // friction ignored unless `friction` is set
   Scalar speed = 2.0;      // relative impact speed [m/s]
   Scalar angle_deg = 0;    // impact angle from the line of centres (oblique impact)
   bool friction = false;
-  Scalar dt = 0;                     // 0: the engine's default time step
+  Scalar dt = 0;                     // 0: the engine's default time step (not on a wall)
   bool predicted_velocities = true;  // Simulation::set_predicted_velocities
   bool mixed_precision = false;      // Simulation::set_mixed_precision
   // A particle on a wall: sphere 1 is then a fixed wall sphere (kinematic,
@@ -25,7 +25,7 @@ struct CollisionSetup {
 struct CollisionResult {
   Scalar restitution;       // -v_n(after) / v_n(before)
   Scalar tangential_ratio;  // v_t(after) / v_t(before) at the contact point (oblique)
-  Scalar spin;              // |omega| of sphere 1 after the impact [1/s]
+  Scalar spin;              // |omega| of sphere 0 after the impact [1/s]
   Scalar contact_time;      // [s]
   Scalar max_overlap;       // [m]
   Scalar dt;                // [s]

@@ -65,37 +65,42 @@ std::string run_header(const std::string& program, const std::string& output, co
       omp_get_max_threads(), s.time, t_end);
 }
 
-std::string step_accuracy_line(const SceneConfig& c, Scalar dt, Scalar radius) {
+std::string step_accuracy_line(const SceneConfig& c, Scalar dt, Scalar radius, Scalar wall_radius) {
   CollisionSetup pair;
   pair.radius = radius;
   pair.material = c.material;
   pair.speed = c.step_rule.reference_speed;
   pair.predicted_velocities = c.damping_velocity == "predicted";
   pair.mixed_precision = c.precision == "mixed";
-  // The impact at dt against dt/16: steps in contact, restitution, contact time.
+  // The impact at dt against dt/16: steps in contact, restitution, contact
+  // time; or why it was not measured.
   auto measure = [&](const CollisionSetup& setup) {
-    CollisionSetup at = setup, fine = setup;
-    at.dt = dt;
-    fine.dt = dt / 16;
-    const CollisionResult a = simulate_collision(at), f = simulate_collision(fine);
-    return fmt::format(
-        "{} steps; restitution {:.4f} ({:+.2f} % against dt/16), contact time {:.4g} s ({:+.2f} %)", a.steps,
-        a.restitution, 100 * (a.restitution / f.restitution - 1), a.contact_time,
-        100 * (a.contact_time / f.contact_time - 1));
-  };
-  try {
-    std::string line = fmt::format("# step accuracy: an impact of the smallest spheres at {:g} m/s takes {}",
-                                   pair.speed, measure(pair));
-    if (const Material w = c.walls(); walls_differ(c.material, w)) {  // the walls' own law may set the step
-      CollisionSetup on_wall = pair;
-      on_wall.wall = w;
-      on_wall.wall_radius = c.wall_diameter / 2;
-      line += "; on a wall sphere it takes " + measure(on_wall);
+    try {
+      CollisionSetup at = setup, fine = setup;
+      at.dt = dt;
+      fine.dt = dt / 16;
+      const CollisionResult a = simulate_collision(at), f = simulate_collision(fine);
+      return fmt::format(
+          "takes {} steps; restitution {:.4f} ({:+.2f} % against dt/16), contact time {:.4g} s ({:+.2f} %)",
+          a.steps, a.restitution, 100 * (a.restitution / f.restitution - 1), a.contact_time,
+          100 * (a.contact_time / f.contact_time - 1));
+    } catch (const std::exception& e) {
+      return std::string("not measured (") + e.what() + ")";
     }
-    return line;
-  } catch (const std::exception& e) {
-    return std::string("# step accuracy: not measured (") + e.what() + ")";
+  };
+  std::string line = fmt::format("# step accuracy: an impact of the smallest spheres at {:g} m/s {}",
+                                 pair.speed, measure(pair));
+  // Walls whose normal law differs (not friction alone, which a head-on
+  // impact does not feel) have their own contact time and bound.
+  Material w = c.walls();
+  w.friction = c.material.friction;
+  if (walls_differ(c.material, w)) {
+    CollisionSetup on_wall = pair;
+    on_wall.wall = w;
+    on_wall.wall_radius = wall_radius;
+    line += "; on a wall sphere it " + measure(on_wall);
   }
+  return line;
 }
 
 std::string thermo_header() {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "libcommon/base/cli.hpp"
 #include "libcommon/engine/contact_law.hpp"
 #include "libcommon/engine/simulation.hpp"
 #include "libcommon/engine/validation.hpp"
@@ -323,6 +324,26 @@ INSTANTIATE_TEST_SUITE_P(Range, LinearLaw,
                          ::testing::Combine(::testing::Values(1e3, 4e3, 1e5),
                                             ::testing::Values(1.0, 0.9, 0.4, 0.1),
                                             ::testing::Values(0.1, 2.0)));
+
+// A particle on a wall sphere of the linear law: k_n and e are the wall's
+// (mix), the reduced mass the particle's; against the independent ODE. A
+// wall impact needs its step given.
+TEST(LinearLaw, ImpactOnAWallSphereTakesTheWallsConstants) {
+  CollisionSetup c = linear_setup(4e3, 0.9, 0.5);
+  Material w = c.material;
+  w.stiffness = 2e4;
+  w.restitution = 0.4;
+  c.wall = w;
+  c.wall_radius = 4e-3;
+  EXPECT_THROW(simulate_collision(c), UsageError);  // dt = 0: the default rule is a pair's
+  const OdeResult ode = integrate_linear_ode(2 * effective_mass(c), 2e4, 0.4, 0.5);
+  c.dt = ode.contact_time / 20000;
+  const CollisionResult sim = simulate_collision(c);
+  EXPECT_NEAR(sim.restitution, ode.restitution, 1e-4);
+  EXPECT_NEAR(sim.contact_time / ode.contact_time, 1.0, 1e-4);
+  c.wall_radius = 0;
+  EXPECT_THROW(simulate_collision(c), UsageError);
+}
 
 TEST(LinearLaw, TheDashpotAloneRestitutesE) {
   // Without the cap the damped oscillator returns with e at any mass: the

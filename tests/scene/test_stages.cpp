@@ -164,19 +164,20 @@ TEST(Shear, ParticlesTouchingEachWallMoveWithIt) {
     }
 }
 
-// Every physics override of lsc-shear changes what the engine integrates and
-// is what the output records; settings fixed by the fill are refused.
 // Where the walls' material differs, the step-accuracy line also measures
 // a smallest sphere on a wall sphere: the engine's own impact at that step
 // (undamped walls here, so an almost elastic one).
 TEST(Thermo, TheStepAccuracyLineMeasuresTheImpactOnWallsOfAnotherMaterial) {
   SceneConfig c;
   const double dt = 2e-5, r = 2.5e-3;
-  const std::string same = step_accuracy_line(c, dt, r);
+  const std::string same = step_accuracy_line(c, dt, r, c.wall_diameter / 2);
+  EXPECT_EQ(same.rfind("# step accuracy: an impact of the smallest spheres at 1 m/s takes ", 0), 0u) << same;
   EXPECT_EQ(same.find("wall"), std::string::npos) << same;
+  c.wall_material["friction"] = 0.9;  // friction alone: a head-on impact does not feel it
+  EXPECT_EQ(step_accuracy_line(c, dt, r, c.wall_diameter / 2), same);
   c.wall_material["youngs"] = 1e8;
   c.wall_material["damping"] = 0;
-  const std::string line = step_accuracy_line(c, dt, r);
+  const std::string line = step_accuracy_line(c, dt, r, c.wall_diameter / 2);
   int steps = 0, wall_steps = 0;
   double wall_e = 0;
   ASSERT_EQ(std::sscanf(line.c_str(),
@@ -320,6 +321,8 @@ TEST(Shear, RecordsTheTimeReachedAndAWindowInsideTheRun) {
   EXPECT_THROW(shear_settings_used(c, steady, 105, false, true), UsageError);
 }
 
+// Every physics override of lsc-shear changes what the engine integrates and
+// is what the output records; settings fixed by the fill are refused.
 TEST(Shear, PhysicsOverridesTakeEffectAndAreRecorded) {
   make_filled();
   const std::string common =
