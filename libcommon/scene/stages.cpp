@@ -106,7 +106,7 @@ FillResult fill_cell(const SceneConfig& c, const std::vector<Scalar>& diameters,
     log = std::make_unique<ThermoLog>(output, false, progress);
     log->line(run_header("lsc-fill", output, c, s, dt, step, c.fill_max_time) + " at most, until settled; " +
               std::to_string(placed) + " of " + std::to_string(diameters.size()) + " particles placed");
-    log->line(step_accuracy_line(c, dt, step.radii.smallest, step.radii.wall));
+    log->line(step_accuracy_line(c, dt, step.radii));
     log->line(thermo_header());
   }
   const int64_t thermo_steps = steps_for(c.thermo_interval, dt, "run.thermo_interval");
@@ -493,7 +493,7 @@ void shear_cell(const State& initial, const SceneConfig& c, const ShearOptions& 
   if (seg > 0) log.line(fmt::format("# resumed at t = {:.7g} s from the checkpoint", state.time));
   const TimeStepPlan step = plan_time_step(c, state);
   log.line(run_header("lsc-shear", o.output, c, state, plan.dt, step, c.end_time));
-  log.line(step_accuracy_line(c, plan.dt, step.radii.smallest, step.radii.wall));
+  log.line(step_accuracy_line(c, plan.dt, step.radii));
   log.line(thermo_header());
   const bool stops = c.stop_steady_strain > 0;
   SteadyState steady;

@@ -65,9 +65,9 @@ std::string run_header(const std::string& program, const std::string& output, co
       omp_get_max_threads(), s.time, t_end);
 }
 
-std::string step_accuracy_line(const SceneConfig& c, Scalar dt, Scalar radius, Scalar wall_radius) {
+std::string step_accuracy_line(const SceneConfig& c, Scalar dt, const StepRadii& radii) {
   CollisionSetup pair;
-  pair.radius = radius;
+  pair.radius = radii.smallest;
   pair.material = c.material;
   pair.speed = c.step_rule.reference_speed;
   pair.predicted_velocities = c.damping_velocity == "predicted";
@@ -97,7 +97,7 @@ std::string step_accuracy_line(const SceneConfig& c, Scalar dt, Scalar radius, S
   if (walls_differ(c.material, w)) {
     CollisionSetup on_wall = pair;
     on_wall.wall = w;
-    on_wall.wall_radius = wall_radius;
+    on_wall.wall_radius = radii.wall;
     line += "; on a wall sphere it " + measure(on_wall);
   }
   return line;

@@ -36,8 +36,8 @@ std::string run_header(const std::string& program, const std::string& output, co
 // run.reference_speed (lsc-validate's collision, through the engine):
 // steps in contact, and the restitution and contact time against the same
 // impact at dt / 16; where the walls' normal law differs, also for one such
-// sphere on a wall sphere of `wall_radius` (the state's, step_radii).
-std::string step_accuracy_line(const SceneConfig& c, Scalar dt, Scalar radius, Scalar wall_radius);
+// sphere on a wall sphere of radii.wall.
+std::string step_accuracy_line(const SceneConfig& c, Scalar dt, const StepRadii& radii);
 
 // The column names (with units) and one formatted row.
 std::string thermo_header();

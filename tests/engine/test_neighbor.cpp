@@ -40,9 +40,8 @@ TEST(NeighborList, EqualsBruteForceWithPeriodicImages) {
         for (int a = 0; a < 3; ++a) {
           const double k = std::round(raw[a] / len[a]);
           EXPECT_NEAR(sh[a], s.domain.periodic[a] ? k * len[a] : 0.0, 1e-15) << "pair " << p << " axis " << a;
-        }
-        for (int a = 0; a < 3; ++a)
           if (s.domain.periodic[a]) EXPECT_LE(std::abs((raw - sh)[a]), 0.5 * len[a] + 1e-15);
+        }
         crossing += sh.norm() > 0;
       }
     EXPECT_GT(crossing, 0);

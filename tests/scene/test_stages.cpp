@@ -170,14 +170,15 @@ TEST(Shear, ParticlesTouchingEachWallMoveWithIt) {
 TEST(Thermo, TheStepAccuracyLineMeasuresTheImpactOnWallsOfAnotherMaterial) {
   SceneConfig c;
   const double dt = 2e-5, r = 2.5e-3;
-  const std::string same = step_accuracy_line(c, dt, r, c.wall_diameter / 2);
+  const StepRadii radii{r, r, c.wall_diameter / 2};
+  const std::string same = step_accuracy_line(c, dt, radii);
   EXPECT_EQ(same.rfind("# step accuracy: an impact of the smallest spheres at 1 m/s takes ", 0), 0u) << same;
   EXPECT_EQ(same.find("wall"), std::string::npos) << same;
   c.wall_material["friction"] = 0.9;  // friction alone: a head-on impact does not feel it
-  EXPECT_EQ(step_accuracy_line(c, dt, r, c.wall_diameter / 2), same);
+  EXPECT_EQ(step_accuracy_line(c, dt, radii), same);
   c.wall_material["youngs"] = 1e8;
   c.wall_material["damping"] = 0;
-  const std::string line = step_accuracy_line(c, dt, r, c.wall_diameter / 2);
+  const std::string line = step_accuracy_line(c, dt, radii);
   int steps = 0, wall_steps = 0;
   double wall_e = 0;
   ASSERT_EQ(std::sscanf(line.c_str(),
