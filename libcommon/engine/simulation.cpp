@@ -175,9 +175,10 @@ Simulation::Simulation(State& state, Scalar dt, Scalar skin)
     inv_inertia_[k] = b.inertia[k].cwiseInverse();
   }
   const std::size_t ns = s_.num_spheres();
-  sf_.assign(ns, Vec3::Zero());
-  st_.assign(ns, Vec3::Zero());
-  if (rigid_) {
+  if (!rigid_) {
+    sf_.assign(ns, Vec3::Zero());
+    st_.assign(ns, Vec3::Zero());
+  } else {
     sv_.assign(ns, Vec3::Zero());
     bf_.assign(b.size(), Vec3::Zero());
     bt_.assign(b.size(), Vec3::Zero());
@@ -324,46 +325,92 @@ void Simulation::compute_forces() {
   timers.force += omp_get_wtime() - t0;
 }
 
-// Sphere sums: each sphere's pairs as first member (force and torque on i),
-// then those in which it is the second member, in increasing p: a fixed
-// order, independent of the thread count. Rigid: then the body force and
-// torque about the centre of mass. Never inlined, like pair_forces and
-// first_half, which also run both before a run's steps and inside them: one
-// compiled copy, so that a run in pieces gives the bits of one run.
-template <bool Friction, bool Rigid, class T>
-[[gnu::noinline]] void Simulation::sum_forces(Index k0, Index k1) {
-  const NeighborList& nl = nl_;
-  const PairOutputs<T>& o = pair_outputs<T>();
-  const V3<T>*PF = o.f.data(), *PTI = o.ti.data(), *PTJ = o.tj.data();
-  for (Index i = sphere_begin(k0); i < sphere_begin(k1); ++i) {
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();  // summed in double
-    for (int32_t p = nl.row[i]; p < nl.row[i + 1]; ++p) {
-      f += PF[p].template cast<Scalar>();
-      if constexpr (Friction) t += PTI[p].template cast<Scalar>();
-    }
+// Sphere i's net force and torque about its centre: its pairs as first
+// member (force and torque on i), then those in which it is the second
+// member, in increasing p: a fixed order, independent of the thread count.
+// Summed in double.
+struct ForceTorque {
+  Vec3 f, t;
+};
+template <bool Friction, class T>
+inline ForceTorque sphere_sum(const NeighborList& nl, const V3<T>* PF, const V3<T>* PTI, const V3<T>* PTJ,
+                              int32_t i) {
+  Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+  for (int32_t p = nl.row[i]; p < nl.row[i + 1]; ++p) {
+    f += PF[p].template cast<Scalar>();
+    if constexpr (Friction) t += PTI[p].template cast<Scalar>();
+  }
+  for (int32_t q = nl.trow[i]; q < nl.trow[i + 1]; ++q) {
+    const int32_t p = nl.tpair[q];
+    f -= PF[p].template cast<Scalar>();
+    if constexpr (Friction) t += PTJ[p].template cast<Scalar>();
+  }
+  return {f, t};
+}
+
+// Rigid body k's net force and torque about its centre of mass, from its
+// spheres' pairs without per-sphere sums (fewer stores and loads): the pairs
+// of its spheres as first member (lever arm from the pair's sphere), then,
+// sphere by sphere, those as second member, in increasing p.
+template <bool Friction, class T>
+inline ForceTorque body_sum(const NeighborList& nl, const Bodies& b, const Vec3* X, const V3<T>* PF,
+                            const V3<T>* PTI, const V3<T>* PTJ, Index k) {
+  Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+  const int32_t s0 = b.first[k], s1 = s0 + b.count[k];
+  for (int32_t p = nl.row[s0]; p < nl.row[s1]; ++p) {
+    const Vec3 fp = PF[p].template cast<Scalar>();
+    f += fp;
+    t += (X[nl.irow[p]] - b.x[k]).cross(fp);
+    if constexpr (Friction) t += PTI[p].template cast<Scalar>();
+  }
+  for (int32_t i = s0; i < s1; ++i) {
+    const Vec3 arm = X[i] - b.x[k];
     for (int32_t q = nl.trow[i]; q < nl.trow[i + 1]; ++q) {
       const int32_t p = nl.tpair[q];
-      f -= PF[p].template cast<Scalar>();
+      const Vec3 fp = PF[p].template cast<Scalar>();
+      f -= fp;
+      t -= arm.cross(fp);
       if constexpr (Friction) t += PTJ[p].template cast<Scalar>();
     }
-    sf_[i] = f;
-    if constexpr (Friction) st_[i] = t;
   }
+  return {f, t};
+}
+
+// The net force and torque of the bodies [k0, k1): per sphere where each
+// sphere is a body, per rigid body otherwise (walls included, for the wall
+// power). Never inlined, like pair_forces and first_half, which also run
+// both before a run's steps and inside them: one compiled copy, so that a
+// run in pieces gives the bits of one run.
+template <bool Friction, bool Rigid, class T>
+[[gnu::noinline]] void Simulation::sum_forces(Index k0, Index k1) {
+  const PairOutputs<T>& o = pair_outputs<T>();
+  const V3<T>*PF = o.f.data(), *PTI = o.ti.data(), *PTJ = o.tj.data();
   if constexpr (Rigid) {
-    const Vec3* X = s_.spheres.x.data();
-    const Bodies& b = s_.bodies;
     for (Index k = k0; k < k1; ++k) {
-      if (b.kinematic[k]) continue;
-      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-      for (int32_t i = b.first[k]; i < b.first[k] + b.count[k]; ++i) {
-        f += sf_[i];
-        t += (X[i] - b.x[k]).cross(sf_[i]);
-        if constexpr (Friction) t += st_[i];
-      }
-      bf_[k] = f;
-      bt_[k] = t;
+      const ForceTorque s = body_sum<Friction>(nl_, s_.bodies, s_.spheres.x.data(), PF, PTI, PTJ, k);
+      bf_[k] = s.f;
+      bt_[k] = s.t;
+    }
+  } else {
+    for (Index i = k0; i < k1; ++i) {
+      const ForceTorque s = sphere_sum<Friction>(nl_, PF, PTI, PTJ, static_cast<int32_t>(i));
+      sf_[i] = s.f;
+      if constexpr (Friction) st_[i] = s.t;
     }
   }
+}
+
+template <class T>
+std::vector<Vec3> Simulation::sphere_forces(const PairOutputs<T>& o) const {
+  std::vector<Vec3> out(s_.num_spheres(), Vec3::Zero());
+  if (o.f.size() != nl_.num_pairs()) return out;  // no pair loop on this list yet
+  for (std::size_t i = 0; i < out.size(); ++i)
+    out[i] = sphere_sum<false>(nl_, o.f.data(), o.ti.data(), o.tj.data(), static_cast<int32_t>(i)).f;
+  return out;
+}
+
+std::vector<Vec3> Simulation::sphere_forces() const {
+  return forces_in_float_ ? sphere_forces(po32_) : sphere_forces(po_);
 }
 
 void Simulation::place_spheres(Index k) {
@@ -655,8 +702,8 @@ void Simulation::store_history() { s_.history = nl_.export_history(); }
 Scalar Simulation::wall_power() const {
   const Bodies& b = s_.bodies;
   Scalar p = 0;
-  for (int32_t k : kinematic_)
-    for (int32_t i = b.first[k]; i < b.first[k] + b.count[k]; ++i) p += b.v[k].dot(sf_[i]);
+  const Vec3* BF = rigid_ ? bf_.data() : sf_.data();
+  for (int32_t k : kinematic_) p += b.v[k].dot(BF[k]);
   return p;
 }
 
@@ -712,8 +759,9 @@ void Simulation::check_guards() {
                   fmt_g(guards_.lo[a]) + ", " + fmt_g(guards_.hi[a]) + "] m",
               "it passed through a wall: " + step_cause);
   }
-  for (std::size_t i = 0; i < sf_.size(); ++i)
-    if (!sf_[i].allFinite()) fault(s_.spheres.body[i], "NaN or Inf in a contact force", step_cause);
+  const Vec3* BF = rigid_ ? bf_.data() : sf_.data();
+  for (int32_t k : dynamic_)
+    if (!BF[k].allFinite()) fault(k, "NaN or Inf in a contact force", step_cause);
   const auto& x = s_.spheres.x;
   const auto& r = s_.spheres.r;
   for (std::size_t i = 0; i + 1 < nl_.row.size(); ++i)

@@ -106,8 +106,13 @@ class Simulation {
   Scalar elastic_energy() const;
   // Gravitational potential energy of the dynamic bodies, -m g.x [J].
   Scalar potential_energy() const;
-  // Net contact force on each sphere from the last evaluation.
-  const std::vector<Vec3>& sphere_forces() const { return sf_; }
+  // Net contact force on each sphere from the last evaluation (summed on
+  // demand: the step sums per body; zero before the first).
+  std::vector<Vec3> sphere_forces() const;
+  // Net contact force and torque (about the centre of mass) on each body
+  // from the last evaluation: what the kicks use.
+  const std::vector<Vec3>& body_forces() const { return rigid_ ? bf_ : sf_; }
+  const std::vector<Vec3>& body_torques() const { return rigid_ ? bt_ : st_; }
   // Copies the live Mindlin springs into state().history (for output).
   void store_history();
 
@@ -146,7 +151,7 @@ class Simulation {
   // The parts of a step on the bodies [k0, k1) of one thread (their spheres
   // are first[k0] .. first[k1] - 1): the first half kick and drift, true
   // where a sphere moved more than half the skin since the last build; the
-  // net force and torque of their spheres and, rigid, of the bodies; the
+  // net force and torque of the bodies (sphere scenes: of their spheres); the
   // second half kick.
   template <bool Friction, bool Rigid>
   bool first_half(Index k0, Index k1);
@@ -169,6 +174,8 @@ class Simulation {
   };
   template <class T>
   PairOutputs<T>& pair_outputs();  // po_ or po32_
+  template <class T>
+  std::vector<Vec3> sphere_forces(const PairOutputs<T>& o) const;
   // The float kernel's springs (spring32_, copied from the list by
   // pair_arrays) back into the list, which keeps them across rebuilds.
   template <class T>
@@ -207,9 +214,10 @@ class Simulation {
   std::vector<Vec3> inv_inertia_;
   // Per body: velocity and angular velocity predicted for the step's end.
   std::vector<Vec3> vp_, wp_;
-  // Per sphere: velocity and angular velocity (rigid scenes), force, torque.
+  // Per sphere: velocity (rigid scenes); force and torque (sphere scenes,
+  // where they are the bodies').
   std::vector<Vec3> sv_, sf_, st_;
-  // Per body: force and torque (rigid scenes; else the sphere arrays).
+  // Per body: force and torque (rigid scenes, walls included).
   std::vector<Vec3> bf_, bt_;
   // Per body: rotation matrix of q, body -> world (rigid scenes): set at
   // construction, at the start of each run and where the kick turns a body.

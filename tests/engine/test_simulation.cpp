@@ -346,6 +346,44 @@ TEST(Simulation, PairLoopMatchesTheContactLawPairByPair) {
   EXPECT_GT(periodic, 0);
 }
 
+// The forces the kicks use are each body's contacts summed here: the force,
+// and the moment about its centre of mass of each contact force at its
+// contact point; and the spheres' forces summed over each body.
+TEST(Simulation, RodForcesAndTorquesAreTheSumsOfTheirContacts) {
+  State s = dense_frictional_gas(3);  // rods, and a floor of wall spheres
+  Simulation sim(s, 2e-7, 0.2e-3);
+  sim.run(5000);
+  const std::vector<Contact> contacts = sim.contacts();
+  ASSERT_GT(contacts.size(), 10u);
+  const std::size_t nb = s.num_bodies();
+  std::vector<Vec3> f(nb, Vec3::Zero()), t(nb, Vec3::Zero()), fs(nb, Vec3::Zero());
+  std::vector<Scalar> scale(nb, 0);
+  for (const Contact& c : contacts) {
+    f[c.bi] += c.force;
+    f[c.bj] -= c.force;
+    t[c.bi] += (c.point - s.bodies.x[c.bi]).cross(c.force);
+    t[c.bj] -= (c.point - c.shift - s.bodies.x[c.bj]).cross(c.force);
+    scale[c.bi] += c.force.norm();
+    scale[c.bj] += c.force.norm();
+  }
+  const std::vector<Vec3> sf = sim.sphere_forces();
+  for (std::size_t i = 0; i < sf.size(); ++i) fs[s.spheres.body[i]] += sf[i];
+  int touched = 0, tangential = 0;
+  for (std::size_t k = 0; k < nb; ++k) {
+    const Scalar tol = 1e-12 * scale[k], arm = 2e-3;  // (above the rods' half length)
+    EXPECT_LE((sim.body_forces()[k] - f[k]).norm(), tol) << "body " << k;
+    EXPECT_LE((fs[k] - f[k]).norm(), tol) << "body " << k;
+    EXPECT_LE((sim.body_torques()[k] - t[k]).norm(), tol * arm) << "body " << k;
+    touched += scale[k] > 0;
+  }
+  for (const Contact& c : contacts) {
+    const Vec3 n = (s.spheres.x[c.si] - s.spheres.x[c.sj] - c.shift).normalized();
+    tangential += (c.force - c.force.dot(n) * n).norm() > 1e-3 * c.force.norm();
+  }
+  EXPECT_GT(touched, 10);
+  EXPECT_GT(tangential, 5);  // friction gives the contact points' moments
+}
+
 // with_flags hands each combination of run-time flags to the matching
 // compile-time instance, in order.
 TEST(Dispatch, EveryCombinationReachesItsInstance) {
