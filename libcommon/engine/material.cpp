@@ -31,7 +31,7 @@ StepBound pair_step_bound(const PairMaterial& m, Scalar m_star, Scalar r_star, S
 }
 
 Scalar default_time_step(Scalar min_radius, const Material& m, TimeStepRule rule) {
-  const Scalar mass = m.density * 4.0 / 3.0 * kPi * std::pow(min_radius, 3);
+  const Scalar mass = sphere_mass(m.density, min_radius);
   return contact_time(m, mass / 2, min_radius / 2, rule.reference_speed) / rule.steps_per_contact;
 }
 

@@ -30,7 +30,7 @@ int32_t add_body(State& s, const Vec3& x, const Quat& q, const std::vector<Vec3>
   Scalar mass = 0;
   Vec3 com = Vec3::Zero();
   for (std::size_t k = 0; k < radii.size(); ++k) {
-    const Scalar m = density * 4.0 / 3.0 * kPi * radii[k] * radii[k] * radii[k];
+    const Scalar m = sphere_mass(density, radii[k]);
     mass += m;
     com += m * offsets[k];
   }
@@ -38,7 +38,7 @@ int32_t add_body(State& s, const Vec3& x, const Quat& q, const std::vector<Vec3>
   // Inertia tensor about the COM: solid spheres (2/5 m r^2) + parallel axis.
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
   for (std::size_t k = 0; k < radii.size(); ++k) {
-    const Scalar m = density * 4.0 / 3.0 * kPi * radii[k] * radii[k] * radii[k];
+    const Scalar m = sphere_mass(density, radii[k]);
     const Vec3 d = offsets[k] - com;
     inertia += m * (0.4 * radii[k] * radii[k] + d.squaredNorm()) * Eigen::Matrix3d::Identity() -
                m * d * d.transpose();

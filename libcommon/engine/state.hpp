@@ -31,6 +31,9 @@ struct Material {
   Scalar restitution = 0.4;  // linear law: normal coefficient of restitution e of the dashpot
 };
 
+// The mass of a solid sphere of radius r and density rho [kg].
+inline Scalar sphere_mass(Scalar density, Scalar r) { return density * 4.0 / 3.0 * kPi * r * r * r; }
+
 // Axis-aligned box; periodic axes wrap, the others are open (walls are made
 // of spheres, not planes).
 struct Domain {

@@ -19,9 +19,9 @@ namespace {
 // needs more than kMaxSteps steps. Returns the step limit of the run.
 int64_t check_collision(const CollisionSetup& c, Scalar dt, Scalar gap) {
   constexpr int64_t kMaxSteps = 20000000;
-  const Scalar R = c.radius, Rw = c.wall ? c.wall_radius : R;
+  const Scalar R = c.radius, Rw = c.other_radius();
   const Material& other = c.wall ? *c.wall : c.material;
-  const Scalar mass = c.material.density * 4.0 / 3.0 * kPi * R * R * R;
+  const Scalar mass = sphere_mass(c.material.density, R);
   const Scalar m_star = c.wall ? mass : mass / 2, r_star = R * Rw / (R + Rw);
   const Scalar vn = c.speed * std::cos(c.angle_deg * kPi / 180);
   const Scalar xi_impact = impact_overlap(c.material, other, m_star, r_star, vn);
@@ -50,7 +50,7 @@ CollisionResult simulate_collision(const CollisionSetup& c) {
   State s;
   s.material = c.material;
   if (!c.friction) s.material.friction = 0;
-  const Scalar R = c.radius, Rw = c.wall ? c.wall_radius : R;
+  const Scalar R = c.radius, Rw = c.other_radius();
   if (c.wall) {
     if (!(Rw > 0)) throw UsageError("collision on a wall: the wall sphere's radius must be positive");
     if (!(c.dt > 0)) throw UsageError("collision on a wall: give the step (the default rule is a pair's)");

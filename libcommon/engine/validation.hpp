@@ -20,6 +20,8 @@ struct CollisionSetup {
   // at `speed` (reduced mass: sphere 0's; the pair's constants: mix(material, wall)).
   std::optional<Material> wall;
   Scalar wall_radius = 0;  // [m], with `wall`
+  // The radius of what sphere 0 hits: the wall sphere or its twin [m].
+  Scalar other_radius() const { return wall ? wall_radius : radius; }
 };
 
 struct CollisionResult {

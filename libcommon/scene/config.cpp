@@ -450,7 +450,7 @@ StepRadii step_radii(const SceneConfig& c) {
 
 SceneStepBound scene_step_bound(const SceneConfig& c, const StepRadii& r) {
   const Scalar r_min = r.smallest, r_max = r.largest, r_wall = r.wall;
-  auto mass = [&](Scalar r) { return c.material.density * 4.0 / 3.0 * kPi * r * r * r; };
+  auto mass = [&](Scalar r) { return sphere_mass(c.material.density, r); };
   SceneStepBound worst{{std::numeric_limits<Scalar>::infinity(), 0, 0, false}, "", c.max_overlap};
   // (j of material mj: the particles', or the walls' own.)
   auto check = [&](const std::string& name, Scalar ri, Scalar rj, Scalar m_star, const Material& mj) {
@@ -592,7 +592,7 @@ namespace {
 // largest wall sphere (the walls' material, infinite mass; a larger sphere
 // makes the shorter impact), over run.steps_per_contact.
 Scalar default_step(const SceneConfig& c, const StepRadii& r) {
-  const Scalar mass = c.material.density * 4.0 / 3.0 * kPi * std::pow(r.smallest, 3);
+  const Scalar mass = sphere_mass(c.material.density, r.smallest);
   const Scalar r_star = r.smallest * r.wall / (r.smallest + r.wall);
   const Scalar wall = contact_time(c.material, c.walls(), mass, r_star, c.step_rule.reference_speed);
   const TimeStepRule rule{c.step_rule.reference_speed, steps_per_contact(c)};
