@@ -702,8 +702,8 @@ void Simulation::store_history() { s_.history = nl_.export_history(); }
 Scalar Simulation::wall_power() const {
   const Bodies& b = s_.bodies;
   Scalar p = 0;
-  const Vec3* BF = rigid_ ? bf_.data() : sf_.data();
-  for (int32_t k : kinematic_) p += b.v[k].dot(BF[k]);
+  const std::vector<Vec3>& f = body_forces();
+  for (int32_t k : kinematic_) p += b.v[k].dot(f[k]);
   return p;
 }
 
@@ -759,9 +759,8 @@ void Simulation::check_guards() {
                   fmt_g(guards_.lo[a]) + ", " + fmt_g(guards_.hi[a]) + "] m",
               "it passed through a wall: " + step_cause);
   }
-  const Vec3* BF = rigid_ ? bf_.data() : sf_.data();
   for (int32_t k : dynamic_)
-    if (!BF[k].allFinite()) fault(k, "NaN or Inf in a contact force", step_cause);
+    if (!body_forces()[k].allFinite()) fault(k, "NaN or Inf in a contact force", step_cause);
   const auto& x = s_.spheres.x;
   const auto& r = s_.spheres.r;
   for (std::size_t i = 0; i + 1 < nl_.row.size(); ++i)
